@@ -1,0 +1,25 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Each target defines LLVMFuzzerTestOneInput. Under clang with KERF_LIBFUZZER=ON it links
+# libFuzzer; otherwise it links replay_main.cpp, which feeds it the seed corpus under ctest so
+# the targets never rot.
+option(KERF_LIBFUZZER "Link fuzz targets with libFuzzer (clang only)" OFF)
+
+set(KERF_FUZZ_TARGETS svg path_data flatten)
+foreach(name IN LISTS KERF_FUZZ_TARGETS)
+  add_executable(${name}_fuzz ${name}_fuzz.cpp)
+  target_link_libraries(${name}_fuzz PRIVATE kerf::kerf kerf_warnings)
+  if(KERF_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    target_compile_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
+    target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
+  else()
+    target_sources(${name}_fuzz PRIVATE replay_main.cpp)
+  endif()
+endforeach()
+
+if(KERF_BUILD_TESTS AND NOT KERF_LIBFUZZER)
+  set(seeds ${CMAKE_SOURCE_DIR}/tests/data ${KERF_CORPUS_DIR}/parser-resvg ${KERF_CORPUS_DIR}/parser-w3c-svg11
+            ${KERF_CORPUS_DIR}/lineart-stroke-icons ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
+  add_test(NAME fuzz.svg.replay COMMAND svg_fuzz ${seeds})
+  add_test(NAME fuzz.path_data.replay COMMAND path_data_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
+  add_test(NAME fuzz.flatten.replay COMMAND flatten_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
+endif()

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// SVG document reader: any bytes give Art or an Error; Art always satisfies the model invariants.
+
+#include <kerf/svg.h>
+
+#include "fuzz_util.h"
+
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  kerf::SvgOptions opt;
+  opt.max_elements = 20000;
+  opt.max_segments = 200000;
+  const auto art = kerf::read_svg(std::string_view(reinterpret_cast<const char*>(data), size), opt);
+  if (!art) {
+    KERF_FUZZ_CHECK(!art.error().message.empty());
+    return 0;
+  }
+  for (const auto& c : art->curves) {
+    KERF_FUZZ_CHECK(!c.segments.empty());
+    KERF_FUZZ_CHECK(c.shape < art->shapes.size());
+    for (std::size_t k = 0; k < c.segments.size(); ++k) {
+      const auto& s = c.segments[k];
+      for (int i = 0; i <= s.degree(); ++i) {
+        KERF_FUZZ_CHECK(kerf::is_finite(s.p[i]));
+        KERF_FUZZ_CHECK(std::abs(s.p[i].x) <= opt.max_coordinate_mm && std::abs(s.p[i].y) <= opt.max_coordinate_mm);
+      }
+      if (k + 1 < c.segments.size()) KERF_FUZZ_CHECK(s.end() == c.segments[k + 1].start());
+    }
+    if (c.closed) KERF_FUZZ_CHECK(c.segments.back().end() == c.segments.front().start());
+  }
+  KERF_FUZZ_CHECK(art->segment_count() <= opt.max_segments);
+  return 0;
+}

@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+/// \file preview.h
+/// SVG previews for people: what kerf read and what it made of it, drawn in mm.
+
+#include <kerf/art.h>
+#include <kerf/flatten.h>
+
+#include <string>
+
+namespace kerf {
+
+/// An SVG document (width/height in mm, viewBox in mm) with one layer showing the art's Bézier
+/// curves in their stroke colour and one showing the flattened polylines, with their vertices
+/// marked when there are few enough to see. Layers are `<g>` with `id` and inkscape layer
+/// attributes so editors show them as layers.
+std::string flatten_preview_svg(const Art& art, const Linework& lines);
+
+}  // namespace kerf

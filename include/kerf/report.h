@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+/// \file report.h
+/// Machine-readable JSON reports. Coordinates are in mm; doubles are written in their shortest
+/// round-trip form, so reading a report back gives the very numbers kerf computed. Output is
+/// deterministic: the same input gives byte-identical JSON.
+
+#include <kerf/art.h>
+#include <kerf/flatten.h>
+
+#include <string>
+
+namespace kerf {
+
+/// The `kerf flatten` report:
+/// `{"units":"mm","tolerance":T,"width":W,"height":H,"curves":[{"id","shape","closed","stroke",
+/// "fill","fill_rule","stroke_width","segments":[{"kind":"line|quad|cubic","points":[[x,y],..]}],
+/// "polyline":[[x,y],..],"provenance":[[segment,t],..]}],"warnings":[{"code","message","line",
+/// "column","element"}],"stats":{..}}`. Colours are "#rrggbb[aa]" or null for none.
+std::string flatten_report_json(const Art& art, const Linework& lines);
+
+/// A warning as a one-line message: "warning[code]: message (line L, column C)".
+std::string describe(const Warning& w);
+
+}  // namespace kerf

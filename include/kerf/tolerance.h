@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+/// \file tolerance.h
+/// Every default tolerance and input limit in kerf, in one place, with its meaning.
+/// All lengths are millimetres. See docs/robustness.md for where each one applies.
+
+#include <cstddef>
+
+namespace kerf {
+
+/// Default flattening tolerance: the Hausdorff distance between each curve and its polyline is at
+/// most this (docs/flatten.md). 1 µm is a twentieth of a good CNC router's repeatability.
+inline constexpr double kDefaultFlattenToleranceMm = 0.001;
+
+/// Smallest flattening tolerance accepted, relative to the drawing's largest coordinate:
+/// below it double rounding in the flattener itself could exceed the tolerance.
+inline constexpr double kMinRelativeFlattenTolerance = 1e-12;
+
+/// Default bound on the distance between an SVG elliptical arc and the cubic Béziers that
+/// replace it when it is read (docs/svg.md). 0.1 µm: negligible next to flattening.
+inline constexpr double kDefaultArcToleranceMm = 1e-4;
+
+/// Largest |coordinate| of any point of the art, in mm (about 1 km). Beyond it a document is
+/// rejected as InvalidInput: coordinates must fit the exact stages' bit budget
+/// (docs/robustness.md).
+inline constexpr double kMaxCoordinateMm = 1048576.0;  // 2^20
+
+/// Input limits for the SVG reader; each is a LimitExceeded error when passed.
+inline constexpr std::size_t kMaxSvgBytes = 64u << 20;        ///< 64 MiB of SVG text
+inline constexpr std::size_t kMaxSvgElements = 1'000'000;     ///< XML elements in the document
+inline constexpr std::size_t kMaxArtSegments = 10'000'000;    ///< Bézier segments after <use>
+inline constexpr int kMaxSvgDepth = 256;                      ///< element nesting, <use> included
+
+}  // namespace kerf

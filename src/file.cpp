@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/file.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace kerf {
+
+Status write_file_atomic(const std::string& path, std::string_view content,
+                         const std::vector<std::string>& inputs) {
+  struct stat out_st {};
+  if (::stat(path.c_str(), &out_st) == 0) {
+    for (const auto& in : inputs) {
+      struct stat in_st {};
+      if (::stat(in.c_str(), &in_st) == 0 && in_st.st_dev == out_st.st_dev && in_st.st_ino == out_st.st_ino)
+        return Error{ErrorKind::Io, "refusing to overwrite the input file " + in + " with output " + path, {}};
+    }
+  }
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash);
+  std::string tmpl = dir + "/." + path.substr(slash == std::string::npos ? 0 : slash + 1) + ".XXXXXX";
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) return Error{ErrorKind::Io, "cannot create a temporary file in " + dir + ": " + std::strerror(errno), {}};
+  auto fail = [&](const std::string& what) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmpl.c_str());
+    return Error{ErrorKind::Io, what + " " + path + ": " + std::strerror(e), {}};
+  };
+  std::size_t off = 0;
+  while (off < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + off, content.size() - off);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return fail("cannot write");
+    }
+    off += static_cast<std::size_t>(w);
+  }
+  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) return fail("cannot flush");
+  if (::close(fd) != 0) {
+    ::unlink(tmpl.c_str());
+    return Error{ErrorKind::Io, "cannot close " + path, {}};
+  }
+  if (::rename(tmpl.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmpl.c_str());
+    return Error{ErrorKind::Io, "cannot rename into " + path + ": " + std::strerror(e), {}};
+  }
+  return Done{};
+}
+
+}  // namespace kerf

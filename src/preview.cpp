@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/preview.h>
+
+#include "format.h"
+
+#include <algorithm>
+
+namespace kerf {
+namespace {
+
+void append_xy(std::string& out, Point p) {
+  detail::append_number(out, p.x);
+  out += ' ';
+  detail::append_number(out, p.y);
+}
+
+std::string segments_d(const ArtCurve& c) {
+  std::string d = "M";
+  append_xy(d, c.segments.front().start());
+  for (const Segment& s : c.segments) {
+    d += s.kind == SegmentKind::Line ? "L" : s.kind == SegmentKind::Quad ? "Q" : "C";
+    for (int i = 1; i <= s.degree(); ++i) {
+      if (i > 1) d += ' ';
+      append_xy(d, s.p[i]);
+    }
+  }
+  if (c.closed) d += "Z";
+  return d;
+}
+
+std::string escape(const std::string& s) {
+  std::string r;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': r += "&amp;"; break;
+      case '<': r += "&lt;"; break;
+      case '>': r += "&gt;"; break;
+      case '"': r += "&quot;"; break;
+      default: r += ch;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+std::string flatten_preview_svg(const Art& art, const Linework& lines) {
+  Box b = art.control_bounds();
+  if (b.empty()) b.add(Point{0, 0});
+  b.add(Point{0, 0});
+  b.add(Point{art.width_mm, art.height_mm});
+  const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
+  const double line = std::max(w, h) / 1500;  // hairline relative to the drawing
+  std::string o;
+  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+       "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
+       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(b.min_x) + " " +
+       detail::number(b.min_y) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
+  o += "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) + "\" width=\"" + detail::number(w) +
+       "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
+  o += "<g id=\"art\" inkscape:groupmode=\"layer\" inkscape:label=\"art (Béziers)\" fill=\"none\" stroke-width=\"" +
+       detail::number(3 * line) + "\" stroke-opacity=\"0.35\">\n";
+  for (const ArtCurve& c : art.curves) {
+    const Style& st = art.shapes[c.shape].style;
+    const std::string color = st.stroke ? st.stroke->hex().substr(0, 7) : st.fill ? st.fill->hex().substr(0, 7) : "#000000";
+    o += "<path data-curve=\"" + escape(c.id) + "\" stroke=\"" + color + "\" d=\"" + segments_d(c) + "\"/>\n";
+  }
+  o += "</g>\n";
+  o += "<g id=\"polylines\" inkscape:groupmode=\"layer\" inkscape:label=\"flattened polylines\" fill=\"none\" "
+       "stroke=\"#d01c8b\" stroke-width=\"" + detail::number(line) + "\">\n";
+  for (const Polyline& p : lines.polylines) {
+    std::string d = "M";
+    for (std::size_t i = 0; i < p.points.size(); ++i) {
+      if (i) d += 'L';
+      append_xy(d, p.points[i]);
+    }
+    o += "<path data-curve=\"" + escape(art.curves[p.curve].id) + "\" d=\"" + d + "\"/>\n";
+  }
+  o += "</g>\n";
+  if (lines.vertex_count() <= 20000) {
+    o += "<g id=\"vertices\" inkscape:groupmode=\"layer\" inkscape:label=\"polyline vertices\" fill=\"#d01c8b\">\n";
+    const std::string r = detail::number(1.5 * line);
+    for (const Polyline& p : lines.polylines)
+      for (const Point& q : p.points) o += "<circle cx=\"" + detail::number(q.x) + "\" cy=\"" + detail::number(q.y) + "\" r=\"" + r + "\"/>\n";
+    o += "</g>\n";
+  }
+  o += "</svg>\n";
+  return o;
+}
+
+}  // namespace kerf

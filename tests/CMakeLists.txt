@@ -1,0 +1,31 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(kerf_tests
+  bezier_test.cpp
+  path_data_test.cpp
+  svg_test.cpp
+  flatten_test.cpp
+  report_test.cpp
+  file_test.cpp
+  corpus_test.cpp)
+target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
+target_compile_definitions(kerf_tests PRIVATE
+  KERF_CORPUS_DIR="${KERF_CORPUS_DIR}"
+  KERF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(kerf_tests DISCOVERY_TIMEOUT 60)
+
+if(KERF_BUILD_APPS)
+  add_test(NAME cli.flatten COMMAND ${CMAKE_COMMAND}
+    -DKERF=$<TARGET_FILE:kerf_cli> -DSRC=${CMAKE_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cmake)
+endif()
+
+# Build a tiny consumer against the installed package: find_package(kerf) + kerf::kerf.
+add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND}
+  -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -DGENERATOR=${CMAKE_GENERATOR}
+  -DCC_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
