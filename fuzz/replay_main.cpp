@@ -2,6 +2,7 @@
 // Replays files (or every file under directories) through a fuzz target, for builds without
 // libFuzzer. Exit status 0 when every input ran; a crash or sanitizer report fails the test.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>

@@ -105,7 +105,7 @@ ParabolaParams parabola_params(Point p0, Point p1, Point p2, double sqrt_tol) {
 
 // Fraction of the tolerance the placement aims at, so that the approximate integrals rarely
 // place a chord that fails certification (a failure costs a bisection, i.e. one extra vertex).
-constexpr double kPlacementFraction = 0.92;
+constexpr double kPlacementFraction = 0.97;
 // Cubics are placed via quadratic approximations with this share of the tolerance.
 constexpr double kCubicToQuadFraction = 0.1;
 
@@ -118,7 +118,8 @@ struct Emitter {
 
   void chord_to(double t, int depth = 0) {
     if (!(t > t_prev)) return;
-    if (depth < 48 && chord_deviation_bound(s, t_prev, t) > tol) {
+    // Written so that a NaN bound counts as a failure, never as a pass.
+    if (depth < 48 && !(chord_deviation_bound(s, t_prev, t) <= tol)) {
       const double mid = 0.5 * (t_prev + t);
       if (mid > t_prev && mid < t) {
         chord_to(mid, depth + 1);
@@ -152,7 +153,7 @@ double chord_deviation_bound(const Segment& s, double t0, double t1) {
     for (int i = 1; i <= n; ++i) m = std::max(m, distance(q[i], a));
     return m + len + rounding;
   }
-  const Vec2 u = (1 / len) * d;
+  const Vec2 u{d.x / len, d.y / len};  // not (1 / len) * d: 1 / len overflows for subnormal chords
   double perp[4], along[4];
   for (int i = 0; i <= n; ++i) {
     perp[i] = cross(u, q[i] - a);
@@ -193,7 +194,9 @@ void flatten_segment(const Segment& s, double tolerance, std::vector<Point>& poi
   const double err = (std::sqrt(3.0) / 36.0) * length(third);
   const double nq_real = std::ceil(std::cbrt(err / quad_tol));
   const int nq = std::clamp(std::isfinite(nq_real) ? static_cast<int>(nq_real) : 1, 1, 64);
-  const double sqrt_tol = std::sqrt(target - quad_tol);
+  // Placement aims at the whole target: certification, not placement, guarantees the bound, so
+  // no share of the tolerance needs reserving for the quadratic approximation.
+  const double sqrt_tol = std::sqrt(target);
   ParabolaParams params[64];
   double total = 0;
   for (int i = 0; i < nq; ++i) {

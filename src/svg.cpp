@@ -616,7 +616,8 @@ bool Reader::shape(const pugi::xml_node& n, const Ctx& ctx, const std::string& e
   const double arc_tol = s > 0 ? opt_.arc_tolerance_mm / s : 1.0;
   PathDataOptions po;
   po.arc_tolerance = arc_tol;
-  po.max_segments = opt_.max_segments - std::min(opt_.max_segments, segments_);
+  // One more than what remains, so that a path passing the limit is caught as LimitExceeded below.
+  po.max_segments = opt_.max_segments - std::min(opt_.max_segments, segments_) + 1;
   const Viewport& vp = ctx.vp;
   std::vector<Subpath> sps;
   std::optional<PathDataError> perr;
@@ -781,7 +782,7 @@ bool Reader::use(const pugi::xml_node& n, const Ctx& ctx) {
     visit_children(target, sym);
   } else {
     inst.path = tpath;
-    ok = visit(target, inst, 1, tpath);
+    ok = visit(target, inst, 1, tname);
   }
   use_stack_.pop_back();
   return ok && !error_;

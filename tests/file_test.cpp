@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/file.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+namespace kerf {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("kerf-file-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(File, WritesAtomicallyAndLeavesNoTemporaries) {
+  const fs::path d = fresh_dir("atomic");
+  const std::string out = (d / "out.json").string();
+  ASSERT_TRUE(write_file_atomic(out, "first"));
+  ASSERT_TRUE(write_file_atomic(out, "second"));
+  EXPECT_EQ(slurp(out), "second");
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator{}), 1);
+  fs::remove_all(d);
+}
+
+TEST(File, NeverOverwritesAnInput) {
+  const fs::path d = fresh_dir("input");
+  const fs::path in = d / "art.svg";
+  std::ofstream(in) << "<svg/>";
+  fs::create_symlink(in, d / "alias.svg");
+  for (const std::string& target : std::vector<std::string>{in.string(), (d / "alias.svg").string(), (d / "." / "art.svg").string()}) {
+    auto r = write_file_atomic(target, "oops", {in.string()});
+    ASSERT_FALSE(r) << target;
+    EXPECT_EQ(r.error().kind, ErrorKind::Io);
+  }
+  EXPECT_EQ(slurp(in), "<svg/>");
+  fs::remove_all(d);
+}
+
+TEST(File, ReportsUnwritableLocations) {
+  auto r = write_file_atomic("/nonexistent-dir-kerf/x.json", "x");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::Io);
+}
+
+}  // namespace
+}  // namespace kerf

@@ -1,0 +1,306 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/svg.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+namespace kerf {
+namespace {
+
+Art read_ok(const std::string& body, const std::string& root_attrs = R"~(width="100mm" height="100mm" viewBox="0 0 100 100")~") {
+  const std::string doc = "<svg xmlns=\"http://www.w3.org/2000/svg\" " + root_attrs + ">" + body + "</svg>";
+  auto art = read_svg(doc);
+  EXPECT_TRUE(art.has_value()) << (art ? "" : art.error().describe());
+  return art ? std::move(art).value() : Art{};
+}
+
+bool has_warning(const Art& a, const std::string& code, const std::string& text = "") {
+  for (const auto& w : a.warnings)
+    if (w.code == code && w.message.find(text) != std::string::npos) return true;
+  return false;
+}
+
+void expect_near(Point a, Point b, double tol = 1e-12) {
+  EXPECT_NEAR(a.x, b.x, tol);
+  EXPECT_NEAR(a.y, b.y, tol);
+}
+
+TEST(Svg, ViewBoxAndPhysicalUnitsGiveMillimetres) {
+  Art a = read_ok(R"~(<line x1="0" y1="0" x2="200" y2="100" stroke="black"/>)~",
+                  R"~(width="100mm" height="50mm" viewBox="0 0 200 100")~");
+  ASSERT_EQ(a.curves.size(), 1u);
+  EXPECT_EQ(a.curves[0].segments[0].end(), (Point{100, 50}));
+  EXPECT_EQ(a.width_mm, 100);
+  EXPECT_EQ(a.height_mm, 50);
+  EXPECT_FALSE(has_warning(a, "no-physical-size"));
+  // Inches, points, centimetres.
+  a = read_ok(R"~(<line x1="0" y1="0" x2="1" y2="1"/>)~", R"~(width="2in" height="72pt" viewBox="0 0 2 1")~");
+  expect_near(a.curves[0].segments[0].end(), {25.4, 25.4});
+  a = read_ok(R"~(<line x1="0" y1="0" x2="10" y2="10"/>)~", R"~(width="1cm" height="1cm" viewBox="0 0 10 10")~");
+  expect_near(a.curves[0].segments[0].end(), {10, 10});
+}
+
+TEST(Svg, NoPhysicalSizeMeansPxAt96PerInchWithAWarning) {
+  Art a = read_ok(R"~(<line x1="0" y1="0" x2="96" y2="48"/>)~", R"~(viewBox="0 0 96 96")~");
+  expect_near(a.curves[0].segments[0].end(), {25.4, 12.7});
+  EXPECT_TRUE(has_warning(a, "no-physical-size", "96 px/in"));
+  a = read_ok(R"~(<line x1="0" y1="0" x2="96" y2="0"/>)~", "");
+  expect_near(a.curves[0].segments[0].end(), {25.4, 0});
+  EXPECT_TRUE(has_warning(a, "no-physical-size"));
+}
+
+TEST(Svg, PreserveAspectRatioCentresByDefault) {
+  // viewBox 0 0 10 10 in a 200 x 100 mm viewport: scale 10, centred horizontally (offset 50).
+  Art a = read_ok(R"~(<line x1="0" y1="0" x2="10" y2="10"/>)~", R"~(width="200mm" height="100mm" viewBox="0 0 10 10")~");
+  expect_near(a.curves[0].segments[0].start(), {50, 0});
+  expect_near(a.curves[0].segments[0].end(), {150, 100});
+  a = read_ok(R"~(<line x1="0" y1="0" x2="10" y2="10"/>)~",
+              R"~(width="200mm" height="100mm" viewBox="0 0 10 10" preserveAspectRatio="none")~");
+  expect_near(a.curves[0].segments[0].end(), {200, 100});
+  a = read_ok(R"~(<line x1="0" y1="0" x2="10" y2="10"/>)~",
+              R"~(width="200mm" height="100mm" viewBox="0 0 10 10" preserveAspectRatio="xMaxYMin")~");
+  expect_near(a.curves[0].segments[0].start(), {100, 0});
+}
+
+TEST(Svg, NestedTransformsCompose) {
+  Art a = read_ok(R"~(<g transform="translate(10 20)"><g transform="scale(2)"><line x1="1" y1="1" x2="2" y2="1"/></g></g>)~");
+  expect_near(a.curves[0].segments[0].start(), {12, 22});
+  expect_near(a.curves[0].segments[0].end(), {14, 22});
+  a = read_ok(R"~(<line transform="rotate(90 10 10)" x1="20" y1="10" x2="10" y2="10"/>)~");
+  expect_near(a.curves[0].segments[0].start(), {10, 20}, 1e-12);
+  a = read_ok(R"~(<line transform="matrix(1,0,0,1,5,6) skewX(45)" x1="0" y1="10" x2="0" y2="0"/>)~");
+  expect_near(a.curves[0].segments[0].start(), {15, 16}, 1e-12);
+  a = read_ok(R"~(<line transform="skewY(45)" x1="10" y1="0" x2="0" y2="0"/>)~");
+  expect_near(a.curves[0].segments[0].start(), {10, 10}, 1e-12);
+  a = read_ok(R"~(<line transform="translate(5) scale(2,3)" x1="1" y1="1" x2="0" y2="0"/>)~");
+  expect_near(a.curves[0].segments[0].start(), {7, 3});
+  a = read_ok(R"~(<line transform="rotate(1 2)" x1="1" y1="1" x2="0" y2="0"/>)~");
+  EXPECT_TRUE(has_warning(a, "invalid-attribute", "transform"));
+}
+
+TEST(Svg, PaintFromAttributesStyleAndInheritance) {
+  Art a = read_ok(R"~(<g fill="red" stroke="#00f" style="color:green">
+      <path d="M0 0 L1 0 L1 1 Z"/>
+      <path style="fill: none; stroke: currentColor" fill="blue" d="M0 0 L2 0"/>
+      <path fill="rgb(255, 128, 0)" stroke="none" d="M0 0 L3 0 L3 3 Z"/>
+      <path fill="#abc" fill-rule="evenodd" d="M0 0 L4 0 L4 4 Z"/>
+      <path fill="transparent" stroke="mediumseagreen" d="M0 0 L5 0"/>
+    </g>)~");
+  ASSERT_EQ(a.shapes.size(), 5u);
+  EXPECT_EQ(a.shapes[0].style.fill, (Color{255, 0, 0, 255}));
+  EXPECT_EQ(a.shapes[0].style.stroke, (Color{0, 0, 255, 255}));
+  EXPECT_FALSE(a.shapes[1].style.fill);
+  EXPECT_EQ(a.shapes[1].style.stroke, (Color{0, 128, 0, 255}));
+  EXPECT_EQ(a.shapes[2].style.fill, (Color{255, 128, 0, 255}));
+  EXPECT_FALSE(a.shapes[2].style.stroke);
+  EXPECT_EQ(a.shapes[3].style.fill, (Color{0xaa, 0xbb, 0xcc, 255}));
+  EXPECT_EQ(a.shapes[3].style.fill_rule, FillRule::EvenOdd);
+  EXPECT_EQ(a.shapes[4].style.fill->a, 0);
+  EXPECT_EQ(a.shapes[4].style.stroke, (Color{0x3c, 0xb3, 0x71, 255}));
+  // SVG defaults: black fill, no stroke.
+  a = read_ok(R"~(<rect width="1" height="1"/>)~");
+  EXPECT_EQ(a.shapes[0].style.fill, (Color{0, 0, 0, 255}));
+  EXPECT_FALSE(a.shapes[0].style.stroke);
+}
+
+TEST(Svg, BasicShapes) {
+  Art a = read_ok(R"~(<rect x="10" y="10" width="30" height="20"/>
+      <rect x="10" y="10" width="30" height="20" rx="5"/>
+      <circle cx="50" cy="50" r="10"/>
+      <ellipse cx="50" cy="50" rx="20" ry="10"/>
+      <polygon points="0,0 10,0 10,10"/>
+      <polyline points="0 0 10 0 10 10 5"/>
+      <circle r="-1"/><rect width="0" height="5"/>)~");
+  ASSERT_EQ(a.curves.size(), 6u);
+  EXPECT_EQ(a.curves[0].segments.size(), 4u);
+  EXPECT_TRUE(a.curves[0].closed);
+  // Rounded rect: 4 lines + 4 corner arcs; all points within the box.
+  EXPECT_EQ(a.curves[1].segments.front().start(), (Point{15, 10}));
+  EXPECT_GE(a.curves[1].segments.size(), 8u);
+  for (const auto& s : a.curves[1].segments)
+    for (double t : {0.0, 0.5}) {
+      const Point p = eval(s, t);
+      EXPECT_TRUE(p.x >= 10 - 1e-9 && p.x <= 40 + 1e-9 && p.y >= 10 - 1e-9 && p.y <= 30 + 1e-9);
+    }
+  for (const auto& s : a.curves[2].segments)
+    for (double t : {0.0, 0.25, 0.5}) EXPECT_NEAR(distance(eval(s, t), {50, 50}), 10, 1e-4);
+  EXPECT_EQ(a.curves[2].segments.front().start(), (Point{60, 50}));
+  for (const auto& s : a.curves[3].segments) {
+    const Point p = eval(s, 0.5);
+    EXPECT_NEAR(std::pow((p.x - 50) / 20, 2) + std::pow((p.y - 50) / 10, 2), 1, 1e-4);
+  }
+  EXPECT_TRUE(a.curves[4].closed);
+  EXPECT_EQ(a.curves[4].segments.size(), 3u);
+  EXPECT_FALSE(a.curves[5].closed);
+  EXPECT_EQ(a.curves[5].segments.size(), 2u);
+  EXPECT_TRUE(has_warning(a, "path-data", "odd number"));
+  EXPECT_TRUE(has_warning(a, "invalid-attribute", "negative"));
+}
+
+TEST(Svg, CurveIdsAreStable) {
+  Art a = read_ok(R"~(<path id="leaf" d="M0 0 L1 0 M5 5 L6 6"/><g><path d="M0 0 L1 1"/><path d="M0 0 L2 2"/></g>
+                    <path id="dup" d="M0 0 L1 0"/><path id="dup" d="M0 0 L3 0"/>)~");
+  ASSERT_EQ(a.curves.size(), 6u);
+  EXPECT_EQ(a.curves[0].id, "leaf#0");
+  EXPECT_EQ(a.curves[1].id, "leaf#1");
+  EXPECT_EQ(a.curves[2].id, "svg/g[1]/path[1]#0");
+  EXPECT_EQ(a.curves[3].id, "svg/g[1]/path[2]#0");
+  EXPECT_EQ(a.curves[4].id, "svg/path[2]#0");
+  EXPECT_EQ(a.curves[5].id, "svg/path[3]#0");
+  EXPECT_TRUE(has_warning(a, "duplicate-id"));
+  // Re-reading gives the same ids.
+  Art b = read_ok(R"~(<path id="leaf" d="M0 0 L1 0 M5 5 L6 6"/><g><path d="M0 0 L1 1"/><path d="M0 0 L2 2"/></g>
+                    <path id="dup" d="M0 0 L1 0"/><path id="dup" d="M0 0 L3 0"/>)~");
+  for (std::size_t i = 0; i < a.curves.size(); ++i) EXPECT_EQ(a.curves[i].id, b.curves[i].id);
+}
+
+TEST(Svg, UseInstancesDefsWithOffsetAndRefusesCycles) {
+  Art a = read_ok(R"~(<defs><path id="tri" d="M0 0 L10 0 L0 10 Z"/></defs>
+      <use id="u1" href="#tri" x="20" y="5" fill="red"/>
+      <use xlink:href="#tri" xmlns:xlink="http://www.w3.org/1999/xlink" transform="translate(50 0)"/>
+      <g id="loop"><use href="#loop"/></g>
+      <use id="self" href="#self"/>)~");
+  ASSERT_EQ(a.curves.size(), 2u);
+  EXPECT_EQ(a.curves[0].segments[0].start(), (Point{20, 5}));
+  EXPECT_EQ(a.curves[0].id, "u1>tri#0");
+  EXPECT_EQ(a.shapes[0].style.fill, (Color{255, 0, 0, 255}));
+  EXPECT_EQ(a.curves[1].segments[0].start(), (Point{50, 0}));
+  EXPECT_TRUE(has_warning(a, "use-cycle"));
+}
+
+TEST(Svg, SymbolWithViewBoxThroughUse) {
+  Art a = read_ok(R"~(<symbol id="s" viewBox="0 0 10 10"><line x1="0" y1="0" x2="10" y2="10"/></symbol>
+                    <use href="#s" x="10" y="10" width="20" height="20"/>)~");
+  ASSERT_EQ(a.curves.size(), 1u);
+  expect_near(a.curves[0].segments[0].start(), {10, 10});
+  expect_near(a.curves[0].segments[0].end(), {30, 30});
+}
+
+TEST(Svg, SkippedContentIsNamedInWarnings) {
+  Art a = read_ok(R"~(<text>hello</text><text>again</text><image href="x.png"/>
+      <path d="M0 0 L1 1" clip-path="url(#c)"/><g display="none"><path d="M0 0 L5 5"/></g>
+      <foo:bar xmlns:foo="urn:x"/><marker id="m"/><style>path{fill:red}</style>)~");
+  EXPECT_EQ(a.curves.size(), 1u);
+  EXPECT_TRUE(has_warning(a, "skipped-element", "<text>"));
+  EXPECT_TRUE(has_warning(a, "skipped-element", "(2 times)"));
+  EXPECT_TRUE(has_warning(a, "skipped-element", "<image>"));
+  EXPECT_TRUE(has_warning(a, "skipped-element", "<style>"));
+  EXPECT_TRUE(has_warning(a, "ignored-attribute", "clip-path"));
+}
+
+TEST(Svg, MalformedPathDataKeepsThePrefixAndWarnsWithPosition) {
+  Art a = read_ok("<path d=\"M0 0 L10 0 L10 10 L x\"/>");
+  ASSERT_EQ(a.curves.size(), 1u);
+  EXPECT_EQ(a.curves[0].segments.size(), 2u);
+  ASSERT_TRUE(has_warning(a, "path-data", "offset 20"));
+  EXPECT_GT(a.warnings[0].where.line, 0);
+}
+
+TEST(Svg, ClosedCurvesEndExactlyAtTheirStartAfterTransforms) {
+  Art a = read_ok(R"~(<g transform="rotate(33.3) scale(0.7)"><path d="M0.1 0.2 C 5 0 5 5 0.3 4 Z"/><circle cx="3.3" cy="1.1" r="2.7"/></g>)~");
+  for (const auto& c : a.curves) {
+    ASSERT_TRUE(c.closed);
+    EXPECT_EQ(c.segments.back().end(), c.segments.front().start());
+    for (std::size_t k = 1; k < c.segments.size(); ++k) EXPECT_EQ(c.segments[k - 1].end(), c.segments[k].start());
+  }
+}
+
+TEST(Svg, BadXmlIsAParseErrorWithLineAndColumn) {
+  auto r = read_svg("<svg xmlns=\"http://www.w3.org/2000/svg\">\n  <path d=\"M0 0\">\n</svg>");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::Parse);
+  EXPECT_EQ(r.error().where.line, 3);
+  EXPECT_GT(r.error().where.column, 0);
+  r = read_svg("");
+  ASSERT_FALSE(r);
+  r = read_svg("<html><body/></html>");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::InvalidInput);
+}
+
+TEST(Svg, OutOfRangeAndNonFiniteCoordinatesAreRejected) {
+  auto r = read_svg(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="10mm" height="10mm" viewBox="0 0 10 10"><path d="M0 0 L1e300 0"/></svg>)~");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::InvalidInput);
+  EXPECT_EQ(r.error().where.element, "svg/path[1]");
+  r = read_svg(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="10mm" height="10mm" viewBox="0 0 10 10"><g transform="scale(1e200)"><g transform="scale(1e200)"><path d="M0 0 L1 0"/></g></g></svg>)~");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::InvalidInput);
+}
+
+TEST(Svg, EntityBombsAreNotExpanded) {
+  std::string doc = "<?xml version=\"1.0\"?>\n<!DOCTYPE svg [\n<!ENTITY a \"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\">\n";
+  for (char c = 'b'; c <= 'k'; ++c) {
+    doc += std::string("<!ENTITY ") + c + " \"";
+    for (int i = 0; i < 10; ++i) doc += std::string("&") + static_cast<char>(c - 1) + ";";
+    doc += "\">\n";
+  }
+  doc += "]>\n<svg xmlns=\"http://www.w3.org/2000/svg\"><desc>&k;</desc><path d=\"M0 0 L1 1\"/></svg>";
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = read_svg(doc);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(r) << r.error().describe();
+  EXPECT_EQ(r->curves.size(), 1u);
+  EXPECT_LT(s, 5.0);  // a limit on runaway expansion, not a performance assertion
+  bool warned = false;
+  for (const auto& w : r->warnings) warned |= w.code == "entities-not-expanded";
+  EXPECT_TRUE(warned);
+}
+
+TEST(Svg, LimitsAreEnforced) {
+  SvgOptions o;
+  o.max_elements = 50;
+  std::string many = "<svg xmlns=\"http://www.w3.org/2000/svg\">";
+  for (int i = 0; i < 100; ++i) many += "<path d=\"M0 0 L1 1\"/>";
+  many += "</svg>";
+  auto r = read_svg(many, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  // Exponential <use> expansion: 10 levels of 10 uses each would be 10^10 instances.
+  std::string bomb = "<svg xmlns=\"http://www.w3.org/2000/svg\"><defs><path id=\"l0\" d=\"M0 0 L1 1\"/>";
+  for (int k = 1; k <= 10; ++k) {
+    bomb += "<g id=\"l" + std::to_string(k) + "\">";
+    for (int i = 0; i < 10; ++i) bomb += "<use href=\"#l" + std::to_string(k - 1) + "\"/>";
+    bomb += "</g>";
+  }
+  bomb += "</defs><use href=\"#l10\"/></svg>";
+  o.max_elements = 100000;
+  r = read_svg(bomb, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  // Deep nesting.
+  std::string deep = "<svg xmlns=\"http://www.w3.org/2000/svg\">";
+  for (int i = 0; i < 300; ++i) deep += "<g>";
+  deep += "<path d=\"M0 0 L1 1\"/>";
+  for (int i = 0; i < 300; ++i) deep += "</g>";
+  deep += "</svg>";
+  r = read_svg(deep);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  o = SvgOptions{};
+  o.max_bytes = 10;
+  r = read_svg(many, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  o = SvgOptions{};
+  o.max_segments = 10;
+  r = read_svg(many, o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+}
+
+TEST(Svg, ArcToleranceHoldsAfterScaling) {
+  // A circle of radius 1 user unit scaled to 1000 mm: arcs must meet the tolerance in mm.
+  SvgOptions o;
+  o.arc_tolerance_mm = 1e-4;
+  auto r = read_svg(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="10mm" height="10mm" viewBox="0 0 10 10"><circle transform="scale(1000)" r="1"/></svg>)~", o);
+  ASSERT_TRUE(r);
+  double worst = 0;
+  for (const auto& s : r->curves[0].segments)
+    for (int k = 0; k <= 50; ++k) worst = std::max(worst, std::abs(distance(eval(s, k / 50.0), {0, 0}) - 1000));
+  EXPECT_LE(worst, 1e-4);
+}
+
+}  // namespace
+}  // namespace kerf
