@@ -109,17 +109,74 @@ constexpr double kPlacementFraction = 0.97;
 // Cubics are placed via quadratic approximations with this share of the tolerance.
 constexpr double kCubicToQuadFraction = 0.1;
 
+// Rounding allowance of the bound computation for a segment (docs/flatten.md, "Rounding").
+double rounding_margin(const Segment& s) { return 32 * kEps * max_abs_coordinate(s); }
+
+// The bound for the chord from a = eval(s, t0) to b = eval(s, t1), given those points.
+// `tolerance_hint`: when a cheap upper bound already meets it, that bound is returned instead of
+// the exact range (the result is an upper bound either way).
+double chord_bound(const Segment& s, double t0, Point a, double t1, Point b, double margin,
+                   double tolerance_hint = 0) {
+  if (s.kind == SegmentKind::Line) return margin;
+  const int n = s.degree();
+  // Control points of s restricted to [t0, t1], from the end points and end derivatives (the
+  // hodograph form of the sub-curve): q1 = a + h B'(t0) / n, q_{n-1} = b - h B'(t1) / n.
+  const double h = (t1 - t0) / n;
+  Point q[4];
+  q[0] = a;
+  q[n] = b;
+  q[1] = a + h * derivative(s, t0);
+  if (n == 3) q[2] = b - h * derivative(s, t1);
+  const Vec2 d = b - a;
+  const double len = std::sqrt(dot(d, d));
+  if (len == 0 || len < 1e-9 * std::max(std::abs(a.x), std::abs(a.y))) {
+    double m = 0;
+    for (int i = 1; i <= n; ++i) m = std::max(m, distance(q[i], a));
+    return m + len + margin;
+  }
+  const Vec2 u{d.x / len, d.y / len};  // not (1 / len) * d: 1 / len overflows for subnormal chords
+  double perp[4], along[4];
+  bool inside = true;  // projection of the control polygon within the chord
+  for (int i = 0; i <= n; ++i) {
+    perp[i] = cross(u, q[i] - a);
+    along[i] = dot(u, q[i] - a);
+    inside = inside && along[i] >= 0 && along[i] <= len;
+  }
+  // Over [0, 1] the sub-curve's signed distance from the chord's line and its projection onto
+  // the line are Bernstein polynomials with these coefficients; their exact ranges bound the
+  // distance from the curve to the chord segment (docs/flatten.md).
+  double max_perp;
+  // Cheap bound first: with perp[0] = 0, |d(u)| = |3u(1-u)((1-u)c1 + u c2) + u^3 c3| is at most
+  // (3/4) max(|c1|, |c2|) + |c3| (quads: |c1|/2 + |c2|); it is exact for symmetric arcs, which
+  // most short chords of smooth curves are, and the exact range is computed only when needed.
+  const double cheap = n == 3 ? 0.75 * std::max(std::abs(perp[1]), std::abs(perp[2])) + std::abs(perp[3])
+                              : 0.5 * std::abs(perp[1]) + std::abs(perp[2]);
+  if (inside && cheap + margin <= tolerance_hint) {
+    max_perp = cheap;
+  } else {
+    const Range pr = bernstein_range(perp, n);
+    max_perp = std::max(-pr.lo, pr.hi);
+  }
+  if (inside) return max_perp + margin;  // convex hull: the projection stays on the chord
+  const Range ar = bernstein_range(along, n);
+  const double overshoot = std::max({0.0, -ar.lo, ar.hi - len});
+  return std::sqrt(max_perp * max_perp + overshoot * overshoot) + margin;
+}
+
 struct Emitter {
   const Segment& s;
   double tol;
   std::vector<Point>& points;
   std::vector<double>& ts;
+  double margin = rounding_margin(s);
   double t_prev = 0;
+  Point p_prev = s.start();
 
   void chord_to(double t, int depth = 0) {
     if (!(t > t_prev)) return;
+    const Point p = eval(s, t);
     // Written so that a NaN bound counts as a failure, never as a pass.
-    if (depth < 48 && !(chord_deviation_bound(s, t_prev, t) <= tol)) {
+    if (depth < 48 && !(chord_bound(s, t_prev, p_prev, t, p, margin, tol) <= tol)) {
       const double mid = 0.5 * (t_prev + t);
       if (mid > t_prev && mid < t) {
         chord_to(mid, depth + 1);
@@ -127,47 +184,17 @@ struct Emitter {
         return;
       }
     }
-    points.push_back(eval(s, t));
+    points.push_back(p);
     ts.push_back(t);
     t_prev = t;
+    p_prev = p;
   }
 };
 
 }  // namespace
 
 double chord_deviation_bound(const Segment& s, double t0, double t1) {
-  const double rounding = 32 * kEps * max_abs_coordinate(s);
-  if (s.kind == SegmentKind::Line) return rounding;
-  const Point a = eval(s, t0), b = eval(s, t1);
-  const Segment sub = subsegment(s, t0, t1);
-  const int n = s.degree();
-  // The sub-curve with its end points replaced by the emitted vertices a and b.
-  Point q[4];
-  q[0] = a;
-  for (int i = 1; i < n; ++i) q[i] = sub.p[i];
-  q[n] = b;
-  const Vec2 d = b - a;
-  const double len = length(d);
-  if (len == 0 || len < 1e-9 * std::max(std::abs(a.x), std::abs(a.y))) {
-    double m = 0;
-    for (int i = 1; i <= n; ++i) m = std::max(m, distance(q[i], a));
-    return m + len + rounding;
-  }
-  const Vec2 u{d.x / len, d.y / len};  // not (1 / len) * d: 1 / len overflows for subnormal chords
-  double perp[4], along[4];
-  for (int i = 0; i <= n; ++i) {
-    perp[i] = cross(u, q[i] - a);
-    along[i] = dot(u, q[i] - a);
-  }
-  // Over [0, 1] the sub-curve's signed distance from the chord's line and its projection onto
-  // the line are Bernstein polynomials with these coefficients; their exact ranges bound the
-  // distance from the curve to the chord segment (docs/flatten.md).
-  const Range pr = bernstein_range(perp, n);
-  const double max_perp = std::max(-pr.lo, pr.hi);
-  const Range ar = bernstein_range(along, n);
-  const double overshoot = std::max({0.0, -ar.lo, ar.hi - len});
-  const double dev = overshoot > 0 ? std::hypot(max_perp, overshoot) : max_perp;
-  return dev + rounding;
+  return chord_bound(s, t0, eval(s, t0), t1, eval(s, t1), rounding_margin(s));
 }
 
 void flatten_segment(const Segment& s, double tolerance, std::vector<Point>& points,
