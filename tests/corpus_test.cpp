@@ -107,6 +107,7 @@ TEST(Corpus, FlatteningContractHoldsOnEveryCurve) {
     EXPECT_LE(worst, tol);
     EXPECT_GT(worst, 0.3 * tol);  // not vacuous: the tolerance is actually used
   }
+  std::cout << "  corpus flatten: " << chords << " chords checked\n";
   EXPECT_GT(chords, 100000u);
 }
 
