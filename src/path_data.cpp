@@ -107,6 +107,15 @@ class Parser {
     while (true) {
       skip_ws();
       if (at_end()) break;
+      if (s_[i_] == ',' && cmd != 0 && cmd != 'Z' && cmd != 'z') {
+        // A comma may separate repetitions of a command's coordinates ("c1,2,3,4,5,6,7,8,...").
+        ++i_;
+        skip_ws();
+        if (at_end() || !starts_number(s_[i_])) {
+          fail("expected a number after ','");
+          return std::move(out_);
+        }
+      }
       const char c = s_[i_];
       if (is_command(c)) {
         cmd = c;

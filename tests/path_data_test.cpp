@@ -34,6 +34,16 @@ TEST(PathData, PackedNumbersSignsAndExponents) {
   EXPECT_EQ(t[0].end(), (Point{5, -0.5}));
 }
 
+TEST(PathData, CommasMaySeparateRepeatedCoordinateSets) {
+  const auto s = all_segments(parse_ok("m0,0c1,1,2,1,3,0,1,-1,2,-1,3,0l1,1,1,1"));
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_EQ(s[1], Segment::cubic({3, 0}, {4, -1}, {5, -1}, {6, 0}));
+  EXPECT_EQ(s[3].end(), (Point{8, 2}));
+  EXPECT_TRUE(parse_path_data("M0 0 L1 1,").error);
+  EXPECT_TRUE(parse_path_data("M0 0 L1 1,,2 2").error);
+  EXPECT_TRUE(parse_path_data("M0 0 Z,").error);
+}
+
 TEST(PathData, ImplicitRepeatsAfterMovetoAreLinetos) {
   const auto pd = parse_ok("M0 0 10 0 10 10m5 5 1 1 1 1");
   ASSERT_EQ(pd.subpaths.size(), 2u);
