@@ -6,6 +6,7 @@ option(KERF_BUILD_TESTS "Build the unit tests" ON)
 option(KERF_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(KERF_BUILD_FUZZERS "Build the fuzz targets (libFuzzer under clang, replay mains otherwise)" ON)
 option(KERF_BUILD_APPS "Build the kerf command-line tool" ON)
+option(KERF_LIBFUZZER "Link fuzz targets with libFuzzer and instrument the library (clang only)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -40,6 +41,9 @@ target_compile_features(kerf PUBLIC cxx_std_20)
 target_compile_options(kerf PRIVATE -ffp-contract=off)
 target_link_libraries(kerf
   PRIVATE pugixml::pugixml $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:kerf_warnings>)
+if(KERF_LIBFUZZER)
+  target_compile_options(kerf PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
+endif()
 set_target_properties(kerf PROPERTIES VERSION ${PROJECT_VERSION} POSITION_INDEPENDENT_CODE ON)
 
 if(KERF_BUILD_APPS)

@@ -2,7 +2,6 @@
 # Each target defines LLVMFuzzerTestOneInput. Under clang with KERF_LIBFUZZER=ON it links
 # libFuzzer; otherwise it links replay_main.cpp, which feeds it the seed corpus under ctest so
 # the targets never rot.
-option(KERF_LIBFUZZER "Link fuzz targets with libFuzzer (clang only)" OFF)
 
 set(KERF_FUZZ_TARGETS svg path_data flatten)
 foreach(name IN LISTS KERF_FUZZ_TARGETS)

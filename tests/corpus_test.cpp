@@ -57,8 +57,9 @@ TEST(Corpus, EverySvgReadsOrFailsWithAClearError) {
     curves += a->curves.size();
     warnings += a->warnings.size();
     // Real-world files (everything but the parser conformance sets) have valid path data.
-    if (f.find("/parser-") == std::string::npos)
+    if (f.find("/parser-") == std::string::npos) {
       for (const auto& w : a->warnings) EXPECT_NE(w.code, "path-data") << f << ": " << w.message;
+    }
     for (const auto& c : a->curves) {
       ASSERT_FALSE(c.segments.empty()) << f;
       for (std::size_t k = 1; k < c.segments.size(); ++k) ASSERT_EQ(c.segments[k - 1].end(), c.segments[k].start()) << f;
