@@ -20,5 +20,6 @@ if(KERF_BUILD_TESTS AND NOT KERF_LIBFUZZER)
             ${KERF_CORPUS_DIR}/lineart-stroke-icons ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
   add_test(NAME fuzz.svg.replay COMMAND svg_fuzz ${seeds})
   add_test(NAME fuzz.path_data.replay COMMAND path_data_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
+  # tests/data/regressions holds every input a fuzzer ever failed on; all targets replay it.
   add_test(NAME fuzz.flatten.replay COMMAND flatten_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
 endif()

@@ -51,6 +51,13 @@ void append_arc(Point from, double rx, double ry, double x_axis_rotation_deg, bo
   if (!sweep && dtheta > 0) dtheta -= kTwoPi;
   if (sweep && dtheta < 0) dtheta += kTwoPi;
 
+  if (!(std::isfinite(cx) && std::isfinite(cy) && std::isfinite(rx) && std::isfinite(ry) &&
+        std::isfinite(theta1) && std::isfinite(dtheta))) {
+    // Only for coordinates near the double range (overflow above); such a document is rejected
+    // later as out of range, so a line keeps the data well-defined without inventing a shape.
+    out.push_back(Segment::line(from, to));
+    return;
+  }
   // Pieces: the radial error of one cubic over angle θ on a unit circle is
   // (2/27) sin^6(θ/4) / cos^2(θ/4); scaled by the larger radius it bounds the distance to the
   // ellipse (the ellipse is an affine image of the circle that stretches no length by more).

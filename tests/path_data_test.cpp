@@ -157,6 +157,13 @@ TEST(PathData, ArcsStayWithinTheirTolerance) {
   }
 }
 
+TEST(PathData, ArcsNearTheDoubleRangeStayFinite) {  // fuzzer finding: overflow to NaN
+  const PathData pd = parse_path_data("M0 0a5 5 0 10308 1e308");
+  for (const auto& sp : pd.subpaths)
+    for (const auto& s : sp.segments)
+      for (int i = 0; i <= s.degree(); ++i) EXPECT_TRUE(is_finite(s.p[i]));
+}
+
 TEST(PathData, OutOfRangeRadiiAreScaledUp) {
   std::vector<Segment> out;
   append_arc({0, 0}, 1, 1, 0, false, true, {10, 0}, 1e-6, out);  // radius too small: becomes 5
