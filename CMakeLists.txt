@@ -31,7 +31,10 @@ add_library(kerf
   src/flatten.cpp
   src/report.cpp
   src/preview.cpp
-  src/file.cpp)
+  src/file.cpp
+  src/planar_map.cpp
+  src/sanitize.cpp
+  src/pieces.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

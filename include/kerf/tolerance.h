@@ -26,6 +26,12 @@ inline constexpr double kDefaultArcToleranceMm = 1e-4;
 /// (docs/robustness.md).
 inline constexpr double kMaxCoordinateMm = 1048576.0;  // 2^20
 
+/// Grid step of the planar map, in mm (2^-20 mm, about 1 nm). Polyline vertices and crossings
+/// are snap-rounded to it, moving them by at most quantum·√2/2 ≈ 0.7 nm; on this grid every
+/// coordinate within kMaxCoordinateMm is an integer below 2^40, so exact predicates fit in 128-bit
+/// integers (docs/planar_map.md).
+inline constexpr double kGridQuantumMm = 1.0 / 1048576.0;
+
 /// Input limits for the SVG reader; each is a LimitExceeded error when passed.
 inline constexpr std::size_t kMaxSvgBytes = 64u << 20;        ///< 64 MiB of SVG text
 inline constexpr std::size_t kMaxSvgElements = 1'000'000;     ///< XML elements in the document

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+/// \file sanitize.h
+/// Cleaning a planar map under explicit, physical thresholds: dangling edges (tails, overshoots,
+/// open strokes that enclose nothing) are removed, and faces below a minimum area or mean width
+/// are merged into a neighbour. Every removal is reported.
+
+#include <kerf/geometry.h>
+#include <kerf/planar_map.h>
+
+#include <string>
+#include <vector>
+
+namespace kerf {
+
+/// Thresholds for `sanitize`; 0 disables a rule.
+struct SanitizeOptions {
+  /// Faces with area below this (mm²) are merged into the neighbour sharing the longest boundary.
+  double min_area_mm2 = 0;
+  /// Faces whose mean width 2·area/perimeter is below this (mm) are merged the same way. For a
+  /// sliver of width w and length L the measure is w·L/(L + w) ≈ w.
+  double min_width_mm = 0;
+};
+
+/// One thing `sanitize` removed.
+struct Removal {
+  std::string kind;  ///< "dangling-edges", "small-piece" or "thin-piece"
+  Point at;          ///< a vertex of the removed item, in mm
+  double size = 0;   ///< length (mm) for edges, area (mm²) for pieces
+  double width = 0;  ///< mean width (mm) for pieces
+  bool merged = false;  ///< pieces: merged into a neighbouring piece (else dropped to the outside)
+  std::vector<std::uint32_t> curves;  ///< art curves involved (indices into Art::curves)
+};
+
+/// Result of `sanitize`.
+struct Sanitized {
+  PlanarMap map;
+  std::vector<Removal> removed;
+};
+
+/// Removes dangling edges (both sides on the same face) and merges small or thin faces, repeating
+/// until none is left. Faces only grow, so the loop ends after at most as many rounds as faces.
+Sanitized sanitize(PlanarMap map, const SanitizeOptions& options = {});
+
+}  // namespace kerf

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/pieces.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace kerf {
+namespace {
+
+// Splits a face boundary cycle at repeated vertices into simple cycles (a boundary may touch
+// itself at a vertex, e.g. where a hole touches the outer boundary). Linear time.
+std::vector<std::vector<HalfEdge>> split_simple(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
+  std::vector<std::vector<HalfEdge>> out;
+  std::vector<HalfEdge> stack;
+  std::unordered_map<std::uint32_t, std::size_t> at;  // vertex -> position in stack
+  for (HalfEdge h : cycle) {
+    const std::uint32_t v = map.from(h);
+    auto it = at.find(v);
+    if (it != at.end()) {
+      const std::size_t k = it->second;
+      std::vector<HalfEdge> loop(stack.begin() + static_cast<std::ptrdiff_t>(k), stack.end());
+      for (std::size_t i = k; i < stack.size(); ++i) at.erase(map.from(stack[i]));
+      stack.resize(k);
+      if (loop.size() >= 3) out.push_back(std::move(loop));
+    }
+    at[v] = stack.size();
+    stack.push_back(h);
+  }
+  if (stack.size() >= 3) out.push_back(std::move(stack));
+  return out;
+}
+
+// Winding number of p with respect to a closed polygon (an open polyline is closed implicitly).
+int winding(const std::vector<Point>& ring, Point p) {
+  int w = 0;
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point a = ring[i], b = ring[(i + 1) % n];
+    if (a.y <= p.y) {
+      if (b.y > p.y && cross(b - a, p - a) > 0) ++w;
+    } else if (b.y <= p.y && cross(b - a, p - a) < 0) {
+      --w;
+    }
+  }
+  return w;
+}
+
+bool in_ring(const std::vector<Point>& ring, Point p) { return winding(ring, p) != 0; }
+
+// A point strictly inside the piece (inside its outer ring, outside its holes), found by stepping
+// inwards from edge midpoints; used only to decide fill, which is not topology.
+Point interior_point(const Piece& pc) {
+  const auto& r = pc.outer;
+  for (double frac : {0.25, 0.05, 0.01, 1e-3, 1e-5}) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const Point a = r[i], b = r[(i + 1) % r.size()];
+      const Vec2 d = b - a;
+      const double len = length(d);
+      if (len == 0) continue;
+      const Vec2 inward{-d.y / len, d.x / len};  // left of a CCW edge
+      const Point p = midpoint(a, b) + (frac * len) * inward;
+      if (!in_ring(r, p)) continue;
+      bool in_hole = false;
+      for (const auto& h : pc.holes) in_hole = in_hole || in_ring(h, p);
+      if (!in_hole) return p;
+    }
+  }
+  return r.front();
+}
+
+}  // namespace
+
+double ring_area(const std::vector<Point>& ring) {
+  double a = 0;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) a += cross(Vec2{ring[i].x, ring[i].y}, Vec2{ring[(i + 1) % n].x, ring[(i + 1) % n].y});
+  return 0.5 * a;
+}
+
+std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
+                                  const PieceOptions& options) {
+  std::vector<Piece> pieces;
+  for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
+    const MapFace& face = map.faces[f];
+    Piece pc;
+    pc.face = f;
+    // Rings as half-edge walks; split at pinch vertices into simple rings.
+    std::vector<std::vector<HalfEdge>> rings;
+    for (std::size_t ci = 0; ci < face.cycles.size(); ++ci) {
+      for (auto& loop : split_simple(map, face.cycles[ci])) rings.push_back(std::move(loop));
+    }
+    // The outer ring is the one ring with positive area.
+    std::vector<double> areas;
+    for (const auto& r : rings) areas.push_back(cycle_area(map, r));
+    const auto outer = static_cast<std::size_t>(std::max_element(areas.begin(), areas.end()) - areas.begin());
+    if (rings.empty() || areas[outer] <= 0) continue;
+    std::rotate(rings.begin(), rings.begin() + static_cast<std::ptrdiff_t>(outer), rings.begin() + static_cast<std::ptrdiff_t>(outer) + 1);
+    std::rotate(areas.begin(), areas.begin() + static_cast<std::ptrdiff_t>(outer), areas.begin() + static_cast<std::ptrdiff_t>(outer) + 1);
+    for (std::uint32_t ri = 0; ri < rings.size(); ++ri) {
+      std::vector<Point> pts;
+      for (HalfEdge h : rings[ri]) pts.push_back(map.vertices[map.from(h)]);
+      if (ri == 0) pc.outer = std::move(pts);
+      else pc.holes.push_back(std::move(pts));
+      pc.area += areas[ri];
+      // Runs: consecutive half-edges along one curve with continuous parameters.
+      std::vector<Run> runs;
+      const auto n = static_cast<std::uint32_t>(rings[ri].size());
+      for (std::uint32_t k = 0; k < n; ++k) {
+        const HalfEdge h = rings[ri][k];
+        const EdgeSource& s = map.edges[h >> 1].sources.front();
+        const double a = h & 1 ? s.t1 : s.t0, b = h & 1 ? s.t0 : s.t1;
+        if (!runs.empty() && runs.back().curve == s.curve && std::abs(runs.back().t1 - a) <= 1e-9 &&
+            (runs.back().t1 - runs.back().t0 >= 0) == (b - a >= 0)) {
+          runs.back().t1 = b;
+          ++runs.back().vertex_count;
+        } else {
+          runs.push_back({ri, s.curve, a, b, k, 2});
+        }
+      }
+      if (runs.size() > 1 && runs.front().curve == runs.back().curve &&
+          std::abs(runs.back().t1 - runs.front().t0) <= 1e-9 &&
+          (runs.back().t1 - runs.back().t0 >= 0) == (runs.front().t1 - runs.front().t0 >= 0)) {
+        runs.back().t1 = runs.front().t1;
+        runs.back().vertex_count += runs.front().vertex_count - 1;
+        runs.erase(runs.begin());
+      }
+      for (const Run& r : runs) pc.curves.push_back(r.curve);
+      pc.runs.insert(pc.runs.end(), runs.begin(), runs.end());
+    }
+    std::sort(pc.curves.begin(), pc.curves.end());
+    pc.curves.erase(std::unique(pc.curves.begin(), pc.curves.end()), pc.curves.end());
+    pieces.push_back(std::move(pc));
+  }
+
+  // Fill: topmost shape with a visible fill containing an interior point of the piece.
+  std::vector<int> polyline_of(art.curves.size(), -1);
+  for (std::size_t i = 0; i < lines.polylines.size(); ++i) polyline_of[lines.polylines[i].curve] = static_cast<int>(i);
+  std::vector<Box> shape_box(art.shapes.size());
+  for (std::size_t s = 0; s < art.shapes.size(); ++s)
+    for (std::uint32_t c = art.shapes[s].first_curve; c < art.shapes[s].first_curve + art.shapes[s].curve_count; ++c)
+      if (polyline_of[c] >= 0)
+        for (const Point& p : lines.polylines[static_cast<std::size_t>(polyline_of[c])].points) shape_box[s].add(p);
+  for (Piece& pc : pieces) {
+    const Point p = interior_point(pc);
+    for (std::size_t s = art.shapes.size(); s-- > 0;) {
+      const ArtShape& sh = art.shapes[s];
+      if (!sh.style.fill || sh.style.fill->a == 0 || !shape_box[s].contains(p)) continue;
+      int w = 0;
+      for (std::uint32_t c = sh.first_curve; c < sh.first_curve + sh.curve_count; ++c)
+        if (polyline_of[c] >= 0) w += winding(lines.polylines[static_cast<std::size_t>(polyline_of[c])].points, p);
+      const bool inside = sh.style.fill_rule == FillRule::EvenOdd ? (w % 2 != 0) : w != 0;
+      if (inside) {
+        pc.fill = sh.style.fill;
+        break;
+      }
+    }
+  }
+  if (options.filled_only)
+    pieces.erase(std::remove_if(pieces.begin(), pieces.end(), [](const Piece& p) { return !p.fill; }), pieces.end());
+  // Deterministic ids: by the outer ring's lowest vertex.
+  std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) {
+    auto key = [](const Piece& p) {
+      Point m = p.outer.front();
+      for (const Point& q : p.outer)
+        if (q.x < m.x || (q.x == m.x && q.y < m.y)) m = q;
+      return m;
+    };
+    const Point ka = key(a), kb = key(b);
+    if (ka.x != kb.x) return ka.x < kb.x;
+    if (ka.y != kb.y) return ka.y < kb.y;
+    return a.face < b.face;
+  });
+  for (std::uint32_t i = 0; i < pieces.size(); ++i) pieces[i].id = i + 1;
+  return pieces;
+}
+
+}  // namespace kerf

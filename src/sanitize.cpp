@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/sanitize.h>
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+
+namespace kerf {
+namespace {
+
+double edge_length(const PlanarMap& m, std::uint32_t e) {
+  return distance(m.vertices[m.edges[e].v0], m.vertices[m.edges[e].v1]);
+}
+
+void collect_curves(const MapEdge& e, std::vector<std::uint32_t>& out) {
+  for (const auto& s : e.sources) out.push_back(s.curve);
+}
+
+void sort_unique(std::vector<std::uint32_t>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+// Removes edges with the same face on both sides; reports them grouped into connected chains.
+bool remove_dangling(PlanarMap& m, std::vector<Removal>& removed) {
+  std::vector<std::uint32_t> dead;
+  for (std::uint32_t e = 0; e < m.edges.size(); ++e)
+    if (m.half_face[2 * e] == m.half_face[2 * e + 1]) dead.push_back(e);
+  if (dead.empty()) return false;
+  // Group by shared vertices.
+  std::vector<std::uint32_t> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::uint32_t e : dead) parent[find(m.edges[e].v0)] = find(m.edges[e].v1);
+  std::map<std::uint32_t, Removal> groups;
+  for (std::uint32_t e : dead) {
+    Removal& r = groups[find(m.edges[e].v0)];
+    if (r.kind.empty()) {
+      r.kind = "dangling-edges";
+      r.at = m.vertices[std::min(m.edges[e].v0, m.edges[e].v1)];
+    }
+    r.size += edge_length(m, e);
+    collect_curves(m.edges[e], r.curves);
+  }
+  for (auto& [k, r] : groups) {
+    sort_unique(r.curves);
+    removed.push_back(std::move(r));
+  }
+  std::vector<char> is_dead(m.edges.size(), 0);
+  for (std::uint32_t e : dead) is_dead[e] = 1;
+  std::vector<MapEdge> keep;
+  keep.reserve(m.edges.size() - dead.size());
+  for (std::uint32_t e = 0; e < m.edges.size(); ++e)
+    if (!is_dead[e]) keep.push_back(std::move(m.edges[e]));
+  m.edges = std::move(keep);
+  rebuild_topology(m);
+  return true;
+}
+
+// Merges faces below the thresholds into their best neighbour; returns false when none is.
+bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>& removed) {
+  const std::size_t nf = m.faces.size();
+  std::vector<double> area(nf, 0), perimeter(nf, 0);
+  for (std::size_t f = 1; f < nf; ++f) {
+    for (const auto& c : m.faces[f].cycles) {
+      area[f] += cycle_area(m, c);
+      for (HalfEdge h : c) perimeter[f] += edge_length(m, h >> 1);
+    }
+  }
+  auto width = [&](std::size_t f) { return perimeter[f] > 0 ? 2 * area[f] / perimeter[f] : 0.0; };
+  std::vector<std::uint32_t> bad;
+  for (std::uint32_t f = 1; f < nf; ++f)
+    if (area[f] < opt.min_area_mm2 || width(f) < opt.min_width_mm) bad.push_back(f);
+  if (bad.empty()) return false;
+  std::sort(bad.begin(), bad.end(), [&](std::uint32_t a, std::uint32_t b) { return area[a] < area[b] || (area[a] == area[b] && a < b); });
+  std::vector<std::uint32_t> group(nf);
+  std::iota(group.begin(), group.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (group[x] != x) x = group[x] = group[group[x]];
+    return x;
+  };
+  for (std::uint32_t f : bad) {
+    std::map<std::uint32_t, double> shared;
+    for (const auto& c : m.faces[f].cycles)
+      for (HalfEdge h : c) {
+        const std::uint32_t g = find(m.half_face[h ^ 1]);
+        if (g != find(f) && g != find(0)) shared[g] += edge_length(m, h >> 1);
+      }
+    std::uint32_t best = 0;
+    double best_len = -1;
+    for (const auto& [g, len] : shared)
+      if (len > best_len) best = g, best_len = len;
+    Removal r;
+    r.kind = area[f] < opt.min_area_mm2 ? "small-piece" : "thin-piece";
+    r.at = m.vertices[m.from(m.faces[f].cycles[0][0])];
+    r.size = area[f];
+    r.width = width(f);
+    r.merged = best != 0;
+    for (const auto& c : m.faces[f].cycles)
+      for (HalfEdge h : c) collect_curves(m.edges[h >> 1], r.curves);
+    sort_unique(r.curves);
+    removed.push_back(std::move(r));
+    group[find(f)] = find(best);  // best == 0: dropped into the outside
+  }
+  std::vector<MapEdge> keep;
+  for (std::uint32_t e = 0; e < m.edges.size(); ++e)
+    if (find(m.half_face[2 * e]) != find(m.half_face[2 * e + 1])) keep.push_back(std::move(m.edges[e]));
+  m.edges = std::move(keep);
+  rebuild_topology(m);
+  return true;
+}
+
+}  // namespace
+
+Sanitized sanitize(PlanarMap map, const SanitizeOptions& options) {
+  Sanitized out;
+  remove_dangling(map, out.removed);
+  while (merge_small(map, options, out.removed)) remove_dangling(map, out.removed);
+  out.map = std::move(map);
+  return out;
+}
+
+}  // namespace kerf
