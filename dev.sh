@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
 # kerf's one entry point for people and CI.
-#   ./dev.sh example   install missing Debian packages, build, run kerf on the bundled example
+#   ./dev.sh example   install missing Debian packages, build, run the fabrication job on the bundled example
 #   ./dev.sh test      install missing Debian packages, build, run every test (what CI runs)
 #   ./dev.sh build     install missing Debian packages and build only
 #   ./dev.sh bench     build and run the benchmarks (figures are ratios within one run)
@@ -41,7 +41,7 @@ case "${1:-example}" in
     ensure_packages
     build
     mkdir -p out
-    ./build/kerf flatten examples/fish.svg -o out/fish.json --svg out/fish.preview.svg
+    ./build/kerf fab examples/fish.svg -o out --min-area 0.5
     ;;
   test)
     ensure_packages

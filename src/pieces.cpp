@@ -71,6 +71,57 @@ Point interior_point(const Piece& pc) {
 
 }  // namespace
 
+namespace {
+
+Segment reversed(Segment s) {
+  std::reverse(s.p.begin(), s.p.begin() + s.degree() + 1);
+  return s;
+}
+
+// Segments of `c` between normalised parameters a < b.
+std::vector<Segment> curve_between(const ArtCurve& c, double a, double b) {
+  const auto n = static_cast<double>(c.segments.size());
+  auto split_at = [&](double T) {
+    const double x = std::clamp(T, 0.0, 1.0) * n;
+    const auto k = static_cast<std::size_t>(std::min(std::floor(x), n - 1));
+    return std::pair{k, x - static_cast<double>(k)};
+  };
+  const auto [k0, t0] = split_at(a);
+  const auto [k1, t1] = split_at(b);
+  std::vector<Segment> out;
+  for (std::size_t k = k0; k <= k1; ++k) {
+    const double lo = k == k0 ? t0 : 0.0, hi = k == k1 ? t1 : 1.0;
+    if (hi > lo) out.push_back(subsegment(c.segments[k], lo, hi));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art) {
+  std::vector<std::vector<Segment>> rings(1 + piece.holes.size());
+  for (const Run& r : piece.runs) {
+    const std::vector<Point>& ring = r.ring == 0 ? piece.outer : piece.holes[r.ring - 1];
+    const Point from = ring[r.first_vertex % ring.size()];
+    const Point to = ring[(r.first_vertex + r.vertex_count - 1) % ring.size()];
+    std::vector<Segment> segs;
+    if (r.t1 >= r.t0) {
+      segs = curve_between(art.curves[r.curve], r.t0, r.t1);
+    } else {
+      segs = curve_between(art.curves[r.curve], r.t1, r.t0);
+      std::reverse(segs.begin(), segs.end());
+      for (auto& s : segs) s = reversed(s);
+    }
+    if (segs.empty()) segs.push_back(Segment::line(from, to));
+    // The run's ends are the ring's vertices, so neighbouring runs share exact points.
+    segs.front().p[0] = from;
+    Segment& last = segs.back();
+    for (int i = last.degree(); i < 4; ++i) last.p[i] = to;
+    rings[r.ring].insert(rings[r.ring].end(), segs.begin(), segs.end());
+  }
+  return rings;
+}
+
 double ring_area(const std::vector<Point>& ring) {
   double a = 0;
   for (std::size_t i = 0, n = ring.size(); i < n; ++i) a += cross(Vec2{ring[i].x, ring[i].y}, Vec2{ring[(i + 1) % n].x, ring[(i + 1) % n].y});

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/preview.h>
 
+#include <kerf/pieces.h>
+
 #include "format.h"
 
 #include <algorithm>
@@ -86,6 +88,75 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines) {
     o += "</g>\n";
   }
   o += "</svg>\n";
+  return o;
+}
+
+std::string fab_svg(const FabResult& fab, bool curves) {
+  Box b;
+  for (const Piece& p : fab.pieces)
+    for (const Point& q : p.outer) b.add(q);
+  for (const Removal& r : fab.removed)
+    for (const auto& path : r.paths)
+      for (const Point& q : path) b.add(q);
+  if (b.empty()) b.add(Point{0, 0}), b.add(Point{fab.art.width_mm, fab.art.height_mm});
+  const double pad = 0.02 * std::max(b.width(), b.height()) + 1e-3;
+  const double x0 = b.min_x - pad, y0 = b.min_y - pad, w = b.width() + 2 * pad, h = b.height() + 2 * pad;
+  const double line = std::max(w, h) / 1500;
+  std::string o;
+  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
+       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(x0) + " " +
+       detail::number(y0) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
+  o += "<g id=\"pieces\" inkscape:groupmode=\"layer\" inkscape:label=\"pieces\" stroke=\"#222\" stroke-width=\"" +
+       detail::number(line) + "\" fill-rule=\"evenodd\">\n";
+  for (const Piece& p : fab.pieces) {
+    std::string d;
+    if (curves) {
+      for (const auto& ring : piece_curves(p, fab.art)) {
+        if (ring.empty()) continue;
+        d += "M";
+        append_xy(d, ring.front().start());
+        for (const Segment& s : ring) {
+          d += s.kind == SegmentKind::Line ? "L" : s.kind == SegmentKind::Quad ? "Q" : "C";
+          for (int i = 1; i <= s.degree(); ++i) {
+            if (i > 1) d += ' ';
+            append_xy(d, s.p[i]);
+          }
+        }
+        d += "Z";
+      }
+    } else {
+      auto ring_d = [&](const std::vector<Point>& r) {
+        d += "M";
+        for (std::size_t i = 0; i < r.size(); ++i) {
+          if (i) d += 'L';
+          append_xy(d, r[i]);
+        }
+        d += "Z";
+      };
+      ring_d(p.outer);
+      for (const auto& hole : p.holes) ring_d(hole);
+    }
+    std::string ids;
+    for (std::uint32_t c : p.curves) ids += (ids.empty() ? "" : " ") + escape(fab.art.curves[c].id);
+    const std::string fill = p.fill ? p.fill->hex().substr(0, 7) : "#e6e6e6";
+    o += "<path id=\"piece-" + std::to_string(p.id) + "\" data-piece=\"" + std::to_string(p.id) + "\" data-curves=\"" + ids +
+         "\" fill=\"" + fill + "\" d=\"" + d + "\"/>\n";
+  }
+  o += "</g>\n<g id=\"removed\" inkscape:groupmode=\"layer\" inkscape:label=\"removed by sanitize\" fill=\"none\" "
+       "stroke=\"#e4007c\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
+  for (const Removal& r : fab.removed) {
+    std::string d;
+    for (const auto& path : r.paths) {
+      d += "M";
+      for (std::size_t i = 0; i < path.size(); ++i) {
+        if (i) d += 'L';
+        append_xy(d, path[i]);
+      }
+    }
+    o += "<path data-kind=\"" + r.kind + "\" d=\"" + d + "\"/>\n";
+  }
+  o += "</g>\n</svg>\n";
   return o;
 }
 

@@ -88,4 +88,71 @@ std::string flatten_report_json(const Art& art, const Linework& lines) {
   return j.dump() + "\n";
 }
 
+std::string fab_report_json(const FabResult& fab) {
+  const Art& art = fab.art;
+  Json j;
+  j["units"] = "mm";
+  j["tolerance"] = fab.lines.tolerance_mm;
+  j["quantum"] = fab.map.quantum_mm;
+  Json pieces = Json::array();
+  auto ring_json = [](const std::vector<Point>& r) {
+    Json a = Json::array();
+    for (const Point& p : r) a.push_back(point_json(p));
+    return a;
+  };
+  for (const Piece& p : fab.pieces) {
+    Json jp;
+    jp["id"] = p.id;
+    jp["area"] = p.area;
+    jp["fill"] = color_json(p.fill);
+    Json curves = Json::array();
+    for (std::uint32_t c : p.curves) curves.push_back(art.curves[c].id);
+    jp["curves"] = std::move(curves);
+    jp["outer"] = ring_json(p.outer);
+    Json holes = Json::array();
+    for (const auto& h : p.holes) holes.push_back(ring_json(h));
+    jp["holes"] = std::move(holes);
+    Json runs = Json::array();
+    for (const Run& r : p.runs)
+      runs.push_back(Json{{"ring", r.ring}, {"curve", art.curves[r.curve].id}, {"t0", r.t0}, {"t1", r.t1}});
+    jp["runs"] = std::move(runs);
+    pieces.push_back(std::move(jp));
+  }
+  j["pieces"] = std::move(pieces);
+  Json removed = Json::array();
+  for (const Removal& r : fab.removed) {
+    Json jr;
+    jr["kind"] = r.kind;
+    jr["at"] = point_json(r.at);
+    jr["size"] = r.size;
+    if (r.kind != "dangling-edges") {
+      jr["width"] = r.width;
+      jr["merged"] = r.merged;
+    }
+    Json curves = Json::array();
+    for (std::uint32_t c : r.curves) curves.push_back(art.curves[c].id);
+    jr["curves"] = std::move(curves);
+    removed.push_back(std::move(jr));
+  }
+  j["removed"] = std::move(removed);
+  Json warns = Json::array();
+  for (const auto& w : art.warnings) warns.push_back(warning_json(w));
+  j["warnings"] = std::move(warns);
+  Json stats;
+  stats["curves"] = art.curves.size();
+  stats["segments"] = art.segment_count();
+  stats["polyline_vertices"] = fab.lines.vertex_count();
+  stats["crossings"] = fab.map_stats.crossings;
+  stats["vertices"] = fab.map.vertices.size();
+  stats["edges"] = fab.map.edges.size();
+  stats["faces"] = fab.map.faces.size();
+  stats["components"] = fab.map.components;
+  stats["pieces"] = fab.pieces.size();
+  Json t;
+  for (const auto& [stage, ms] : fab.timings_ms) t[stage] = ms;
+  stats["timings_ms"] = std::move(t);
+  j["stats"] = std::move(stats);
+  return j.dump() + "\n";
+}
+
 }  // namespace kerf

@@ -44,6 +44,7 @@ bool remove_dangling(PlanarMap& m, std::vector<Removal>& removed) {
     }
     r.size += edge_length(m, e);
     collect_curves(m.edges[e], r.curves);
+    r.paths.push_back({m.vertices[m.edges[e].v0], m.vertices[m.edges[e].v1]});
   }
   for (auto& [k, r] : groups) {
     sort_unique(r.curves);
@@ -102,6 +103,9 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     for (const auto& c : m.faces[f].cycles)
       for (HalfEdge h : c) collect_curves(m.edges[h >> 1], r.curves);
     sort_unique(r.curves);
+    std::vector<Point> ring;
+    for (HalfEdge h : m.faces[f].cycles[0]) ring.push_back(m.vertices[m.from(h)]);
+    r.paths.push_back(std::move(ring));
     removed.push_back(std::move(r));
     group[find(f)] = find(best);  // best == 0: dropped into the outside
   }

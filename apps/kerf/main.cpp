@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // kerf command-line tool: parses options, calls the library, prints. No geometry here.
 
+#include <kerf/fabricate.h>
 #include <kerf/file.h>
 #include <kerf/flatten.h>
 #include <kerf/preview.h>
@@ -11,7 +12,10 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <iostream>
 #include <string>
 
@@ -70,6 +74,51 @@ int run_flatten(const FlattenArgs& a) {
   return kExitOk;
 }
 
+struct FabArgs {
+  std::string input;
+  std::string outdir;
+  double tolerance = kerf::kDefaultFlattenToleranceMm;
+  double min_area = 0;
+  double min_width = 0;
+  bool curves = false;
+  bool filled_only = false;
+};
+
+int run_fab(const FabArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  kerf::FabOptions opt;
+  opt.flatten_tolerance_mm = a.tolerance;
+  opt.sanitize.min_area_mm2 = a.min_area;
+  opt.sanitize.min_width_mm = a.min_width;
+  opt.pieces.filled_only = a.filled_only;
+  std::ifstream in(a.input, std::ios::binary);
+  if (!in) return fail("cannot open " + a.input);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.size() > opt.svg.max_bytes) return fail(a.input + ": larger than the SVG size limit");
+  auto fab = kerf::fabricate(text, opt);
+  if (!fab) return fail(a.input + ": " + fab.error().describe());
+  print_warnings(fab->art);
+  std::error_code ec;
+  std::filesystem::create_directories(a.outdir, ec);
+  if (ec) return fail("cannot create " + a.outdir + ": " + ec.message());
+  const std::string stem = std::filesystem::path(a.input).stem().string();
+  const std::string svg_path = (std::filesystem::path(a.outdir) / (stem + ".fab.svg")).string();
+  const std::string json_path = (std::filesystem::path(a.outdir) / (stem + ".report.json")).string();
+  const std::vector<std::string> inputs{a.input};
+  if (auto s = kerf::write_file_atomic(json_path, kerf::fab_report_json(*fab), inputs); !s)
+    return fail(s.error().describe());
+  if (auto s = kerf::write_file_atomic(svg_path, kerf::fab_svg(*fab, a.curves), inputs); !s)
+    return fail(s.error().describe());
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::size_t dangling = 0, merged = 0;
+  for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;
+  std::printf("kerf fab: %s: %zu curves -> %zu pieces; removed %zu dangling edge groups and %zu small/thin pieces; "
+              "%zu warnings; %.1f ms\n",
+              a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), dangling, merged, fab->art.warnings.size(), ms);
+  std::printf("  wrote %s and %s\n", svg_path.c_str(), json_path.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,6 +147,26 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   flat->add_option("--svg", fa.preview, "Also write an SVG preview of curves and polylines");
 
+  FabArgs fb;
+  CLI::App* fabc = app.add_subcommand(
+      "fab",
+      "The fabrication job: read an SVG, build the exact planar map of its curves, remove dangling\n"
+      "edges and tiny pieces, and write OUTDIR/<stem>.fab.svg (one path per piece) and\n"
+      "OUTDIR/<stem>.report.json (pieces with rings, fill and boundary runs; removed items; stats).");
+  fabc->add_option("input", fb.input, "SVG file to read")->required()->check(CLI::ExistingFile);
+  fabc->add_option("-o,--output", fb.outdir, "Directory for the outputs (created if missing)")->required();
+  fabc->add_option("--tolerance", fb.tolerance, "Flattening tolerance (Hausdorff distance), mm")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  fabc->add_option("--min-area", fb.min_area, "Merge pieces smaller than this into a neighbour, mm²")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--min-width", fb.min_width, "Merge pieces whose mean width 2·area/perimeter is below this, mm")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_flag("--curves", fb.curves, "Write piece outlines as trimmed original Béziers instead of polygons");
+  fabc->add_flag("--filled-only", fb.filled_only, "Keep only pieces covered by a filled shape");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -111,5 +180,6 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (*flat) return run_flatten(fa);
+  if (*fabc) return run_fab(fb);
   return kExitBadInput;
 }

@@ -52,6 +52,13 @@ struct PieceOptions {
 std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
                                   const PieceOptions& options = {});
 
+/// The piece's rings as the original Bézier curves: for each ring, a closed chain of art
+/// segments split at the run boundaries (the curve parameters where the boundary changes
+/// curve), with each run's ends replaced by the ring's own vertices so consecutive runs meet at
+/// identical points. Each chain stays within the flattening tolerance (+ grid rounding) of the
+/// ring's polygon. Rings are listed as in the piece: outer first, then holes.
+std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art);
+
 /// Signed area of a ring (shoelace), in mm².
 double ring_area(const std::vector<Point>& ring);
 

@@ -5,6 +5,7 @@
 /// SVG previews for people: what kerf read and what it made of it, drawn in mm.
 
 #include <kerf/art.h>
+#include <kerf/fabricate.h>
 #include <kerf/flatten.h>
 
 #include <string>
@@ -16,5 +17,11 @@ namespace kerf {
 /// marked when there are few enough to see. Layers are `<g>` with `id` and inkscape layer
 /// attributes so editors show them as layers.
 std::string flatten_preview_svg(const Art& art, const Linework& lines);
+
+/// The fabrication sheet: one path per piece (attributes `id="piece-N"`, `data-piece`,
+/// `data-curves` with the bounding art curve ids), filled with the piece's colour (light grey
+/// when unfilled), holes as even-odd subpaths; with `curves`, rings are written as trimmed
+/// Béziers (`piece_curves`) instead of polygons. A second layer draws what sanitize removed.
+std::string fab_svg(const FabResult& fab, bool curves);
 
 }  // namespace kerf

@@ -7,6 +7,7 @@
 /// deterministic: the same input gives byte-identical JSON.
 
 #include <kerf/art.h>
+#include <kerf/fabricate.h>
 #include <kerf/flatten.h>
 
 #include <string>
@@ -19,6 +20,13 @@ namespace kerf {
 /// "polyline":[[x,y],..],"provenance":[[segment,t],..]}],"warnings":[{"code","message","line",
 /// "column","element"}],"stats":{..}}`. Colours are "#rrggbb[aa]" or null for none.
 std::string flatten_report_json(const Art& art, const Linework& lines);
+
+/// The `kerf fab` report: `{"units":"mm","pieces":[{"id","area","fill","curves":[ids],
+/// "outer":[[x,y],..],"holes":[[[x,y],..]],"runs":[{"ring","curve","t0","t1"}]}],
+/// "removed":[{"kind","at","size","width","merged","curves"}],"warnings":[..],
+/// "stats":{"curves","segments","vertices","edges","faces","pieces","crossings","timings_ms":{..}}}`.
+/// Curves are named by their ids; t0/t1 are normalised curve parameters (see EdgeSource).
+std::string fab_report_json(const FabResult& fab);
 
 /// A warning as a one-line message: "warning[code]: message (line L, column C)".
 std::string describe(const Warning& w);

@@ -31,6 +31,7 @@ struct Removal {
   double width = 0;  ///< mean width (mm) for pieces
   bool merged = false;  ///< pieces: merged into a neighbouring piece (else dropped to the outside)
   std::vector<std::uint32_t> curves;  ///< art curves involved (indices into Art::curves)
+  std::vector<std::vector<Point>> paths;  ///< the removed geometry (edges, or the piece's outer ring)
 };
 
 /// Result of `sanitize`.

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+/// \file fabricate.h
+/// The whole fabrication job as one call: read → flatten → planar map → sanitize → pieces.
+/// Each stage is also callable on its own; this facade only chains them and times them.
+
+#include <kerf/art.h>
+#include <kerf/flatten.h>
+#include <kerf/pieces.h>
+#include <kerf/planar_map.h>
+#include <kerf/sanitize.h>
+#include <kerf/svg.h>
+#include <kerf/tolerance.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace kerf {
+
+/// Options of the fabrication job; lengths in mm.
+struct FabOptions {
+  double flatten_tolerance_mm = kDefaultFlattenToleranceMm;
+  SvgOptions svg;
+  PlanarMapOptions map;
+  SanitizeOptions sanitize;
+  PieceOptions pieces;
+};
+
+/// Everything the job produced, stage by stage.
+struct FabResult {
+  Art art;
+  Linework lines;
+  PlanarMap map;  ///< after sanitizing
+  PlanarMapStats map_stats;
+  std::vector<Piece> pieces;
+  std::vector<Removal> removed;
+  std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in order
+};
+
+/// Runs the job on SVG text. Errors from any stage are returned unchanged.
+Expected<FabResult> fabricate(std::string_view svg_text, const FabOptions& options = {});
+
+/// Runs the job on art already read.
+Expected<FabResult> fabricate(Art art, const FabOptions& options = {});
+
+}  // namespace kerf

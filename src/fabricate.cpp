@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/fabricate.h>
+
+#include <chrono>
+
+namespace kerf {
+namespace {
+
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r) {
+  r.art = std::move(art);
+  auto lines = flatten(r.art, o.flatten_tolerance_mm);
+  if (!lines) return lines.error();
+  r.lines = std::move(lines).value();
+  r.timings_ms.emplace_back("flatten", sw.lap());
+  auto map = build_planar_map(r.lines, o.map, &r.map_stats);
+  if (!map) return map.error();
+  r.timings_ms.emplace_back("planar_map", sw.lap());
+  Sanitized s = sanitize(std::move(map).value(), o.sanitize);
+  r.map = std::move(s.map);
+  r.removed = std::move(s.removed);
+  r.timings_ms.emplace_back("sanitize", sw.lap());
+  r.pieces = extract_pieces(r.map, r.art, r.lines, o.pieces);
+  r.timings_ms.emplace_back("pieces", sw.lap());
+  return r;
+}
+
+}  // namespace
+
+Expected<FabResult> fabricate(std::string_view svg_text, const FabOptions& options) {
+  Stopwatch sw;
+  auto art = read_svg(svg_text, options.svg);
+  if (!art) return art.error();
+  FabResult r;
+  r.timings_ms.emplace_back("read", sw.lap());
+  return run(std::move(art).value(), options, sw, std::move(r));
+}
+
+Expected<FabResult> fabricate(Art art, const FabOptions& options) {
+  Stopwatch sw;
+  return run(std::move(art), options, sw, FabResult{});
+}
+
+}  // namespace kerf

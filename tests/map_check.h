@@ -1,0 +1,185 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Independent validity oracle for emitted pieces: reads the double rings back, requires every
+// vertex to be an exact grid point, and checks with exact integer predicates (written here
+// separately from src/, so the library does not grade itself) that rings are closed and simple,
+// correctly oriented, and that pieces are pairwise interior-disjoint.
+
+#include <kerf/pieces.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace kerf::test {
+
+__extension__ typedef __int128 Wide;
+
+struct GP {
+  long long x, y;
+  bool operator<(const GP& o) const { return x < o.x || (x == o.x && y < o.y); }
+  bool operator==(const GP& o) const { return x == o.x && y == o.y; }
+};
+
+inline Wide orient3(GP a, GP b, GP c) { return Wide(b.x - a.x) * (c.y - a.y) - Wide(b.y - a.y) * (c.x - a.x); }
+inline int sgn(Wide v) { return (v > 0) - (v < 0); }
+inline bool on_segment(GP a, GP b, GP p) {  // p on closed segment ab (collinear assumed)
+  return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y && p.y <= std::max(a.y, b.y);
+}
+// Closed segments ab and cd share at least one point.
+inline bool segments_meet(GP a, GP b, GP c, GP d) {
+  const int o1 = sgn(orient3(a, b, c)), o2 = sgn(orient3(a, b, d)), o3 = sgn(orient3(c, d, a)), o4 = sgn(orient3(c, d, b));
+  if (o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0 && (o1 | o2 | o3 | o4) != 0) return true;
+  if (o1 == 0 && on_segment(a, b, c)) return true;
+  if (o2 == 0 && on_segment(a, b, d)) return true;
+  if (o3 == 0 && on_segment(c, d, a)) return true;
+  if (o4 == 0 && on_segment(c, d, b)) return true;
+  return false;
+}
+
+struct Validity {
+  std::vector<std::string> problems;
+  std::size_t rings = 0, edges = 0;
+  bool ok() const { return problems.empty(); }
+};
+
+inline Validity validate_pieces(const std::vector<Piece>& pieces, double quantum) {
+  Validity v;
+  struct E {
+    GP a, b;
+    std::size_t piece, ring;
+    std::size_t idx, n;
+  };
+  std::vector<E> edges;
+  std::vector<std::vector<std::vector<GP>>> rings(pieces.size());
+  auto to_grid = [&](Point p, GP& g) {
+    const double x = p.x / quantum, y = p.y / quantum;
+    if (x != std::floor(x) || y != std::floor(y) || std::abs(x) > 0x1p40 || std::abs(y) > 0x1p40) return false;
+    g = {static_cast<long long>(x), static_cast<long long>(y)};
+    return true;
+  };
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const Piece& pc = pieces[i];
+    for (std::size_t r = 0; r <= pc.holes.size(); ++r) {
+      const auto& ring = r == 0 ? pc.outer : pc.holes[r - 1];
+      std::vector<GP> g(ring.size());
+      for (std::size_t k = 0; k < ring.size(); ++k)
+        if (!to_grid(ring[k], g[k])) v.problems.push_back("piece " + std::to_string(pc.id) + ": vertex off the grid");
+      if (g.size() < 3) v.problems.push_back("piece " + std::to_string(pc.id) + ": ring with fewer than 3 vertices");
+      Wide area2 = 0;
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        const GP a = g[k], b = g[(k + 1) % g.size()];
+        area2 += Wide(a.x) * b.y - Wide(a.y) * b.x;
+        if (a == b) v.problems.push_back("piece " + std::to_string(pc.id) + ": repeated vertex");
+        edges.push_back({a, b, i, r, k, g.size()});
+      }
+      if (r == 0 && area2 <= 0) v.problems.push_back("piece " + std::to_string(pc.id) + ": outer ring not counter-clockwise");
+      if (r > 0 && area2 >= 0) v.problems.push_back("piece " + std::to_string(pc.id) + ": hole not clockwise");
+      ++v.rings;
+      rings[i].push_back(std::move(g));
+    }
+  }
+  v.edges = edges.size();
+  // Each directed edge is used once: two pieces on the same side of an edge would overlap.
+  std::set<std::pair<GP, GP>> directed;
+  for (const E& e : edges)
+    if (!directed.insert({e.a, e.b}).second) v.problems.push_back("directed edge used twice (overlap)");
+  // No two edges meet except consecutive edges of one ring at their shared vertex, or edges of
+  // different rings at shared end points / identical opposite edges (neighbouring pieces).
+  long long lo = 0;
+  double span = 1;
+  if (!edges.empty()) {
+    long long minx = edges[0].a.x, maxx = minx;
+    for (const E& e : edges) minx = std::min({minx, e.a.x, e.b.x}), maxx = std::max({maxx, e.a.x, e.b.x});
+    lo = minx;
+    span = static_cast<double>(maxx - minx) + 1;
+  }
+  const double cell = std::max(1.0, span / std::sqrt(static_cast<double>(edges.size()) + 1));
+  std::map<std::pair<long long, long long>, std::vector<std::size_t>> grid;
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const E& e = edges[i];
+    auto c = [&](long long w) { return static_cast<long long>(std::floor(static_cast<double>(w) / cell)); };
+    const long long x0 = c(std::min(e.a.x, e.b.x) - lo), x1 = c(std::max(e.a.x, e.b.x) - lo);
+    const long long y0 = c(std::min(e.a.y, e.b.y)), y1 = c(std::max(e.a.y, e.b.y));
+    for (long long cx = x0; cx <= x1; ++cx)
+      for (long long cy = y0; cy <= y1; ++cy) grid[{cx, cy}].push_back(i);
+  }
+  std::set<std::pair<std::size_t, std::size_t>> tested;
+  for (const auto& [key, ids] : grid)
+    for (std::size_t p = 0; p < ids.size(); ++p)
+      for (std::size_t q = p + 1; q < ids.size(); ++q) {
+        const E &x = edges[ids[p]], &y = edges[ids[q]];
+        if (!tested.insert({ids[p], ids[q]}).second) continue;
+        if (!segments_meet(x.a, x.b, y.a, y.b)) continue;
+        const bool same_ring = x.piece == y.piece && x.ring == y.ring;
+        // Consecutive edges of a ring share one vertex; they are fine unless they fold back.
+        auto folds = [](const E& e1, const E& e2) {  // e1 = (a, b), e2 = (b, c)
+          return sgn(orient3(e1.a, e1.b, e2.b)) == 0 && (on_segment(e1.a, e1.b, e2.b) || on_segment(e2.a, e2.b, e1.a));
+        };
+        if (same_ring && (x.idx + 1) % x.n == y.idx && x.b == y.a && !folds(x, y)) continue;
+        if (same_ring && (y.idx + 1) % y.n == x.idx && y.b == x.a && !folds(y, x)) continue;
+        if (!same_ring) {
+          const bool opposite = x.a == y.b && x.b == y.a;
+          const bool share_end = x.a == y.a || x.a == y.b || x.b == y.a || x.b == y.b;
+          // Shared end point only (not overlapping): the other ends must not lie on the other edge.
+          if (opposite) continue;
+          if (share_end) {
+            const GP xo = (x.a == y.a || x.a == y.b) ? x.b : x.a;
+            const GP yo = (y.a == x.a || y.a == x.b) ? y.b : y.a;
+            if (!(sgn(orient3(x.a, x.b, yo)) == 0 && on_segment(x.a, x.b, yo)) &&
+                !(sgn(orient3(y.a, y.b, xo)) == 0 && on_segment(y.a, y.b, xo)))
+              continue;
+          }
+        }
+        v.problems.push_back("edges meet improperly: piece " + std::to_string(pieces[x.piece].id) + " ring " +
+                             std::to_string(x.ring) + " and piece " + std::to_string(pieces[y.piece].id) + " ring " +
+                             std::to_string(y.ring));
+        if (v.problems.size() > 20) return v;
+      }
+  // No piece lies inside another: a vertex of one ring strictly inside another piece's region.
+  auto strictly_inside_ring = [&](const std::vector<GP>& ring, GP p, bool& on_boundary) {
+    bool in = false;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const GP a = ring[k], b = ring[(k + 1) % ring.size()];
+      if (sgn(orient3(a, b, p)) == 0 && on_segment(a, b, p)) on_boundary = true;
+      if ((a.y > p.y) != (b.y > p.y)) {
+        const Wide o = orient3(a, b, p);
+        if ((b.y > a.y) ? o > 0 : o < 0) in = !in;
+      }
+    }
+    return in;
+  };
+  std::vector<std::array<long long, 4>> box(pieces.size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    box[i] = {rings[i][0][0].x, rings[i][0][0].y, rings[i][0][0].x, rings[i][0][0].y};
+    for (const GP& g : rings[i][0])
+      box[i] = {std::min(box[i][0], g.x), std::min(box[i][1], g.y), std::max(box[i][2], g.x), std::max(box[i][3], g.y)};
+  }
+  for (std::size_t i = 0; i < pieces.size(); ++i)
+    for (std::size_t j = 0; j < pieces.size(); ++j) {
+      if (i == j) continue;
+      if (box[j][0] < box[i][0] || box[j][2] > box[i][2] || box[j][1] < box[i][1] || box[j][3] > box[i][3]) continue;
+      // Midpoint of the first edge of j's outer ring, nudged to its left (into piece j) by
+      // testing the midpoint itself: it is on j's boundary and must not be inside piece i.
+      const auto& rj = rings[j][0];
+      const GP m{(rj[0].x + rj[1].x) / 2, (rj[0].y + rj[1].y) / 2};
+      if ((rj[0].x + rj[1].x) % 2 || (rj[0].y + rj[1].y) % 2) continue;  // midpoint not on the grid
+      bool on_b = false;
+      bool in_i = strictly_inside_ring(rings[i][0], m, on_b);
+      for (std::size_t h = 1; h < rings[i].size() && in_i; ++h) {
+        bool on_h = false;
+        if (strictly_inside_ring(rings[i][h], m, on_h) || on_h) in_i = false;
+      }
+      if (in_i && !on_b) {
+        v.problems.push_back("piece " + std::to_string(pieces[j].id) + " lies inside piece " + std::to_string(pieces[i].id));
+        if (v.problems.size() > 20) return v;
+      }
+    }
+  return v;
+}
+
+}  // namespace kerf::test

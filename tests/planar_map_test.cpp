@@ -1,0 +1,361 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/fabricate.h>
+#include <kerf/planar_map.h>
+#include <kerf/report.h>
+
+#include "map_check.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+
+namespace kerf {
+namespace {
+
+std::string doc(const std::string& body, double size_mm = 100) {
+  const std::string s = std::to_string(size_mm);
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + s + "mm\" height=\"" + s + "mm\" viewBox=\"0 0 " + s +
+         " " + s + "\" fill=\"none\" stroke=\"black\">" + body + "</svg>";
+}
+
+FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
+  auto r = fabricate(svg, o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? std::move(r).value() : FabResult{};
+}
+
+// The invariants every map and piece set must satisfy.
+void expect_valid(const FabResult& f, const std::string& what = "") {
+  EXPECT_EQ(f.map.euler_defect(), 0) << what;
+  const auto v = test::validate_pieces(f.pieces, f.map.quantum_mm);
+  for (const auto& p : v.problems) ADD_FAILURE() << what << ": " << p;
+  // Piece areas add up to the area the map encloses (minus the unbounded face's cycles).
+  double enclosed = 0;
+  for (const auto& c : f.map.faces[0].cycles) enclosed -= cycle_area(f.map, c);
+  double sum = 0;
+  for (const Piece& p : f.pieces) sum += p.area;
+  EXPECT_NEAR(sum, enclosed, 1e-9 * (1 + std::abs(enclosed))) << what;
+  for (const Piece& p : f.pieces) {
+    EXPECT_NEAR(p.area, ring_area(p.outer) + [&] {
+      double h = 0;
+      for (const auto& r : p.holes) h += ring_area(r);
+      return h;
+    }(), 1e-6 * (1 + p.area)) << what;
+    for (const Run& r : p.runs) {
+      ASSERT_LT(r.curve, f.art.curves.size());
+      EXPECT_TRUE(r.t0 >= 0 && r.t0 <= 1 && r.t1 >= 0 && r.t1 <= 1) << what;
+      EXPECT_LE(r.ring, p.holes.size());
+    }
+  }
+}
+
+TEST(PlanarMap, TwoOverlappingSquaresMakeThreePieces) {
+  const auto f = fab_ok(doc(R"~(<rect x="10" y="10" width="40" height="40"/><rect x="30" y="30" width="40" height="40"/>)~"));
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 3u);
+  double total = 0;
+  for (const auto& p : f.pieces) total += p.area;
+  EXPECT_NEAR(total, 40 * 40 * 2 - 20 * 20, 1e-6);
+}
+
+TEST(PlanarMap, CollinearOverlapsCollapseToOneEdge) {
+  // Two rectangles sharing part of an edge, and a line drawn along an existing edge.
+  const auto f = fab_ok(doc(R"~(<rect x="10" y="10" width="40" height="20"/><rect x="30" y="30" width="40" height="20"/>
+                               <line x1="0" y1="10" x2="60" y2="10"/>)~"));
+  expect_valid(f);
+  EXPECT_EQ(f.pieces.size(), 2u);
+  std::size_t shared = 0;
+  for (const auto& e : f.map.edges) shared += e.sources.size() > 1;
+  EXPECT_GE(shared, 2u);
+}
+
+TEST(PlanarMap, TJunctionsAndEndpointTouching) {
+  // A T: the stem ends exactly on the bar, closing two pieces inside a box.
+  auto f = fab_ok(doc(R"~(<rect x="10" y="10" width="80" height="80"/><line x1="50" y1="10" x2="50" y2="90"/>
+                          <line x1="50" y1="50" x2="90" y2="50"/>)~"));
+  expect_valid(f);
+  EXPECT_EQ(f.pieces.size(), 3u);
+  // Two triangles touching at one vertex only.
+  f = fab_ok(doc(R"~(<polygon points="10,10 50,50 10,50"/><polygon points="50,50 90,50 90,90"/>)~"));
+  expect_valid(f);
+  EXPECT_EQ(f.pieces.size(), 2u);
+  EXPECT_EQ(f.map.components, 1u);
+}
+
+TEST(PlanarMap, DuplicatedCurvesAndZeroLengthSegments) {
+  const auto f = fab_ok(doc(R"~(<circle cx="50" cy="50" r="20"/><circle cx="50" cy="50" r="20"/>
+                               <path d="M50 30 L50 30 L50 30"/>)~"));
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 1u);
+  for (const auto& e : f.map.edges) EXPECT_EQ(e.sources.size(), 2u);
+  // An inscribed polygon within 1 µm of the circle: the area deficit is below tolerance × perimeter.
+  EXPECT_NEAR(f.pieces[0].area, 3.14159265358979 * 400, 0.001 * 2 * 3.1416 * 20);
+}
+
+TEST(PlanarMap, SelfIntersectingCubicLoop) {
+  const auto f = fab_ok(doc(R"~(<path d="M10 50 C 90 0 90 100 10 50 M 20 20 C 100 60 0 60 80 20"/>)~"));
+  expect_valid(f);
+  EXPECT_GE(f.pieces.size(), 1u);
+}
+
+TEST(PlanarMap, TangentCircles) {
+  const auto f = fab_ok(doc(R"~(<circle cx="30" cy="50" r="20"/><circle cx="70" cy="50" r="20"/><circle cx="50" cy="50" r="40"/>)~"));
+  expect_valid(f);
+  // Two circles touching each other at (50,50) and touching the big one at (10,50) and (90,50).
+  EXPECT_EQ(f.pieces.size(), 4u);
+}
+
+TEST(PlanarMap, ThousandLinesThroughOnePoint) {
+  std::string body = R"~(<rect x="-100" y="-100" width="200" height="200"/>)~";
+  const int n = 1000;
+  for (int i = 0; i < n; ++i) {
+    const double a = 3.14159265358979 * i / n;
+    // End points exactly opposite, so every line passes exactly through the origin.
+    const double x = std::ldexp(std::round(std::ldexp(90 * std::cos(a), 10)), -10);
+    const double y = std::ldexp(std::round(std::ldexp(90 * std::sin(a), 10)), -10);
+    body += "<line x1=\"" + std::to_string(x) + "\" y1=\"" + std::to_string(y) + "\" x2=\"" + std::to_string(-x) + "\" y2=\"" +
+            std::to_string(-y) + "\"/>";
+  }
+  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200mm\" height=\"200mm\" viewBox=\"-100 -100 200 200\" fill=\"none\" stroke=\"black\">" + body + "</svg>");
+  ASSERT_TRUE(r) << r.error().describe();
+  expect_valid(*r, "star");
+  // Lines end inside the box, so their far parts dangle; the star itself has 2n wedges, which
+  // join into the single ring between the star and the box: 2n + 1 pieces... but the wedges are
+  // not closed at their outer ends, so only the box remains as one piece with the star removed.
+  EXPECT_EQ(r->pieces.size(), 1u);
+  std::size_t dangling = 0;
+  for (const auto& rem : r->removed) dangling += rem.kind == "dangling-edges";
+  EXPECT_EQ(dangling, 1u);  // one connected star
+}
+
+TEST(PlanarMap, StarClosedByACircleHasTwoWedgesPerLine) {
+  std::string body = R"~(<circle cx="0" cy="0" r="80"/>)~";
+  const int n = 200;
+  for (int i = 0; i < n; ++i) {
+    const double a = 3.14159265358979 * (i + 0.5) / n;
+    const double x = std::ldexp(std::round(std::ldexp(95 * std::cos(a), 10)), -10);
+    const double y = std::ldexp(std::round(std::ldexp(95 * std::sin(a), 10)), -10);
+    body += "<line x1=\"" + std::to_string(x) + "\" y1=\"" + std::to_string(y) + "\" x2=\"" + std::to_string(-x) + "\" y2=\"" +
+            std::to_string(-y) + "\"/>";
+  }
+  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200mm\" height=\"200mm\" viewBox=\"-100 -100 200 200\" fill=\"none\" stroke=\"black\">" + body + "</svg>");
+  ASSERT_TRUE(r) << r.error().describe();
+  expect_valid(*r, "closed star");
+  EXPECT_EQ(r->pieces.size(), static_cast<std::size_t>(2 * n));
+  double total = 0;
+  for (const auto& p : r->pieces) total += p.area;
+  EXPECT_NEAR(total, 3.14159265358979 * 80 * 80, 1.0);  // flattening at 1 µm
+}
+
+TEST(PlanarMap, ScaleInvariantPieceCounts) {
+  const std::string art = R"~(<circle cx="50" cy="50" r="30"/><rect x="30" y="20" width="40" height="60"/>
+                              <path d="M10 90 C 40 10 60 10 90 90 Z"/><line x1="0" y1="50" x2="100" y2="50"/>)~";
+  const auto normal = fab_ok(doc(art));
+  expect_valid(normal, "100 mm");
+  for (const std::string& size : {std::string("0.01mm"), std::string("10000mm")}) {
+    const std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + size + "\" height=\"" + size +
+                            "\" viewBox=\"0 0 100 100\" fill=\"none\" stroke=\"black\">" + art + "</svg>";
+    FabOptions o;
+    o.flatten_tolerance_mm = size == "0.01mm" ? 1e-6 : 1e-3;
+    const auto f = fab_ok(svg, o);
+    expect_valid(f, size);
+    EXPECT_EQ(f.pieces.size(), normal.pieces.size()) << size;
+  }
+}
+
+TEST(PlanarMap, OrientationAndHolesAreExplicit) {
+  // A ring with an island in its hole: the island is its own piece.
+  const auto f = fab_ok(doc(R"~(<circle cx="50" cy="50" r="40"/><circle cx="50" cy="50" r="25"/><rect x="40" y="40" width="20" height="20"/>)~"));
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 3u);
+  std::size_t with_hole = 0;
+  for (const auto& p : f.pieces) {
+    EXPECT_GT(ring_area(p.outer), 0);
+    for (const auto& h : p.holes) EXPECT_LT(ring_area(h), 0);
+    with_hole += !p.holes.empty();
+  }
+  EXPECT_EQ(with_hole, 2u);
+}
+
+TEST(PlanarMap, RunsNameTheBoundingCurves) {
+  const auto f = fab_ok(doc(R"~(<rect id="box" x="10" y="10" width="80" height="80"/><path id="cut" d="M 0 50 C 30 20 70 80 100 50"/>)~"));
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 2u);
+  for (const auto& p : f.pieces) {
+    ASSERT_EQ(p.curves.size(), 2u);
+    EXPECT_EQ(f.art.curves[p.curves[0]].id, "box#0");
+    EXPECT_EQ(f.art.curves[p.curves[1]].id, "cut#0");
+    // Two runs on the box and one on the cut; the cut's run spans the part inside the box.
+    std::size_t on_cut = 0;
+    for (const auto& r : p.runs)
+      if (f.art.curves[r.curve].id == "cut#0") {
+        ++on_cut;
+        EXPECT_GT(std::abs(r.t1 - r.t0), 0.7);
+        EXPECT_LT(std::abs(r.t1 - r.t0), 0.9);
+      }
+    EXPECT_EQ(on_cut, 1u);
+  }
+}
+
+TEST(PlanarMap, TrimmedBeziersMeetAtIdenticalPointsAndFollowThePolygon) {
+  const auto f = fab_ok(doc(R"~(<circle cx="50" cy="50" r="35"/><path d="M 0 40 C 30 10 70 90 100 45"/><ellipse cx="50" cy="55" rx="10" ry="20"/>)~"));
+  expect_valid(f);
+  for (const auto& p : f.pieces) {
+    const auto rings = piece_curves(p, f.art);
+    ASSERT_EQ(rings.size(), 1 + p.holes.size());
+    for (std::size_t r = 0; r < rings.size(); ++r) {
+      const auto& ring = rings[r];
+      const auto& poly = r == 0 ? p.outer : p.holes[r - 1];
+      ASSERT_FALSE(ring.empty());
+      for (std::size_t k = 0; k < ring.size(); ++k) EXPECT_EQ(ring[k].end(), ring[(k + 1) % ring.size()].start());
+      // Every curve point is near the polygon: within the flattening tolerance plus rounding.
+      for (const auto& s : ring)
+        for (double t : {0.25, 0.5, 0.75}) {
+          const Point q = eval(s, t);
+          double d = 1e300;
+          for (std::size_t i = 0; i < poly.size(); ++i) d = std::min(d, distance_to_segment(q, poly[i], poly[(i + 1) % poly.size()]));
+          EXPECT_LE(d, f.lines.tolerance_mm + 2e-6);
+        }
+    }
+  }
+}
+
+TEST(PlanarMap, FillFollowsTopmostFilledShape) {
+  const auto f = fab_ok(doc(R"~(<rect x="10" y="10" width="60" height="60" fill="red"/><circle cx="60" cy="60" r="25" fill="blue"/>
+                               <path d="M 80 5 L 95 5 L 95 20 Z" fill="none"/>
+                               <path fill-rule="evenodd" fill="green" d="M 5 80 h 20 v 15 h -20 z M 10 84 h 10 v 7 h -10 z"/>)~"));
+  expect_valid(f);
+  std::size_t red = 0, blue = 0, none = 0, green = 0;
+  for (const auto& p : f.pieces) {
+    if (!p.fill) ++none;
+    else if (p.fill->r == 255) ++red;
+    else if (p.fill->b == 255) ++blue;
+    else ++green;
+  }
+  EXPECT_EQ(red, 1u);    // the square minus the disc
+  EXPECT_EQ(blue, 2u);   // the disc inside and outside the square, on top
+  EXPECT_EQ(none, 2u);   // the unfilled triangle, and the even-odd hole
+  EXPECT_EQ(green, 1u);
+  FabOptions o;
+  o.pieces.filled_only = true;
+  EXPECT_EQ(fab_ok(doc(R"~(<rect x="10" y="10" width="60" height="60" fill="red"/><path d="M 80 5 L 95 5 L 95 20 Z" fill="none"/>)~"), o).pieces.size(), 1u);
+}
+
+TEST(PlanarMap, SanitizeRemovesTailsAndTinyFacesAndReportsThem) {
+  // A box with an overshooting cut (tails), and a tiny triangle where three lines nearly meet.
+  const std::string art = R"~(<rect x="10" y="10" width="80" height="80"/>
+      <line x1="5" y1="50" x2="95" y2="50.2"/>
+      <line x1="50" y1="10" x2="50.1" y2="90"/><line x1="49" y1="49" x2="52" y2="52.4"/>)~";
+  const auto raw = fab_ok(doc(art));
+  expect_valid(raw, "raw");
+  FabOptions o;
+  o.sanitize.min_area_mm2 = 0.5;
+  const auto clean = fab_ok(doc(art), o);
+  expect_valid(clean, "sanitized");
+  EXPECT_EQ(clean.pieces.size(), 4u);
+  EXPECT_GT(raw.pieces.size(), clean.pieces.size());
+  bool tail = false, small = false;
+  for (const auto& r : clean.removed) {
+    tail |= r.kind == "dangling-edges" && r.size > 0;
+    small |= r.kind == "small-piece" && r.size < 0.5 && r.merged;
+    EXPECT_FALSE(r.curves.empty());
+  }
+  EXPECT_TRUE(tail);
+  EXPECT_TRUE(small);
+  for (const auto& p : clean.pieces) EXPECT_GE(p.area, 0.5);
+  // Thin pieces: a 0.05 mm sliver between two nearly coincident lines.
+  o = FabOptions{};
+  o.sanitize.min_width_mm = 0.2;
+  const auto thin = fab_ok(doc(R"~(<rect x="10" y="10" width="80" height="80"/><line x1="10" y1="50" x2="90" y2="50"/><line x1="10" y1="50.05" x2="90" y2="50.05"/>)~"), o);
+  expect_valid(thin, "thin");
+  EXPECT_EQ(thin.pieces.size(), 2u);
+}
+
+TEST(PlanarMap, OutputIsDeterministic) {
+  const std::string svg = doc(R"~(<circle cx="50" cy="50" r="30"/><path d="M0 0 C 100 30 0 70 100 100"/><rect x="20" y="45" width="60" height="10"/>)~");
+  // Byte-identical apart from the measured stage timings.
+  auto without_timings = [](const FabResult& f) {
+    auto j = nlohmann::json::parse(fab_report_json(f));
+    j["stats"].erase("timings_ms");
+    return j.dump();
+  };
+  const std::string a = without_timings(fab_ok(svg)), b = without_timings(fab_ok(svg));
+  EXPECT_TRUE(a == b);
+  EXPECT_GT(a.size(), 1000u);
+}
+
+TEST(PlanarMap, RandomCurveSetsSatisfyTheInvariants) {
+  test::CurveGen gen(77);
+  for (int round = 0; round < 30; ++round) {
+    std::string body;
+    const int n = 3 + gen.pick(12);
+    for (int i = 0; i < n; ++i) {
+      const auto s = gen.next();
+      auto P = [&](Point p) { return std::to_string(50 + p.x * 0.4) + " " + std::to_string(50 + p.y * 0.4); };
+      body += "<path d=\"M" + P(s.p[0]) + (s.degree() == 1 ? " L" + P(s.p[1]) : s.degree() == 2 ? " Q" + P(s.p[1]) + " " + P(s.p[2]) : " C" + P(s.p[1]) + " " + P(s.p[2]) + " " + P(s.p[3])) + (gen.pick(2) ? "Z" : "") + "\"/>";
+    }
+    auto f = fab_ok(doc(body));
+    expect_valid(f, "round " + std::to_string(round));
+  }
+}
+
+TEST(PlanarMap, HexagonalJigsawHasItsPieces) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "corpus missing";
+  std::ifstream in(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto f = fab_ok(text);
+  expect_valid(f, "hexagonal");
+  // A hexagonal puzzle of 6 rings: 1 + 6 + 12 + 18 + 24 + 30 = 91 pieces.
+  EXPECT_EQ(f.pieces.size(), 91u);
+}
+
+TEST(PlanarMap, RejectsBadQuantum) {
+  Linework lw;
+  PlanarMapOptions o;
+  o.quantum_mm = 0.3;
+  EXPECT_FALSE(build_planar_map(lw, o));
+  o.quantum_mm = 1.0;
+  EXPECT_FALSE(build_planar_map(lw, o));
+}
+
+}  // namespace
+}  // namespace kerf
+
+namespace kerf {
+namespace {
+
+// Every SVG in the shared corpus: the planar map and its pieces satisfy the invariants.
+TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) {
+    if (test::in_ci()) FAIL() << "corpus missing";
+    GTEST_SKIP() << "corpus missing";
+  }
+  std::size_t files = 0, pieces = 0, crossings = 0, removed = 0;
+  FabOptions o;
+  o.flatten_tolerance_mm = 0.005;
+  for (const auto& f : test::files_under(dir, ".svg")) {
+    std::ifstream in(f);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto r = fabricate(text, o);
+    if (!r) continue;  // reading errors are counted by the corpus reading test
+    expect_valid(*r, f);
+    ++files;
+    pieces += r->pieces.size();
+    crossings += r->map_stats.crossings;
+    removed += r->removed.size();
+  }
+  std::cout << "  corpus planar maps: " << files << " files, " << pieces << " pieces, " << crossings
+            << " crossings, " << removed << " removals\n";
+  EXPECT_GT(files, 1000u);
+  EXPECT_GT(pieces, 10000u);
+}
+
+}  // namespace
+}  // namespace kerf
