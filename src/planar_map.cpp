@@ -25,69 +25,67 @@ struct Frag {
   IPoint a, b;
   std::uint32_t curve;
   double ta, tb;
+  std::uint32_t chord = 0;  // the (deduplicated) input chord it came from
 };
 
-// Uniform grid of square cells over integer coordinates, for broad-phase queries.
+// Uniform grid of square cells over integer coordinates, for broad-phase queries. Items are
+// registered in every cell their bounding box overlaps; cells are stored as a sorted array of
+// (cell key, item) so that building is one sort and lookups are binary searches.
 class CellGrid {
  public:
   explicit CellGrid(std::int64_t cell) : cell_(std::max<std::int64_t>(cell, 1)) {}
 
   std::int64_t cell_of(std::int64_t v) const { return v >= 0 ? v / cell_ : -((-v - 1) / cell_) - 1; }
   static std::uint64_t key(std::int64_t cx, std::int64_t cy) {
-    return (static_cast<std::uint64_t>(cx) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(cy);
+    return (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu);
   }
 
-  // Calls f(cell key) for every cell the segment ab may touch (a conservative supercover:
-  // per column of cells, the rows spanned by the segment's y-range there, padded by one).
+  // Calls f(key) for each cell overlapping the box [x0, x1] x [y0, y1].
   template <class F>
-  void for_cells(IPoint a, IPoint b, F&& f) const {
-    if (b.x < a.x) std::swap(a, b);
-    const std::int64_t c0 = cell_of(a.x), c1 = cell_of(b.x);
-    const double dx = static_cast<double>(b.x - a.x), dy = static_cast<double>(b.y - a.y);
-    for (std::int64_t cx = c0; cx <= c1; ++cx) {
-      double y0, y1;
-      if (c0 == c1 || dx == 0) {
-        y0 = static_cast<double>(a.y), y1 = static_cast<double>(b.y);
-      } else {
-        const double xl = std::max(static_cast<double>(cx * cell_), static_cast<double>(a.x));
-        const double xr = std::min(static_cast<double>((cx + 1) * cell_), static_cast<double>(b.x));
-        y0 = static_cast<double>(a.y) + dy * (xl - static_cast<double>(a.x)) / dx;
-        y1 = static_cast<double>(a.y) + dy * (xr - static_cast<double>(a.x)) / dx;
-      }
-      if (y1 < y0) std::swap(y0, y1);
-      const std::int64_t r0 = cell_of(static_cast<std::int64_t>(std::floor(y0))) - 1;
-      const std::int64_t r1 = cell_of(static_cast<std::int64_t>(std::ceil(y1))) + 1;
-      for (std::int64_t cy = r0; cy <= r1; ++cy) f(key(cx, cy));
-    }
+  void for_box(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, F&& f) const {
+    const std::int64_t cx1 = cell_of(x1), cy0 = cell_of(y0), cy1 = cell_of(y1);
+    for (std::int64_t cx = cell_of(x0); cx <= cx1; ++cx)
+      for (std::int64_t cy = cy0; cy <= cy1; ++cy) f(key(cx, cy));
   }
+
+  void add(std::uint32_t item, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
+    for_box(x0, y0, x1, y1, [&](std::uint64_t k) { entries_.emplace_back(k, item); });
+  }
+  void finish() { std::sort(entries_.begin(), entries_.end()); }
+
+  // Items registered in cell k, as a range of entries.
+  std::pair<std::size_t, std::size_t> items(std::uint64_t k) const {
+    const auto lo = std::lower_bound(entries_.begin(), entries_.end(), std::pair<std::uint64_t, std::uint32_t>{k, 0});
+    auto hi = lo;
+    while (hi != entries_.end() && hi->first == k) ++hi;
+    return {static_cast<std::size_t>(lo - entries_.begin()), static_cast<std::size_t>(hi - entries_.begin())};
+  }
+  std::uint32_t item(std::size_t i) const { return entries_[i].second; }
+  const std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries() const { return entries_; }
 
  private:
   std::int64_t cell_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries_;
 };
 
 // Hot pixels indexed by the cells their squares overlap.
 class HotIndex {
  public:
-  HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), hot_(hot) {
-    for (std::uint32_t i = 0; i < hot.size(); ++i) {
-      const IPoint g = hot[i];
-      // The pixel spans [g - 1/2, g + 1/2): cells of g - 1 .. g + 1 cover it conservatively.
-      const std::int64_t x0 = grid_.cell_of(g.x - 1), x1 = grid_.cell_of(g.x + 1);
-      const std::int64_t y0 = grid_.cell_of(g.y - 1), y1 = grid_.cell_of(g.y + 1);
-      for (std::int64_t cx = x0; cx <= x1; ++cx)
-        for (std::int64_t cy = y0; cy <= y1; ++cy) cells_[CellGrid::key(cx, cy)].push_back(i);
-    }
+  HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), hot_(hot), stamp_(hot.size(), 0) {
+    for (std::uint32_t i = 0; i < hot.size(); ++i) grid_.add(i, hot[i].x - 1, hot[i].y - 1, hot[i].x + 1, hot[i].y + 1);
+    grid_.finish();
   }
 
   // Hot pixels met by segment ab (including those of a and b), sorted along a -> b.
   void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
     out.clear();
-    seen_.clear();
-    grid_.for_cells(a, b, [&](std::uint64_t k) {
-      auto it = cells_.find(k);
-      if (it == cells_.end()) return;
-      for (std::uint32_t i : it->second) {
-        if (!seen_.insert(i).second) continue;
+    ++query_;
+    grid_.for_box(std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y), [&](std::uint64_t k) {
+      const auto [lo, hi] = grid_.items(k);
+      for (std::size_t e = lo; e < hi; ++e) {
+        const std::uint32_t i = grid_.item(e);
+        if (stamp_[i] == query_) continue;
+        stamp_[i] = query_;
         if (detail::segment_meets_pixel(a, b, hot_[i])) out.push_back(hot_[i]);
       }
     });
@@ -101,33 +99,40 @@ class HotIndex {
  private:
   CellGrid grid_;
   const std::vector<IPoint>& hot_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
-  std::unordered_set<std::uint32_t> seen_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t query_ = 0;
 };
 
-// Candidate pairs of segments sharing a cell; each pair once.
-template <class GetSeg>
-std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_pairs(std::size_t n, const CellGrid& grid,
-                                                                     GetSeg&& seg) {
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
-  entries.reserve(n * 3);
+// Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j): a pair is
+// visited only in the cell holding the lower-left corner of the boxes' intersection.
+template <class GetSeg, class F>
+void for_overlapping_pairs(std::size_t n, std::int64_t cell, GetSeg&& seg, F&& f) {
+  CellGrid grid(cell);
+  struct B {
+    std::int64_t x0, y0, x1, y1;
+  };
+  std::vector<B> box(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto [a, b] = seg(i);
-    grid.for_cells(a, b, [&](std::uint64_t k) { entries.emplace_back(k, i); });
+    box[i] = {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
+    grid.add(i, box[i].x0, box[i].y0, box[i].x1, box[i].y1);
   }
-  std::sort(entries.begin(), entries.end());
-  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  for (std::size_t i = 0; i < entries.size();) {
-    std::size_t j = i;
-    while (j < entries.size() && entries[j].first == entries[i].first) ++j;
-    for (std::size_t p = i; p < j; ++p)
-      for (std::size_t q = p + 1; q < j; ++q) pairs.emplace_back(entries[p].second, entries[q].second);
-    i = j;
+  grid.finish();
+  const auto& es = grid.entries();
+  for (std::size_t lo = 0; lo < es.size();) {
+    std::size_t hi = lo;
+    while (hi < es.size() && es[hi].first == es[lo].first) ++hi;
+    for (std::size_t p = lo; p < hi; ++p)
+      for (std::size_t q = p + 1; q < hi; ++q) {
+        const std::uint32_t i = es[p].second, j = es[q].second;
+        const B &u = box[i], &v = box[j];
+        const std::int64_t x0 = std::max(u.x0, v.x0), y0 = std::max(u.y0, v.y0);
+        if (x0 > std::min(u.x1, v.x1) || y0 > std::min(u.y1, v.y1)) continue;  // boxes apart
+        if (CellGrid::key(grid.cell_of(x0), grid.cell_of(y0)) != es[lo].first) continue;  // other cell
+        f(std::min(i, j), std::max(i, j));
+      }
+    lo = hi;
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  return pairs;
 }
 
 // Cell size for a set of segments: twice the mean extent, so a segment touches few cells.
@@ -343,21 +348,49 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       tprev = t;
     }
   }
+  // Exact duplicates (the same grid segment, in either direction) are set aside: they produce
+  // the same fragments as their representative and only add sources to its edges.
+  std::vector<Frag> dups;
+  {
+    std::vector<std::uint32_t> order(chords.size());
+    std::iota(order.begin(), order.end(), 0u);
+    auto norm = [&](std::uint32_t i) {
+      const Frag& c = chords[i];
+      return c.b < c.a ? std::pair{c.b, c.a} : std::pair{c.a, c.b};
+    };
+    std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+      const auto nx = norm(x), ny = norm(y);
+      if (!(nx.first == ny.first)) return nx.first < ny.first;
+      if (!(nx.second == ny.second)) return nx.second < ny.second;
+      return x < y;
+    });
+    std::vector<Frag> unique;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      Frag c = chords[order[k]];
+      if (k > 0 && norm(order[k]) == norm(order[k - 1])) {
+        c.chord = static_cast<std::uint32_t>(unique.size() - 1);
+        dups.push_back(c);
+      } else {
+        c.chord = static_cast<std::uint32_t>(unique.size());
+        unique.push_back(c);
+      }
+    }
+    chords = std::move(unique);
+  }
   auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
   const std::int64_t cell = pick_cell(chords.size(), chord_seg);
-  const CellGrid grid(cell);
 
   // 2. Hot pixels: chord end points and the pixels of proper crossings.
   std::vector<IPoint> hot;
   hot.reserve(2 * chords.size());
   for (const Frag& c : chords) hot.push_back(c.a), hot.push_back(c.b);
-  for (const auto& [i, j] : candidate_pairs(chords.size(), grid, chord_seg)) {
+  for_overlapping_pairs(chords.size(), cell, chord_seg, [&](std::uint32_t i, std::uint32_t j) {
     const Frag &x = chords[i], &y = chords[j];
     if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
       hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
       ++st.crossings;
     }
-  }
+  });
 
   std::vector<Frag> frags;
   for (int round = 0;; ++round) {
@@ -368,42 +401,48 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // 3. Snap rounding: every chord becomes the path through the centres of the hot pixels it
     //    meets, in order along it.
     frags.clear();
+    std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
     for (const Frag& c : chords) {
       index.along(c.a, c.b, chain);
+      if (chain.size() <= 2) {
+        frags.push_back(c);  // meets only its own end pixels: final as it is
+        continue;
+      }
       for (std::size_t k = 1; k < chain.size(); ++k)
-        frags.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
-                         lerp_param(c.ta, c.tb, c.a, c.b, chain[k])});
+        pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
+                           lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord});
     }
+    const bool rerouted = !pending.empty();
     // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
-    //    until no fragment meets a hot pixel other than its own two.
-    for (bool changed = true; changed;) {
+    //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
+    while (!pending.empty()) {
       ++st.snap_rounds;
-      changed = false;
       std::vector<Frag> next;
-      next.reserve(frags.size());
-      for (const Frag& f : frags) {
+      for (const Frag& f : pending) {
         index.along(f.a, f.b, chain);
         if (chain.size() <= 2) {
-          next.push_back(f);
+          frags.push_back(f);
           continue;
         }
-        changed = true;
         for (std::size_t k = 1; k < chain.size(); ++k)
           next.push_back({chain[k - 1], chain[k], f.curve, lerp_param(f.ta, f.tb, f.a, f.b, chain[k - 1]),
-                          lerp_param(f.ta, f.tb, f.a, f.b, chain[k])});
+                          lerp_param(f.ta, f.tb, f.a, f.b, chain[k]), f.chord});
       }
-      frags = std::move(next);
+      pending = std::move(next);
     }
     // 5. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
-    //    becomes one more hot pixel and the rounding is redone.
-    auto frag_seg = [&](std::uint32_t i) { return std::pair{frags[i].a, frags[i].b}; };
+    //    becomes one more hot pixel and the rounding is redone. When no chord was rerouted the
+    //    fragments are the chords, which step 2 found crossing-free, so there is nothing to check.
     std::size_t added = 0;
-    for (const auto& [i, j] : candidate_pairs(frags.size(), grid, frag_seg)) {
-      const Frag &x = frags[i], &y = frags[j];
-      if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-        hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-        ++added;
-      }
+    if (rerouted) {
+      auto frag_seg = [&](std::uint32_t i) { return std::pair{frags[i].a, frags[i].b}; };
+      for_overlapping_pairs(frags.size(), cell, frag_seg, [&](std::uint32_t i, std::uint32_t j) {
+        const Frag &x = frags[i], &y = frags[j];
+        if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
+          hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
+          ++added;
+        }
+      });
     }
     if (added == 0) break;
     if (round >= 8)
@@ -411,7 +450,22 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   }
   st.hot_pixels = hot.size();
 
-  // 6. Merge coincident fragments; each undirected grid segment becomes one edge.
+  // 6. Duplicated chords follow their representative's fragments, with their own parameters.
+  if (!dups.empty()) {
+    std::vector<std::uint32_t> first(chords.size() + 1, 0);
+    for (const Frag& d : dups) ++first[d.chord + 1];
+    for (std::size_t i = 0; i < chords.size(); ++i) first[i + 1] += first[i];
+    std::sort(dups.begin(), dups.end(), [](const Frag& x, const Frag& y) { return x.chord < y.chord; });
+    const std::size_t n = frags.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Frag f = frags[i];
+      for (std::uint32_t k = first[f.chord]; k < first[f.chord + 1]; ++k) {
+        const Frag& d = dups[k];
+        frags.push_back({f.a, f.b, d.curve, lerp_param(d.ta, d.tb, d.a, d.b, f.a), lerp_param(d.ta, d.tb, d.a, d.b, f.b), f.chord});
+      }
+    }
+  }
+  // 7. Merge coincident fragments; each undirected grid segment becomes one edge.
   for (Frag& f : frags)
     if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
   std::sort(frags.begin(), frags.end(), [](const Frag& x, const Frag& y) {
@@ -422,11 +476,15 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   });
   PlanarMap map;
   map.quantum_mm = q;
-  std::unordered_map<IPoint, std::uint32_t> vid;
+  std::vector<IPoint> vpts;
+  vpts.reserve(2 * frags.size());
+  for (const Frag& f : frags) vpts.push_back(f.a), vpts.push_back(f.b);
+  std::sort(vpts.begin(), vpts.end());
+  vpts.erase(std::unique(vpts.begin(), vpts.end()), vpts.end());
+  map.vertices.reserve(vpts.size());
+  for (const IPoint& p : vpts) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
   auto vertex = [&](IPoint p) {
-    auto [it, fresh] = vid.emplace(p, static_cast<std::uint32_t>(map.vertices.size()));
-    if (fresh) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
-    return it->second;
+    return static_cast<std::uint32_t>(std::lower_bound(vpts.begin(), vpts.end(), p) - vpts.begin());
   };
   for (std::size_t i = 0; i < frags.size();) {
     std::size_t j = i;
