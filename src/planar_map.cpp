@@ -51,21 +51,50 @@ class CellGrid {
   void add(std::uint32_t item, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
     for_box(x0, y0, x1, y1, [&](std::uint64_t k) { entries_.emplace_back(k, item); });
   }
-  void finish() { std::sort(entries_.begin(), entries_.end()); }
+  // Sorts the entries and builds an open-addressing table from cell key to its entry range.
+  void finish() {
+    std::sort(entries_.begin(), entries_.end());
+    std::size_t cap = 16;
+    while (cap < 2 * entries_.size()) cap *= 2;
+    slots_.assign(cap, Slot{});
+    mask_ = cap - 1;
+    for (std::size_t i = 0; i < entries_.size();) {
+      std::size_t j = i;
+      while (j < entries_.size() && entries_[j].first == entries_[i].first) ++j;
+      std::size_t h = hash(entries_[i].first) & mask_;
+      while (slots_[h].end != 0) h = (h + 1) & mask_;
+      slots_[h] = {entries_[i].first, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)};
+      i = j;
+    }
+  }
 
   // Items registered in cell k, as a range of entries.
   std::pair<std::size_t, std::size_t> items(std::uint64_t k) const {
-    const auto lo = std::lower_bound(entries_.begin(), entries_.end(), std::pair<std::uint64_t, std::uint32_t>{k, 0});
-    auto hi = lo;
-    while (hi != entries_.end() && hi->first == k) ++hi;
-    return {static_cast<std::size_t>(lo - entries_.begin()), static_cast<std::size_t>(hi - entries_.begin())};
+    for (std::size_t h = hash(k) & mask_;; h = (h + 1) & mask_) {
+      const Slot& s = slots_[h];
+      if (s.end == 0) return {0, 0};
+      if (s.key == k) return {s.begin, s.end};
+    }
   }
   std::uint32_t item(std::size_t i) const { return entries_[i].second; }
   const std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries() const { return entries_; }
 
  private:
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t begin = 0, end = 0;  // end == 0: empty slot (a used range is never empty)
+  };
+  static std::size_t hash(std::uint64_t k) {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdull;
+    k ^= k >> 33;
+    return static_cast<std::size_t>(k);
+  }
+
   std::int64_t cell_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> entries_;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
 };
 
 // Hot pixels indexed by the cells their squares overlap.
@@ -352,22 +381,25 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   // the same fragments as their representative and only add sources to its edges.
   std::vector<Frag> dups;
   {
-    std::vector<std::uint32_t> order(chords.size());
-    std::iota(order.begin(), order.end(), 0u);
-    auto norm = [&](std::uint32_t i) {
-      const Frag& c = chords[i];
-      return c.b < c.a ? std::pair{c.b, c.a} : std::pair{c.a, c.b};
+    struct Key {
+      IPoint a, b;
+      std::uint32_t index;
     };
-    std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
-      const auto nx = norm(x), ny = norm(y);
-      if (!(nx.first == ny.first)) return nx.first < ny.first;
-      if (!(nx.second == ny.second)) return nx.second < ny.second;
-      return x < y;
+    std::vector<Key> keys(chords.size());
+    for (std::uint32_t i = 0; i < chords.size(); ++i) {
+      const Frag& c = chords[i];
+      keys[i] = c.b < c.a ? Key{c.b, c.a, i} : Key{c.a, c.b, i};
+    }
+    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
+      if (!(x.a == y.a)) return x.a < y.a;
+      if (!(x.b == y.b)) return x.b < y.b;
+      return x.index < y.index;
     });
     std::vector<Frag> unique;
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      Frag c = chords[order[k]];
-      if (k > 0 && norm(order[k]) == norm(order[k - 1])) {
+    unique.reserve(keys.size());
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      Frag c = chords[keys[k].index];
+      if (k > 0 && keys[k].a == keys[k - 1].a && keys[k].b == keys[k - 1].b) {
         c.chord = static_cast<std::uint32_t>(unique.size() - 1);
         dups.push_back(c);
       } else {
@@ -382,7 +414,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
 
   // 2. Hot pixels: chord end points and the pixels of proper crossings.
   std::vector<IPoint> hot;
-  hot.reserve(2 * chords.size());
+  hot.reserve(chords.size() + 16);
   for (const Frag& c : chords) hot.push_back(c.a), hot.push_back(c.b);
   for_overlapping_pairs(chords.size(), cell, chord_seg, [&](std::uint32_t i, std::uint32_t j) {
     const Frag &x = chords[i], &y = chords[j];
@@ -476,11 +508,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   });
   PlanarMap map;
   map.quantum_mm = q;
-  std::vector<IPoint> vpts;
-  vpts.reserve(2 * frags.size());
-  for (const Frag& f : frags) vpts.push_back(f.a), vpts.push_back(f.b);
-  std::sort(vpts.begin(), vpts.end());
-  vpts.erase(std::unique(vpts.begin(), vpts.end()), vpts.end());
+  // Fragment end points are hot pixels; `hot` is sorted and unique (unused ones are dropped by
+  // rebuild_topology).
+  const std::vector<IPoint>& vpts = hot;
   map.vertices.reserve(vpts.size());
   for (const IPoint& p : vpts) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
   auto vertex = [&](IPoint p) {

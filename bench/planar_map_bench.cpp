@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Planar map: kerf (iterated snap rounding, exact 128-bit predicates) against plain CGAL
+// Arrangement_2 with Arr_segment_traits_2<Epeck> (aggregated sweep) and, when installed, GEOS
+// unary-union noding + polygonize (floating point), on the same segments in the same run.
+// Counters: faces = bounded faces found (pieces for kerf, bounded arrangement faces for CGAL,
+// polygons for GEOS), so correctness can be compared next to time.
+
+#include <kerf/fabricate.h>
+#include <kerf/planar_map.h>
+
+#include "lineart_gen.h"
+
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <iterator>
+#include <map>
+
+#ifdef KERF_HAVE_CGAL
+#include <CGAL/Arr_segment_traits_2.h>
+#include <CGAL/Arrangement_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#endif
+#ifdef KERF_HAVE_GEOS
+#include <geos_c.h>
+#endif
+
+namespace {
+
+using kerf::Linework;
+
+const Linework& synthetic(std::size_t n) {
+  static std::map<std::size_t, Linework> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) it = cache.emplace(n, kerf::bench::synthetic_lineart(n, 20261212)).first;
+  return it->second;
+}
+
+const Linework& jigsaw(int which) {
+  static std::map<int, Linework> cache;
+  auto it = cache.find(which);
+  if (it == cache.end()) {
+    static const char* names[] = {"jigsawR-hexagonal_puzzle.svg", "mchrisman-irregular-115.svg",
+                                  "mchrisman-deco-190-pattern.svg", "mchrisman-deco-620-pattern.svg"};
+    std::ifstream in(std::string(KERF_CORPUS_DIR) + "/lineart-jigsaw/" + names[which]);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto art = kerf::read_svg(text);
+    Linework lw;
+    if (art) lw = std::move(kerf::flatten(*art, 0.001)).value();
+    it = cache.emplace(which, std::move(lw)).first;
+  }
+  return it->second;
+}
+
+std::size_t count_segments(const Linework& lw) {
+  std::size_t n = 0;
+  for (const auto& p : lw.polylines) n += p.points.size() - 1;
+  return n;
+}
+
+void run_kerf(benchmark::State& st, const Linework& lw) {
+  std::size_t faces = 0;
+  for (auto _ : st) {
+    auto map = kerf::build_planar_map(lw);
+    if (!map) {
+      st.SkipWithError(map.error().message.c_str());
+      return;
+    }
+    faces = map->faces.size() - 1;
+    benchmark::DoNotOptimize(faces);
+  }
+  st.counters["faces"] = static_cast<double>(faces);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * count_segments(lw)));
+}
+
+#ifdef KERF_HAVE_CGAL
+using K = CGAL::Exact_predicates_exact_constructions_kernel;
+using Traits = CGAL::Arr_segment_traits_2<K>;
+using Arr = CGAL::Arrangement_2<Traits>;
+
+void run_cgal(benchmark::State& st, const Linework& lw) {
+  std::vector<Traits::Curve_2> segs;
+  for (const auto& p : lw.polylines)
+    for (std::size_t i = 1; i < p.points.size(); ++i) {
+      const K::Point_2 a(p.points[i - 1].x, p.points[i - 1].y), b(p.points[i].x, p.points[i].y);
+      if (a != b) segs.emplace_back(a, b);  // CGAL needs non-degenerate segments
+    }
+  std::size_t faces = 0;
+  for (auto _ : st) {
+    Arr arr;
+    CGAL::insert(arr, segs.begin(), segs.end());
+    faces = arr.number_of_faces() - 1;
+    benchmark::DoNotOptimize(faces);
+  }
+  st.counters["faces"] = static_cast<double>(faces);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * segs.size()));
+}
+#endif
+
+#ifdef KERF_HAVE_GEOS
+void run_geos(benchmark::State& st, const Linework& lw) {
+  GEOSContextHandle_t h = GEOS_init_r();
+  std::size_t faces = 0;
+  for (auto _ : st) {
+    std::vector<GEOSGeometry*> lines;
+    for (const auto& p : lw.polylines) {
+      GEOSCoordSequence* seq = GEOSCoordSeq_create_r(h, static_cast<unsigned>(p.points.size()), 2);
+      for (unsigned i = 0; i < p.points.size(); ++i) GEOSCoordSeq_setXY_r(h, seq, i, p.points[i].x, p.points[i].y);
+      lines.push_back(GEOSGeom_createLineString_r(h, seq));
+    }
+    GEOSGeometry* mls = GEOSGeom_createCollection_r(h, GEOS_MULTILINESTRING, lines.data(), static_cast<unsigned>(lines.size()));
+    GEOSGeometry* noded = GEOSUnaryUnion_r(h, mls);
+    const GEOSGeometry* in[] = {noded};
+    GEOSGeometry* polys = noded ? GEOSPolygonize_r(h, in, 1) : nullptr;
+    faces = polys ? static_cast<std::size_t>(GEOSGetNumGeometries_r(h, polys)) : 0;
+    if (polys) GEOSGeom_destroy_r(h, polys);
+    if (noded) GEOSGeom_destroy_r(h, noded);
+    GEOSGeom_destroy_r(h, mls);
+  }
+  GEOS_finish_r(h);
+  st.counters["faces"] = static_cast<double>(faces);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * count_segments(lw)));
+}
+#endif
+
+void BM_KerfSynthetic(benchmark::State& st) { run_kerf(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
+void BM_KerfJigsaw(benchmark::State& st) { run_kerf(st, jigsaw(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_KerfSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KerfJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+#ifdef KERF_HAVE_CGAL
+void BM_CgalEpeckSynthetic(benchmark::State& st) { run_cgal(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
+void BM_CgalEpeckJigsaw(benchmark::State& st) { run_cgal(st, jigsaw(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_CgalEpeckSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CgalEpeckJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+#endif
+#ifdef KERF_HAVE_GEOS
+void BM_GeosSynthetic(benchmark::State& st) { run_geos(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
+void BM_GeosJigsaw(benchmark::State& st) { run_geos(st, jigsaw(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_GeosSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GeosJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+
+BENCHMARK_MAIN();
