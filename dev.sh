@@ -11,7 +11,8 @@ cd "$(dirname "$0")"
 # Debian 12 packages the build needs (see README, "Dependencies").
 PACKAGES=(cmake ninja-build g++ ccache pkg-config
           libpugixml-dev nlohmann-json3-dev libcli11-dev
-          libgtest-dev libgmock-dev libbenchmark-dev)
+          libgtest-dev libgmock-dev libbenchmark-dev
+          libcgal-dev libgmp-dev libmpfr-dev libboost-dev)
 
 ensure_packages() {
   local missing=() p
@@ -56,6 +57,7 @@ case "${1:-example}" in
     ensure_packages
     build
     ./build/bench/flatten_bench
+    ./build/bench/planar_map_bench
     ;;
   *)
     echo "usage: $0 [example|test|build|bench]" >&2

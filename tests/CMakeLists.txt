@@ -30,3 +30,15 @@ add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND}
   -DCC_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
+
+# The CGAL reference cross-check lives in its own binary: it is the one test translation unit
+# that includes CGAL (slow to compile), and it needs CGAL only as a test dependency.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(kerf_cgal_tests cgal_reference_test.cpp)
+  target_link_libraries(kerf_cgal_tests PRIVATE kerf::kerf CGAL::CGAL GTest::gtest GTest::gtest_main)
+  target_compile_definitions(kerf_cgal_tests PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")
+  gtest_discover_tests(kerf_cgal_tests DISCOVERY_TIMEOUT 60)
+else()
+  message(WARNING "CGAL not found: the CGAL reference tests are not built (apt-get install libcgal-dev)")
+endif()
