@@ -98,17 +98,34 @@ std::vector<Segment> curve_between(const ArtCurve& c, double a, double b) {
 
 }  // namespace
 
+// Refines a normalised curve parameter (interpolated along a polyline chord) on the true curve:
+// the parameter of the point of the same segment nearest to `p`, when that is closer to `p`.
+double refine(const ArtCurve& c, double T, Point p) {
+  const auto n = static_cast<double>(c.segments.size());
+  const double x = std::clamp(T, 0.0, 1.0) * n;
+  const auto k = static_cast<std::size_t>(std::min(std::floor(x), n - 1));
+  const Segment& s = c.segments[k];
+  const double t = x - static_cast<double>(k);
+  const Nearest near = nearest(s, p);
+  // Only a local refinement: a far parameter with a nearer point (a self-overlapping curve)
+  // is not the one this run follows.
+  if (near.distance < distance(eval(s, t), p) && std::abs(near.t - t) < 0.25) return (static_cast<double>(k) + near.t) / n;
+  return T;
+}
+
 std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art) {
   std::vector<std::vector<Segment>> rings(1 + piece.holes.size());
   for (const Run& r : piece.runs) {
     const std::vector<Point>& ring = r.ring == 0 ? piece.outer : piece.holes[r.ring - 1];
     const Point from = ring[r.first_vertex % ring.size()];
     const Point to = ring[(r.first_vertex + r.vertex_count - 1) % ring.size()];
+    const ArtCurve& curve = art.curves[r.curve];
+    const double t0 = refine(curve, r.t0, from), t1 = refine(curve, r.t1, to);
     std::vector<Segment> segs;
-    if (r.t1 >= r.t0) {
-      segs = curve_between(art.curves[r.curve], r.t0, r.t1);
+    if (t1 >= t0) {
+      segs = curve_between(curve, t0, t1);
     } else {
-      segs = curve_between(art.curves[r.curve], r.t1, r.t0);
+      segs = curve_between(curve, t1, t0);
       std::reverse(segs.begin(), segs.end());
       for (auto& s : segs) s = reversed(s);
     }
@@ -153,12 +170,26 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       if (ri == 0) pc.outer = std::move(pts);
       else pc.holes.push_back(std::move(pts));
       pc.area += areas[ri];
-      // Runs: consecutive half-edges along one curve with continuous parameters.
+      // Runs: consecutive half-edges along one curve with continuous parameters. Where an edge
+      // has several sources (coincident art), the curve that bounds most of this ring is
+      // preferred, so a piece drawn as its own closed path gets that path as its run.
+      std::unordered_map<std::uint32_t, std::uint32_t> share;
+      for (HalfEdge h : rings[ri])
+        for (const EdgeSource& s : map.edges[h >> 1].sources) {
+          ++share[s.curve];
+          pc.curves.push_back(s.curve);
+        }
+      auto pick = [&](const MapEdge& e) -> const EdgeSource& {
+        const EdgeSource* best = &e.sources.front();
+        for (const EdgeSource& s : e.sources)
+          if (share[s.curve] > share[best->curve]) best = &s;
+        return *best;
+      };
       std::vector<Run> runs;
       const auto n = static_cast<std::uint32_t>(rings[ri].size());
       for (std::uint32_t k = 0; k < n; ++k) {
         const HalfEdge h = rings[ri][k];
-        const EdgeSource& s = map.edges[h >> 1].sources.front();
+        const EdgeSource& s = pick(map.edges[h >> 1]);
         const double a = h & 1 ? s.t1 : s.t0, b = h & 1 ? s.t0 : s.t1;
         if (!runs.empty() && runs.back().curve == s.curve && std::abs(runs.back().t1 - a) <= 1e-9 &&
             (runs.back().t1 - runs.back().t0 >= 0) == (b - a >= 0)) {
@@ -175,7 +206,6 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
         runs.back().vertex_count += runs.front().vertex_count - 1;
         runs.erase(runs.begin());
       }
-      for (const Run& r : runs) pc.curves.push_back(r.curve);
       pc.runs.insert(pc.runs.end(), runs.begin(), runs.end());
     }
     std::sort(pc.curves.begin(), pc.curves.end());

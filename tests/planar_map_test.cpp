@@ -315,6 +315,28 @@ TEST(PlanarMap, HexagonalJigsawHasItsPieces) {
   EXPECT_EQ(f.pieces.size(), 91u);
 }
 
+TEST(PlanarMap, JigsawWithEveryEdgeDrawnTwiceCollapsesDuplicates) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "corpus missing";
+  std::ifstream in(dir + "/lineart-jigsaw/mchrisman-irregular-115.svg");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto f = fab_ok(text);
+  expect_valid(f, "irregular-115");
+  // One piece per piece path: the shared boundaries, drawn once by each neighbour, coincide on
+  // the grid and collapse to single edges carrying both curves.
+  EXPECT_EQ(f.pieces.size(), 115u);
+  std::size_t shared = 0;
+  for (const auto& e : f.map.edges) shared += e.sources.size() >= 2;
+  EXPECT_GT(shared, f.map.edges.size() / 2);
+  // Each piece's outer ring is one run along its own closed path.
+  std::size_t single_run = 0;
+  for (const auto& p : f.pieces) {
+    EXPECT_GE(p.curves.size(), 2u);
+    single_run += p.runs.size() == 1;
+  }
+  EXPECT_EQ(single_run, f.pieces.size());
+}
+
 TEST(PlanarMap, RejectsBadQuantum) {
   Linework lw;
   PlanarMapOptions o;

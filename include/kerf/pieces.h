@@ -36,7 +36,7 @@ struct Piece {
   double area = 0;                         ///< mm², outer minus holes, exact on the grid
   std::optional<Color> fill;               ///< fill of the topmost filled shape covering it
   std::vector<Run> runs;
-  std::vector<std::uint32_t> curves;       ///< art curves bounding it, sorted
+  std::vector<std::uint32_t> curves;       ///< every art curve along its boundary, sorted
 };
 
 /// Options for `extract_pieces`.
@@ -54,8 +54,8 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
 
 /// The piece's rings as the original Bézier curves: for each ring, a closed chain of art
 /// segments split at the run boundaries (the curve parameters where the boundary changes
-/// curve), with each run's ends replaced by the ring's own vertices so consecutive runs meet at
-/// identical points. Each chain stays within the flattening tolerance (+ grid rounding) of the
+/// curve, refined on the true curve by nearest point), with each run's ends replaced by the
+/// ring's own vertices so consecutive runs meet at identical points. Each chain stays within the flattening tolerance (+ grid rounding) of the
 /// ring's polygon. Rings are listed as in the piece: outer first, then holes.
 std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art);
 
