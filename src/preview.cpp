@@ -16,18 +16,28 @@ void append_xy(std::string& out, Point p) {
   detail::append_number(out, p.y);
 }
 
-std::string segments_d(const ArtCurve& c) {
-  std::string d = "M";
-  append_xy(d, c.segments.front().start());
-  for (const Segment& s : c.segments) {
+// Path data for a chain of segments (each starting where the previous ends).
+void append_segments_d(std::string& d, const std::vector<Segment>& segs, bool closed) {
+  if (segs.empty()) return;
+  d += "M";
+  append_xy(d, segs.front().start());
+  for (const Segment& s : segs) {
     d += s.kind == SegmentKind::Line ? "L" : s.kind == SegmentKind::Quad ? "Q" : "C";
     for (int i = 1; i <= s.degree(); ++i) {
       if (i > 1) d += ' ';
       append_xy(d, s.p[i]);
     }
   }
-  if (c.closed) d += "Z";
-  return d;
+  if (closed) d += "Z";
+}
+
+// Path data for a polyline or polygon.
+void append_points_d(std::string& d, const std::vector<Point>& pts, bool closed) {
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    d += i ? 'L' : 'M';
+    append_xy(d, pts[i]);
+  }
+  if (closed && !pts.empty()) d += "Z";
 }
 
 std::string escape(const std::string& s) {
@@ -66,17 +76,16 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines) {
   for (const ArtCurve& c : art.curves) {
     const Style& st = art.shapes[c.shape].style;
     const std::string color = st.stroke ? st.stroke->hex().substr(0, 7) : st.fill ? st.fill->hex().substr(0, 7) : "#000000";
-    o += "<path data-curve=\"" + escape(c.id) + "\" stroke=\"" + color + "\" d=\"" + segments_d(c) + "\"/>\n";
+    std::string d;
+    append_segments_d(d, c.segments, c.closed);
+    o += "<path data-curve=\"" + escape(c.id) + "\" stroke=\"" + color + "\" d=\"" + d + "\"/>\n";
   }
   o += "</g>\n";
   o += "<g id=\"polylines\" inkscape:groupmode=\"layer\" inkscape:label=\"flattened polylines\" fill=\"none\" "
        "stroke=\"#d01c8b\" stroke-width=\"" + detail::number(line) + "\">\n";
   for (const Polyline& p : lines.polylines) {
-    std::string d = "M";
-    for (std::size_t i = 0; i < p.points.size(); ++i) {
-      if (i) d += 'L';
-      append_xy(d, p.points[i]);
-    }
+    std::string d;
+    append_points_d(d, p.points, false);
     o += "<path data-curve=\"" + escape(art.curves[p.curve].id) + "\" d=\"" + d + "\"/>\n";
   }
   o += "</g>\n";
@@ -112,30 +121,10 @@ std::string fab_svg(const FabResult& fab, bool curves) {
   for (const Piece& p : fab.pieces) {
     std::string d;
     if (curves) {
-      for (const auto& ring : piece_curves(p, fab.art)) {
-        if (ring.empty()) continue;
-        d += "M";
-        append_xy(d, ring.front().start());
-        for (const Segment& s : ring) {
-          d += s.kind == SegmentKind::Line ? "L" : s.kind == SegmentKind::Quad ? "Q" : "C";
-          for (int i = 1; i <= s.degree(); ++i) {
-            if (i > 1) d += ' ';
-            append_xy(d, s.p[i]);
-          }
-        }
-        d += "Z";
-      }
+      for (const auto& ring : piece_curves(p, fab.art)) append_segments_d(d, ring, true);
     } else {
-      auto ring_d = [&](const std::vector<Point>& r) {
-        d += "M";
-        for (std::size_t i = 0; i < r.size(); ++i) {
-          if (i) d += 'L';
-          append_xy(d, r[i]);
-        }
-        d += "Z";
-      };
-      ring_d(p.outer);
-      for (const auto& hole : p.holes) ring_d(hole);
+      append_points_d(d, p.outer, true);
+      for (const auto& hole : p.holes) append_points_d(d, hole, true);
     }
     std::string ids;
     for (std::uint32_t c : p.curves) ids += (ids.empty() ? "" : " ") + escape(fab.art.curves[c].id);
@@ -147,13 +136,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
        "stroke=\"#e4007c\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
   for (const Removal& r : fab.removed) {
     std::string d;
-    for (const auto& path : r.paths) {
-      d += "M";
-      for (std::size_t i = 0; i < path.size(); ++i) {
-        if (i) d += 'L';
-        append_xy(d, path[i]);
-      }
-    }
+    for (const auto& path : r.paths) append_points_d(d, path, false);
     o += "<path data-kind=\"" + r.kind + "\" d=\"" + d + "\"/>\n";
   }
   o += "</g>\n</svg>\n";

@@ -146,8 +146,7 @@ TEST(CgalReference, CorpusLineArtAgrees) {
 TEST(CgalReference, HexagonalJigsaw) {
   const std::string dir = test::corpus_dir();
   if (dir.empty()) GTEST_SKIP() << "corpus missing";
-  std::ifstream in(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = test::read_file(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
   const Counts c = compare(lines_of(text));
   EXPECT_EQ(c.kerf_faces, 91u);
   EXPECT_EQ(c.cgal_faces, 91u);

@@ -307,8 +307,7 @@ TEST(PlanarMap, RandomCurveSetsSatisfyTheInvariants) {
 TEST(PlanarMap, HexagonalJigsawHasItsPieces) {
   const std::string dir = test::corpus_dir();
   if (dir.empty()) GTEST_SKIP() << "corpus missing";
-  std::ifstream in(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = test::read_file(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
   const auto f = fab_ok(text);
   expect_valid(f, "hexagonal");
   // A hexagonal puzzle of 6 rings: 1 + 6 + 12 + 18 + 24 + 30 = 91 pieces.
@@ -318,8 +317,7 @@ TEST(PlanarMap, HexagonalJigsawHasItsPieces) {
 TEST(PlanarMap, JigsawWithEveryEdgeDrawnTwiceCollapsesDuplicates) {
   const std::string dir = test::corpus_dir();
   if (dir.empty()) GTEST_SKIP() << "corpus missing";
-  std::ifstream in(dir + "/lineart-jigsaw/mchrisman-irregular-115.svg");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = test::read_file(dir + "/lineart-jigsaw/mchrisman-irregular-115.svg");
   const auto f = fab_ok(text);
   expect_valid(f, "irregular-115");
   // One piece per piece path: the shared boundaries, drawn once by each neighbour, coincide on
@@ -363,8 +361,7 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
   FabOptions o;
   o.flatten_tolerance_mm = 0.005;
   for (const auto& f : test::files_under(dir, ".svg")) {
-    std::ifstream in(f);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = test::read_file(f);
     auto r = fabricate(text, o);
     if (!r) continue;  // reading errors are counted by the corpus reading test
     expect_valid(*r, f);
