@@ -35,7 +35,8 @@ add_library(kerf
   src/planar_map.cpp
   src/sanitize.cpp
   src/pieces.cpp
-  src/fabricate.cpp)
+  src/fabricate.cpp
+  src/snap.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/fabricate.h>
 
+#include <algorithm>
 #include <chrono>
 
 namespace kerf {
@@ -23,12 +24,18 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   r.art = std::move(art);
   auto lines = flatten(r.art, o.flatten_tolerance_mm);
   if (!lines) return lines.error();
-  r.lines = std::move(lines).value();
   r.timings_ms.emplace_back("flatten", sw.lap());
+  auto snapped = snap(*lines, o.snap);
+  if (!snapped) return snapped.error();
+  r.lines = std::move(snapped->lines);
+  r.junctions = std::move(snapped->junctions);
+  r.timings_ms.emplace_back("snap", sw.lap());
   auto map = build_planar_map(r.lines, o.map, &r.map_stats);
   if (!map) return map.error();
   r.timings_ms.emplace_back("planar_map", sw.lap());
-  Sanitized s = sanitize(std::move(map).value(), o.sanitize);
+  SanitizeOptions so = o.sanitize;
+  so.sliver_width_mm = std::max(so.sliver_width_mm, o.snap.gap_mm);
+  Sanitized s = sanitize(std::move(map).value(), so);
   r.map = std::move(s.map);
   r.removed = std::move(s.removed);
   r.timings_ms.emplace_back("sanitize", sw.lap());

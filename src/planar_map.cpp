@@ -26,6 +26,7 @@ struct Frag {
   std::uint32_t curve;
   double ta, tb;
   std::uint32_t chord = 0;  // the (deduplicated) input chord it came from
+  bool connector = false;
 };
 
 // Uniform grid of square cells over integer coordinates, for broad-phase queries. Items are
@@ -371,7 +372,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       const double t = (pl.provenance[i].segment + pl.provenance[i].t) / nseg;
       if (i > 0) {
         ++st.input_segments;
-        if (!(g == prev)) chords.push_back({prev, g, pl.curve, tprev, t});
+        if (!(g == prev)) chords.push_back({prev, g, pl.curve, tprev, t, 0, pl.connector});
       }
       prev = g;
       tprev = t;
@@ -442,7 +443,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       for (std::size_t k = 1; k < chain.size(); ++k)
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
-                           lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord});
+                           lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
     const bool rerouted = !pending.empty();
     // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
@@ -458,7 +459,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         }
         for (std::size_t k = 1; k < chain.size(); ++k)
           next.push_back({chain[k - 1], chain[k], f.curve, lerp_param(f.ta, f.tb, f.a, f.b, chain[k - 1]),
-                          lerp_param(f.ta, f.tb, f.a, f.b, chain[k]), f.chord});
+                          lerp_param(f.ta, f.tb, f.a, f.b, chain[k]), f.chord, f.connector});
       }
       pending = std::move(next);
     }
@@ -493,7 +494,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       const Frag f = frags[i];
       for (std::uint32_t k = first[f.chord]; k < first[f.chord + 1]; ++k) {
         const Frag& d = dups[k];
-        frags.push_back({f.a, f.b, d.curve, lerp_param(d.ta, d.tb, d.a, d.b, f.a), lerp_param(d.ta, d.tb, d.a, d.b, f.b), f.chord});
+        frags.push_back({f.a, f.b, d.curve, lerp_param(d.ta, d.tb, d.a, d.b, f.a), lerp_param(d.ta, d.tb, d.a, d.b, f.b), f.chord,
+                         d.connector});
       }
     }
   }
@@ -522,7 +524,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     e.v0 = vertex(frags[i].a);
     e.v1 = vertex(frags[i].b);
     while (j < frags.size() && frags[j].a == frags[i].a && frags[j].b == frags[i].b) {
-      const EdgeSource s{frags[j].curve, frags[j].ta, frags[j].tb};
+      const EdgeSource s{frags[j].curve, frags[j].ta, frags[j].tb, frags[j].connector};
       if (e.sources.empty() || !(e.sources.back() == s)) e.sources.push_back(s);
       ++j;
     }

@@ -139,6 +139,14 @@ std::string fab_svg(const FabResult& fab, bool curves) {
     for (const auto& path : r.paths) append_points_d(d, path, false);
     o += "<path data-kind=\"" + r.kind + "\" d=\"" + d + "\"/>\n";
   }
+  o += "</g>\n<g id=\"junctions\" inkscape:groupmode=\"layer\" inkscape:label=\"junctions inferred by snapping\" "
+       "fill=\"none\" stroke=\"#0a7d32\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
+  for (const Junction& j : fab.junctions) {
+    std::string d;
+    append_points_d(d, {j.at, j.to}, false);
+    o += "<path data-junction=\"" + escape(j.id) + "\" d=\"" + d + "\"/>\n<circle cx=\"" + detail::number(j.at.x) +
+         "\" cy=\"" + detail::number(j.at.y) + "\" r=\"" + detail::number(4 * line) + "\"/>\n";
+  }
   o += "</g>\n</svg>\n";
   return o;
 }

@@ -135,11 +135,26 @@ std::string fab_report_json(const FabResult& fab) {
     removed.push_back(std::move(jr));
   }
   j["removed"] = std::move(removed);
+  Json junctions = Json::array();
+  for (const Junction& jn : fab.junctions) {
+    Json jj;
+    jj["id"] = jn.id;
+    jj["kind"] = jn.kind;
+    Json curves = Json::array();
+    for (std::uint32_t c : jn.curves) curves.push_back(art.curves[c].id);
+    jj["curves"] = std::move(curves);
+    jj["at"] = point_json(jn.at);
+    jj["to"] = point_json(jn.to);
+    jj["distance"] = jn.distance;
+    junctions.push_back(std::move(jj));
+  }
+  j["junctions"] = std::move(junctions);
   Json warns = Json::array();
   for (const auto& w : art.warnings) warns.push_back(warning_json(w));
   j["warnings"] = std::move(warns);
   Json stats;
   stats["curves"] = art.curves.size();
+  stats["junctions"] = fab.junctions.size();
   stats["segments"] = art.segment_count();
   stats["polyline_vertices"] = fab.lines.vertex_count();
   stats["crossings"] = fab.map_stats.crossings;

@@ -2,6 +2,7 @@
 #include <kerf/sanitize.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 
@@ -72,9 +73,32 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     }
   }
   auto width = [&](std::size_t f) { return perimeter[f] > 0 ? 2 * area[f] / perimeter[f] : 0.0; };
+  // A face that could be an artefact rather than a drawn shape: bounded by two or more curves,
+  // or by a junction connector, or by only part of a single curve (a stroke crossing itself).
+  // A shape drawn as one whole closed curve covers that curve's parameters exactly once.
+  auto artefact = [&](std::size_t f) {
+    std::vector<std::uint32_t> cs;
+    double coverage = 0;
+    for (const auto& c : m.faces[f].cycles)
+      for (HalfEdge h : c)
+        for (const auto& s : m.edges[h >> 1].sources) {
+          if (s.connector) return true;
+          cs.push_back(s.curve);
+          coverage += std::abs(s.t1 - s.t0);
+        }
+    sort_unique(cs);
+    return cs.size() >= 2 || coverage < 0.99;
+  };
   std::vector<std::uint32_t> bad;
-  for (std::uint32_t f = 1; f < nf; ++f)
-    if (area[f] < opt.min_area_mm2 || width(f) < opt.min_width_mm) bad.push_back(f);
+  std::vector<char> sliver(nf, 0);
+  for (std::uint32_t f = 1; f < nf; ++f) {
+    if (area[f] < opt.min_area_mm2 || width(f) < opt.min_width_mm) {
+      bad.push_back(f);
+    } else if (width(f) < opt.sliver_width_mm && artefact(f)) {
+      bad.push_back(f);
+      sliver[f] = 1;
+    }
+  }
   if (bad.empty()) return false;
   std::sort(bad.begin(), bad.end(), [&](std::uint32_t a, std::uint32_t b) { return area[a] < area[b] || (area[a] == area[b] && a < b); });
   std::vector<std::uint32_t> group(nf);
@@ -95,7 +119,7 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     for (const auto& [g, len] : shared)
       if (len > best_len) best = g, best_len = len;
     Removal r;
-    r.kind = area[f] < opt.min_area_mm2 ? "small-piece" : "thin-piece";
+    r.kind = sliver[f] ? "sliver" : area[f] < opt.min_area_mm2 ? "small-piece" : "thin-piece";
     r.at = m.vertices[m.from(m.faces[f].cycles[0][0])];
     r.size = area[f];
     r.width = width(f);

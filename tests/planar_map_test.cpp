@@ -23,7 +23,9 @@ std::string doc(const std::string& body, double size_mm = 100) {
          " " + s + "\" fill=\"none\" stroke=\"black\">" + body + "</svg>";
 }
 
+// The planar map on its own: snapping off (tests/snap_test.cpp covers it).
 FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
+  o.snap.gap_mm = 0;
   auto r = fabricate(svg, o);
   EXPECT_TRUE(r) << (r ? "" : r.error().describe());
   return r ? std::move(r).value() : FabResult{};
@@ -357,7 +359,7 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     if (test::in_ci()) FAIL() << "corpus missing";
     GTEST_SKIP() << "corpus missing";
   }
-  std::size_t files = 0, pieces = 0, crossings = 0, removed = 0;
+  std::size_t files = 0, pieces = 0, crossings = 0, removed = 0, junctions = 0;
   FabOptions o;
   o.flatten_tolerance_mm = 0.005;
   for (const auto& f : test::files_under(dir, ".svg")) {
@@ -369,9 +371,10 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     pieces += r->pieces.size();
     crossings += r->map_stats.crossings;
     removed += r->removed.size();
+    junctions += r->junctions.size();
   }
-  std::cout << "  corpus planar maps: " << files << " files, " << pieces << " pieces, " << crossings
-            << " crossings, " << removed << " removals\n";
+  std::cout << "  corpus planar maps (gap " << o.snap.gap_mm << " mm): " << files << " files, " << pieces << " pieces, "
+            << crossings << " crossings, " << junctions << " junctions, " << removed << " removals\n";
   EXPECT_GT(files, 1000u);
   EXPECT_GT(pieces, 10000u);
 }

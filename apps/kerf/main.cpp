@@ -80,6 +80,8 @@ struct FabArgs {
   double tolerance = kerf::kDefaultFlattenToleranceMm;
   double min_area = 0;
   double min_width = 0;
+  double gap = kerf::kDefaultGapMm;
+  std::vector<std::string> veto;
   bool curves = false;
   bool filled_only = false;
 };
@@ -90,6 +92,8 @@ int run_fab(const FabArgs& a) {
   opt.flatten_tolerance_mm = a.tolerance;
   opt.sanitize.min_area_mm2 = a.min_area;
   opt.sanitize.min_width_mm = a.min_width;
+  opt.snap.gap_mm = a.gap;
+  opt.snap.veto = a.veto;
   opt.pieces.filled_only = a.filled_only;
   std::ifstream in(a.input, std::ios::binary);
   if (!in) return fail("cannot open " + a.input);
@@ -111,10 +115,11 @@ int run_fab(const FabArgs& a) {
     return fail(s.error().describe());
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::size_t dangling = 0, merged = 0;
-  for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;
-  std::printf("kerf fab: %s: %zu curves -> %zu pieces; removed %zu dangling edge groups and %zu small/thin pieces; "
-              "%zu warnings; %.1f ms\n",
-              a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), dangling, merged, fab->art.warnings.size(), ms);
+  for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;  // merged: small, thin, sliver
+  std::printf("kerf fab: %s: %zu curves -> %zu pieces; %zu junctions inferred; removed %zu dangling edge groups and "
+              "%zu small/thin/sliver pieces; %zu warnings; %.1f ms\n",
+              a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), fab->junctions.size(), dangling, merged,
+              fab->art.warnings.size(), ms);
   std::printf("  wrote %s and %s\n", svg_path.c_str(), json_path.c_str());
   return kExitOk;
 }
@@ -164,6 +169,11 @@ int main(int argc, char** argv) {
   fabc->add_option("--min-width", fb.min_width, "Merge pieces whose mean width 2·area/perimeter is below this, mm")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--gap", fb.gap,
+                   "Close gaps up to this between stroke ends and curves, and merge slivers thinner than it, mm (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--veto", fb.veto, "Junction id (from a report) not to apply; repeatable");
   fabc->add_flag("--curves", fb.curves, "Write piece outlines as trimmed original Béziers instead of polygons");
   fabc->add_flag("--filled-only", fb.filled_only, "Keep only pieces covered by a filled shape");
 

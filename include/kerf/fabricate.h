@@ -2,7 +2,7 @@
 #pragma once
 
 /// \file fabricate.h
-/// The whole fabrication job as one call: read → flatten → planar map → sanitize → pieces.
+/// The whole fabrication job as one call: read → flatten → snap → planar map → sanitize → pieces.
 /// Each stage is also callable on its own; this facade only chains them and times them.
 
 #include <kerf/art.h>
@@ -10,6 +10,7 @@
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
 #include <kerf/sanitize.h>
+#include <kerf/snap.h>
 #include <kerf/svg.h>
 #include <kerf/tolerance.h>
 
@@ -23,6 +24,9 @@ namespace kerf {
 struct FabOptions {
   double flatten_tolerance_mm = kDefaultFlattenToleranceMm;
   SvgOptions svg;
+  /// Snapping; with gap > 0, sanitize also merges slivers thinner than the gap (between
+  /// near-coincident strokes, or where strokes overshoot each other): see sliver_width_mm.
+  SnapOptions snap;
   PlanarMapOptions map;
   SanitizeOptions sanitize;
   PieceOptions pieces;
@@ -31,7 +35,8 @@ struct FabOptions {
 /// Everything the job produced, stage by stage.
 struct FabResult {
   Art art;
-  Linework lines;
+  Linework lines;  ///< after snapping (connectors included)
+  std::vector<Junction> junctions;
   PlanarMap map;  ///< after sanitizing
   PlanarMapStats map_stats;
   std::vector<Piece> pieces;

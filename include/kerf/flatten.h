@@ -30,6 +30,9 @@ struct Provenance {
 struct Polyline {
   std::uint32_t curve = 0;  ///< index into Art::curves
   bool closed = false;
+  /// A junction connector added by `snap`: a straight piece from an open end of `curve`; both
+  /// vertices carry that end's provenance (the far vertex is not on the curve).
+  bool connector = false;
   std::vector<Point> points;
   std::vector<Provenance> provenance;
 };

@@ -23,6 +23,7 @@ namespace kerf {
 struct EdgeSource {
   std::uint32_t curve = 0;  ///< index into Art::curves
   double t0 = 0, t1 = 0;
+  bool connector = false;   ///< from a junction connector added by snapping (not drawn art)
   friend bool operator==(const EdgeSource&, const EdgeSource&) = default;
 };
 

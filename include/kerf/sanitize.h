@@ -21,11 +21,17 @@ struct SanitizeOptions {
   /// Faces whose mean width 2·area/perimeter is below this (mm) are merged the same way. For a
   /// sliver of width w and length L the measure is w·L/(L + w) ≈ w.
   double min_width_mm = 0;
+  /// Slivers: faces with mean width below this (mm) that are bounded by two or more distinct art
+  /// curves, by a junction connector, or by only part of one curve (two near-coincident strokes,
+  /// strokes overshooting each other at a junction, a stroke crossing its own start) are merged
+  /// the same way. A thin shape drawn as one whole closed curve is not a sliver and stays.
+  /// `fabricate` sets it to the snapping gap.
+  double sliver_width_mm = 0;
 };
 
 /// One thing `sanitize` removed.
 struct Removal {
-  std::string kind;  ///< "dangling-edges", "small-piece" or "thin-piece"
+  std::string kind;  ///< "dangling-edges", "small-piece", "thin-piece" or "sliver"
   Point at;          ///< a vertex of the removed item, in mm
   double size = 0;   ///< length (mm) for edges, area (mm²) for pieces
   double width = 0;  ///< mean width (mm) for pieces

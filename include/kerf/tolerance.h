@@ -26,6 +26,11 @@ inline constexpr double kDefaultArcToleranceMm = 1e-4;
 /// (docs/robustness.md).
 inline constexpr double kMaxCoordinateMm = 1048576.0;  // 2^20
 
+/// Default gap closed by snapping (mm): ends of strokes that stop this short of another stroke
+/// are joined, and slivers narrower than this are merged. A tenth of a millimetre is below what a
+/// 1/8" end mill resolves and well above the flattening tolerance (flatten < gap / 2).
+inline constexpr double kDefaultGapMm = 0.1;
+
 /// Grid step of the planar map, in mm (2^-20 mm, about 1 nm). Polyline vertices and crossings
 /// are snap-rounded to it, moving them by at most quantum·√2/2 ≈ 0.7 nm; on this grid every
 /// coordinate within kMaxCoordinateMm is an integer below 2^40, so exact predicates fit in 128-bit

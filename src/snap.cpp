@@ -1,0 +1,345 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Gap-tolerant snapping of open stroke ends. Inference runs in doubles (it decides what the
+// artist meant, not topology); the planar map then makes the result exact. docs/snap.md.
+
+#include <kerf/snap.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unordered_map>
+
+namespace kerf {
+namespace {
+
+struct Chord {
+  std::uint32_t line, index;  // polyline, and chord i from points[i] to points[i + 1]
+  Point a, b;
+};
+
+// Uniform grid over chords for radius queries.
+class ChordIndex {
+ public:
+  ChordIndex(std::vector<Chord> chords, double cell) : chords_(std::move(chords)), cell_(cell) {
+    for (std::uint32_t i = 0; i < chords_.size(); ++i) {
+      const Chord& c = chords_[i];
+      for_cells(std::min(c.a.x, c.b.x), std::min(c.a.y, c.b.y), std::max(c.a.x, c.b.x), std::max(c.a.y, c.b.y),
+                [&](std::uint64_t k) { cells_[k].push_back(i); });
+    }
+  }
+  const std::vector<Chord>& chords() const { return chords_; }
+
+  // Chords whose boxes come within r of p, each once, in index order (deterministic).
+  void near(Point p, double r, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    for_cells(p.x - r, p.y - r, p.x + r, p.y + r, [&](std::uint64_t k) {
+      auto it = cells_.find(k);
+      if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  template <class F>
+  void for_cells(double x0, double y0, double x1, double y1, F&& f) const {
+    const auto cx0 = static_cast<std::int64_t>(std::floor(x0 / cell_)), cx1 = static_cast<std::int64_t>(std::floor(x1 / cell_));
+    const auto cy0 = static_cast<std::int64_t>(std::floor(y0 / cell_)), cy1 = static_cast<std::int64_t>(std::floor(y1 / cell_));
+    for (std::int64_t cx = cx0; cx <= cx1; ++cx)
+      for (std::int64_t cy = cy0; cy <= cy1; ++cy)
+        f((static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu));
+  }
+
+  std::vector<Chord> chords_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+struct End {
+  std::uint32_t line;
+  bool at_start;
+  Point p;
+  Vec2 dir;  // outward unit tangent
+};
+
+// Chords near an end that belong to its own polyline within `gap` of arc length are not
+// targets: they are the stroke itself.
+bool own_nearby(const Polyline& pl, bool at_start, std::uint32_t chord, double gap) {
+  const std::size_t n = pl.points.size();
+  double s = 0;
+  if (at_start) {
+    for (std::size_t i = 0; i + 1 < n && s <= gap; ++i) {
+      if (i == chord) return true;
+      s += distance(pl.points[i], pl.points[i + 1]);
+    }
+  } else {
+    for (std::size_t i = n - 1; i > 0 && s <= gap; --i) {
+      if (i - 1 == chord) return true;
+      s += distance(pl.points[i - 1], pl.points[i]);
+    }
+  }
+  return false;
+}
+
+// The k-th chord counted from an end (a nearer the end), cut to at most `room` from a.
+void last_stretch(const std::vector<Point>& pts, bool at_start, std::size_t k, double room, Point& a, Point& b) {
+  const std::size_t n = pts.size();
+  a = at_start ? pts[k] : pts[n - 1 - k];
+  b = at_start ? pts[k + 1] : pts[n - 2 - k];
+  const double len = distance(a, b);
+  if (len > room) b = lerp(a, b, room / len);
+}
+
+bool segments_touch(Point a, Point b, Point c, Point d) {
+  auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return true;
+  auto on = [](Point p, Point q, Point r) {  // r on segment pq, collinear assumed
+    return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
+  };
+  return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b));
+}
+
+std::string junction_id(const char* kind, Point p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s@%.3f,%.3f", kind, p.x, p.y);
+  return buf;
+}
+
+}  // namespace
+
+Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
+  const double gap = options.gap_mm;
+  if (!std::isfinite(gap) || gap < 0)
+    return Error{ErrorKind::InvalidArgument, "the snapping gap must be a finite number of mm >= 0", {}};
+  Snapped out;
+  out.lines = lines;
+  if (gap == 0) return out;
+  if (gap <= 2 * lines.tolerance_mm)
+    return Error{ErrorKind::InvalidArgument,
+                 "the snapping gap must exceed twice the flattening tolerance (so flattening cannot decide a near miss)", {}};
+
+  // Chords and the spatial index.
+  std::vector<Chord> chords;
+  double total = 0;
+  for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
+    const auto& pts = lines.polylines[l].points;
+    for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
+      chords.push_back({l, i, pts[i], pts[i + 1]});
+      total += distance(pts[i], pts[i + 1]);
+    }
+  }
+  const double mean = chords.empty() ? gap : total / static_cast<double>(chords.size());
+  const ChordIndex index(std::move(chords), std::max(gap, 2 * mean));
+  const auto& all = index.chords();
+  std::vector<std::uint32_t> cand;
+
+  auto target_ok = [&](const End& e, const Chord& c) {
+    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, gap);
+  };
+
+  // Open ends, with outward tangents; classify each.
+  std::vector<End> ends;
+  for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
+    const Polyline& pl = lines.polylines[l];
+    if (pl.closed || pl.points.size() < 2 || pl.points.front() == pl.points.back()) continue;
+    for (bool at_start : {true, false}) {
+      const std::size_t n = pl.points.size();
+      const Point p = at_start ? pl.points[0] : pl.points[n - 1];
+      // Tangent from the first vertex at least a little away (skips zero-length chords).
+      Vec2 d{};
+      for (std::size_t k = 1; k < n && length(d) == 0; ++k) d = p - (at_start ? pl.points[k] : pl.points[n - 1 - k]);
+      if (length(d) == 0) continue;
+      ends.push_back({l, at_start, p, (1 / length(d)) * d});
+    }
+  }
+  const double on_curve = kGridQuantumMm / 4;  // closer than this, the planar map connects it
+  std::vector<char> free_end(ends.size(), 1);
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    const End& e = ends[i];
+    index.near(e.p, gap, cand);
+    const Polyline& pl = lines.polylines[e.line];
+    for (std::uint32_t ci : cand) {
+      const Chord& c = all[ci];
+      if (!target_ok(e, c)) continue;
+      if (distance_to_segment(e.p, c.a, c.b) <= on_curve) {
+        free_end[i] = 0;  // already on a curve
+        break;
+      }
+    }
+    if (!free_end[i]) continue;
+    // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
+    const std::size_t n = pl.points.size();
+    double s = 0;
+    for (std::size_t k = 0; k + 1 < n && s < gap && free_end[i]; ++k) {
+      Point a, b;
+      last_stretch(pl.points, e.at_start, k, gap - s, a, b);
+      for (std::uint32_t ci : cand) {
+        const Chord& c = all[ci];
+        if (c.line == e.line) continue;
+        if (segments_touch(a, b, c.a, c.b)) {
+          free_end[i] = 0;
+          break;
+        }
+      }
+      s += distance(a, b);
+    }
+  }
+
+  auto add = [&](const char* kind, const End& e, Point to, std::vector<std::uint32_t> curves) {
+    Junction j;
+    j.kind = kind;
+    j.id = junction_id(kind, e.p);
+    j.curves = std::move(curves);
+    j.at = e.p;
+    j.to = to;
+    j.distance = distance(e.p, to);
+    if (std::find(options.veto.begin(), options.veto.end(), j.id) != options.veto.end()) return;
+    const Polyline& src = lines.polylines[e.line];
+    Polyline conn;
+    conn.curve = src.curve;
+    conn.connector = true;
+    const Provenance pr = e.at_start ? src.provenance.front() : src.provenance.back();
+    conn.points = {e.p, to};
+    conn.provenance = {pr, pr};
+    out.lines.polylines.push_back(std::move(conn));
+    out.junctions.push_back(std::move(j));
+  };
+
+  auto before = [](Point a, Point b) { return a.x < b.x || (a.x == b.x && a.y < b.y); };
+
+  // 1. Extension: each free end along its tangent to the first curve it meets within the gap.
+  //    Independent per end, so the result does not depend on the order of anything.
+  std::vector<std::pair<Point, Point>> extensions;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (!free_end[i]) continue;
+    const End& e = ends[i];
+    index.near(e.p, gap, cand);
+    double best_t = gap;
+    Point hit{};
+    std::uint32_t hit_line = 0;
+    bool found = false;
+    for (std::uint32_t ci : cand) {
+      const Chord& c = all[ci];
+      if (!target_ok(e, c)) continue;
+      const Vec2 cd = c.b - c.a;
+      const double den = cross(e.dir, cd);
+      if (den == 0) continue;
+      const Vec2 w = c.a - e.p;
+      const double t = cross(w, cd) / den, u = cross(w, e.dir) / den;
+      if (t > 0 && u >= 0 && u <= 1 && (t < best_t || (t == best_t && found && before(c.a, hit)))) {
+        best_t = t;
+        hit = u <= 0 ? c.a : u >= 1 ? c.b : c.a + u * cd;
+        hit_line = c.line;
+        found = true;
+      }
+    }
+    if (!found) continue;
+    free_end[i] = 0;
+    extensions.emplace_back(e.p, hit);
+    add("extend", e, hit, {lines.polylines[e.line].curve, lines.polylines[hit_line].curve});
+  }
+
+  // 2. An end whose last stretch (arc length <= gap) meets a connector just made overshoots the
+  //    new junction: it is a tail, left for sanitize to trim.
+  for (std::size_t i = 0; i < ends.size() && !extensions.empty(); ++i) {
+    if (!free_end[i]) continue;
+    const End& e = ends[i];
+    const auto& pts = lines.polylines[e.line].points;
+    const std::size_t n = pts.size();
+    double s = 0;
+    for (std::size_t k = 0; k + 1 < n && s < gap && free_end[i]; ++k) {
+      Point a, b;
+      last_stretch(pts, e.at_start, k, gap - s, a, b);
+      // The connector lands on a stroke at q (computed in doubles, so "on" means within a
+      // rounding-sized distance); it may also cross the stretch outright.
+      for (const auto& [p, q] : extensions)
+        if (!(p == e.p) && (segments_touch(a, b, p, q) || distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y)))) {
+          free_end[i] = 0;
+          break;
+        }
+      s += distance(a, b);
+    }
+  }
+
+  // 3. Pairs of free ends within the gap, closest first (ties by position): order-independent.
+  struct Pair {
+    double d;
+    std::size_t i, j;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (!free_end[i]) continue;
+    for (std::size_t j = i + 1; j < ends.size(); ++j) {
+      if (!free_end[j]) continue;
+      const double d = distance(ends[i].p, ends[j].p);
+      if (d > gap) continue;
+      // The two ends of one short stroke are not a gap to close.
+      if (ends[i].line == ends[j].line) {
+        double len = 0;
+        const auto& pts = lines.polylines[ends[i].line].points;
+        for (std::size_t k = 1; k < pts.size(); ++k) len += distance(pts[k - 1], pts[k]);
+        if (len <= 3 * gap) continue;
+      }
+      pairs.push_back({d, i, j});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [&](const Pair& x, const Pair& y) {
+    if (x.d != y.d) return x.d < y.d;
+    const Point xa = before(ends[x.i].p, ends[x.j].p) ? ends[x.i].p : ends[x.j].p;
+    const Point ya = before(ends[y.i].p, ends[y.j].p) ? ends[y.i].p : ends[y.j].p;
+    return before(xa, ya);
+  });
+  for (const Pair& pr : pairs) {
+    if (!free_end[pr.i] || !free_end[pr.j]) continue;
+    free_end[pr.i] = free_end[pr.j] = 0;
+    const bool i_first = before(ends[pr.i].p, ends[pr.j].p);
+    const End& a = ends[i_first ? pr.i : pr.j];
+    const End& b = ends[i_first ? pr.j : pr.i];
+    add("join-ends", a, b.p, {lines.polylines[a.line].curve, lines.polylines[b.line].curve});
+  }
+
+  // 4. Remaining free ends: to the nearest curve point within the gap.
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (!free_end[i]) continue;
+    const End& e = ends[i];
+    index.near(e.p, gap, cand);
+    double best_d = gap;
+    Point nearest_pt{};
+    std::uint32_t near_line = 0;
+    bool near_found = false;
+    for (std::uint32_t ci : cand) {
+      const Chord& c = all[ci];
+      if (!target_ok(e, c)) continue;
+      const Vec2 cd = c.b - c.a;
+      const double len2 = dot(cd, cd);
+      const double u = len2 > 0 ? std::clamp(dot(e.p - c.a, cd) / len2, 0.0, 1.0) : 0.0;
+      const Point q = c.a + u * cd;
+      const double d = distance(e.p, q);
+      if (d < best_d || (d == best_d && near_found && before(q, nearest_pt))) {
+        best_d = d;
+        nearest_pt = q;
+        near_line = c.line;
+        near_found = true;
+      }
+    }
+    if (near_found) add("join-curve", e, nearest_pt, {lines.polylines[e.line].curve, lines.polylines[near_line].curve});
+  }
+  // Deterministic order: connectors and junctions sorted by junction id.
+  std::vector<std::size_t> perm(out.junctions.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = k;
+  std::sort(perm.begin(), perm.end(), [&](std::size_t x, std::size_t y) { return out.junctions[x].id < out.junctions[y].id; });
+  const std::size_t base = lines.polylines.size();
+  std::vector<Junction> js;
+  std::vector<Polyline> conns;
+  for (std::size_t k : perm) {
+    js.push_back(std::move(out.junctions[k]));
+    conns.push_back(std::move(out.lines.polylines[base + k]));
+  }
+  out.junctions = std::move(js);
+  out.lines.polylines.resize(base);
+  for (auto& c : conns) out.lines.polylines.push_back(std::move(c));
+  return out;
+}
+
+}  // namespace kerf

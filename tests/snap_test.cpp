@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/fabricate.h>
+#include <kerf/snap.h>
+
+#include "map_check.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+namespace kerf {
+namespace {
+
+std::string line_svg(const std::vector<std::pair<Point, Point>>& lines) {
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"100mm\" height=\"100mm\" viewBox=\"0 0 100 100\" fill=\"none\" stroke=\"black\">";
+  char buf[200];
+  for (const auto& [a, b] : lines) {
+    std::snprintf(buf, sizeof buf, "<path d=\"M%.17g %.17g L%.17g %.17g\"/>", a.x, a.y, b.x, b.y);
+    s += buf;
+  }
+  return s + "</svg>";
+}
+
+FabResult run(const std::string& svg, double gap) {
+  FabOptions o;
+  o.snap.gap_mm = gap;
+  auto r = fabricate(svg, o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? std::move(r).value() : FabResult{};
+}
+
+void expect_clean(const FabResult& f) {
+  EXPECT_EQ(f.map.euler_defect(), 0);
+  for (std::size_t e = 0; e < f.map.edges.size(); ++e)  // no tails left: every edge bounds a piece
+    EXPECT_NE(f.map.half_face[2 * e], f.map.half_face[2 * e + 1]);
+  const auto v = test::validate_pieces(f.pieces, f.map.quantum_mm);
+  for (const auto& p : v.problems) ADD_FAILURE() << p;
+}
+
+// The seed paper's Figure 3: one region enclosed by three separate strokes, each stopping 0.2 mm
+// short of the next stroke and starting 0.3 mm past the previous one.
+std::vector<std::pair<Point, Point>> figure3() {
+  const Point v[3] = {{20, 20}, {80, 25}, {45, 75}};
+  std::vector<std::pair<Point, Point>> lines;
+  for (int i = 0; i < 3; ++i) {
+    const Point a = v[i], b = v[(i + 1) % 3];
+    const Vec2 d = (1 / distance(a, b)) * (b - a);
+    lines.emplace_back(a - 0.3 * d, b - 0.2 * d);
+  }
+  return lines;
+}
+
+TEST(Snap, Figure3ClosesAtHalfAMillimetreAndNotAtATenth) {
+  const auto closed = run(line_svg(figure3()), 0.5);
+  expect_clean(closed);
+  ASSERT_EQ(closed.pieces.size(), 1u);
+  EXPECT_EQ(closed.junctions.size(), 3u);
+  for (const auto& j : closed.junctions) {
+    EXPECT_EQ(j.kind, "extend");
+    EXPECT_NEAR(j.distance, 0.2, 1e-9);
+  }
+  // The piece is the triangle, corners intact (extensions land on the other strokes).
+  // (up to grid rounding: perimeter x 1 nm)
+  EXPECT_NEAR(closed.pieces[0].area, 0.5 * std::abs(cross(Vec2{60, 5}, Vec2{25, 55})), 200 * 1e-6);
+  const auto open = run(line_svg(figure3()), 0.1);
+  expect_clean(open);
+  EXPECT_EQ(open.pieces.size(), 0u);
+  EXPECT_TRUE(open.junctions.empty());
+}
+
+TEST(Snap, GapZeroDisablesAndTooSmallGapsAreRejected) {
+  const auto f = run(line_svg(figure3()), 0);
+  EXPECT_TRUE(f.junctions.empty());
+  EXPECT_EQ(f.pieces.size(), 0u);
+  Linework lw;
+  lw.tolerance_mm = 0.01;
+  SnapOptions o;
+  o.gap_mm = 0.015;
+  EXPECT_FALSE(snap(lw, o));
+  o.gap_mm = -1;
+  EXPECT_FALSE(snap(lw, o));
+}
+
+TEST(Snap, VetoedJunctionsAreNotApplied) {
+  const auto all = run(line_svg(figure3()), 0.5);
+  ASSERT_EQ(all.junctions.size(), 3u);
+  FabOptions o;
+  o.snap.gap_mm = 0.5;
+  o.snap.veto = {all.junctions[1].id};
+  auto r = fabricate(line_svg(figure3()), o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->junctions.size(), 2u);
+  EXPECT_EQ(r->pieces.size(), 0u);  // one corner left open
+}
+
+TEST(Snap, CornersWhereBothStrokesStopShortAreJoinedEndToEnd) {
+  const auto f = run(line_svg({{{10, 10}, {49.8, 10}}, {{50, 10.2}, {50, 50}}, {{50, 50}, {10, 50}}, {{10, 50}, {10, 10}}}), 0.5);
+  expect_clean(f);
+  ASSERT_EQ(f.pieces.size(), 1u);
+  ASSERT_EQ(f.junctions.size(), 1u);
+  EXPECT_EQ(f.junctions[0].kind, "join-ends");
+}
+
+// A k x k grid drawn as separate strokes, each end moved along its stroke by less than gap/2.
+std::vector<std::pair<Point, Point>> perturbed_grid(int k, double s, double max_shift, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-max_shift, max_shift);
+  std::vector<std::pair<Point, Point>> lines;
+  for (int i = 0; i <= k; ++i) {
+    lines.push_back({{10 - u(rng), 10 + i * s}, {10 + k * s + u(rng), 10 + i * s}});
+    lines.push_back({{10 + i * s, 10 - u(rng)}, {10 + i * s, 10 + k * s + u(rng)}});
+  }
+  return lines;
+}
+
+std::vector<double> piece_areas(const FabResult& f) {
+  std::vector<double> a;
+  for (const auto& p : f.pieces) a.push_back(p.area);
+  std::sort(a.begin(), a.end());
+  return a;
+}
+
+std::size_t adjacencies(const FabResult& f) {
+  std::set<std::pair<std::uint32_t, std::uint32_t>> adj;
+  for (std::size_t e = 0; e < f.map.edges.size(); ++e) {
+    const auto a = f.map.half_face[2 * e], b = f.map.half_face[2 * e + 1];
+    if (a != 0 && b != 0) adj.insert({std::min(a, b), std::max(a, b)});
+  }
+  return adj.size();
+}
+
+TEST(Snap, PerturbingStrokeEndsBelowHalfTheGapKeepsPiecesAndAdjacency) {
+  std::mt19937_64 rng(4);
+  const double gap = 0.5;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int k = 2 + trial % 4;
+    const auto f = run(line_svg(perturbed_grid(k, 15, 0.999 * gap / 2, rng)), gap);
+    expect_clean(f);
+    EXPECT_EQ(f.pieces.size(), static_cast<std::size_t>(k * k)) << "trial " << trial;
+    EXPECT_EQ(adjacencies(f), static_cast<std::size_t>(2 * k * (k - 1))) << "trial " << trial;
+  }
+}
+
+TEST(Snap, OutputDoesNotDependOnCurveOrder) {
+  std::mt19937_64 rng(9);
+  auto lines = perturbed_grid(4, 12, 0.2, rng);
+  auto fig = figure3();
+  for (auto& l : fig) l.first = l.first + Vec2{0, 0}, l.second = l.second + Vec2{0, 0};
+  const auto a = run(line_svg(lines), 0.5);
+  std::vector<std::string> ids_a;
+  for (const auto& j : a.junctions) ids_a.push_back(j.id);
+  for (int perm = 0; perm < 5; ++perm) {
+    std::shuffle(lines.begin(), lines.end(), rng);
+    // Reverse some strokes too: direction must not matter either.
+    for (auto& l : lines)
+      if (rng() % 2) std::swap(l.first, l.second);
+    const auto b = run(line_svg(lines), 0.5);
+    std::vector<std::string> ids_b;
+    for (const auto& j : b.junctions) ids_b.push_back(j.id);
+    EXPECT_EQ(ids_a, ids_b);
+    EXPECT_EQ(piece_areas(a), piece_areas(b));
+    ASSERT_EQ(a.pieces.size(), b.pieces.size());
+    for (std::size_t i = 0; i < a.pieces.size(); ++i) EXPECT_EQ(a.pieces[i].outer.size(), b.pieces[i].outer.size());
+  }
+}
+
+TEST(Snap, JigsawsGiveOnePiecePerPiecePath) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "corpus missing";
+  const std::pair<const char*, std::size_t> cases[] = {
+      {"mchrisman-irregular-115.svg", 115}, {"mchrisman-deco-190-pattern.svg", 189}, {"mchrisman-deco-620-pattern.svg", 620}};
+  for (const auto& [file, count] : cases) {
+    auto r = fabricate(test::read_file(dir + "/lineart-jigsaw/" + file));
+    ASSERT_TRUE(r) << file;
+    EXPECT_EQ(r->pieces.size(), count) << file;
+    EXPECT_EQ(r->map.euler_defect(), 0);
+  }
+}
+
+}  // namespace
+}  // namespace kerf
