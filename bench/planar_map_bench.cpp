@@ -7,6 +7,7 @@
 
 #include <kerf/fabricate.h>
 #include <kerf/planar_map.h>
+#include <kerf/snap.h>
 
 #include "lineart_gen.h"
 
@@ -122,6 +123,20 @@ void run_geos(benchmark::State& st, const Linework& lw) {
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * count_segments(lw)));
 }
 #endif
+
+// Snapping alone, to read as a share of the planar-map time on the same input.
+void BM_KerfSnapJigsaw(benchmark::State& st) {
+  const Linework& lw = jigsaw(static_cast<int>(st.range(0)));
+  std::size_t junctions = 0;
+  for (auto _ : st) {
+    auto s = kerf::snap(lw);
+    junctions = s ? s->junctions.size() : 0;
+    benchmark::DoNotOptimize(junctions);
+  }
+  st.counters["junctions"] = static_cast<double>(junctions);
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * count_segments(lw)));
+}
+BENCHMARK(BM_KerfSnapJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_KerfSynthetic(benchmark::State& st) { run_kerf(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
 void BM_KerfJigsaw(benchmark::State& st) { run_kerf(st, jigsaw(static_cast<int>(st.range(0)))); }
