@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/pieces.h>
 
+#include "face_rings.h"
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -30,6 +32,33 @@ std::vector<std::vector<HalfEdge>> split_simple(const PlanarMap& map, const std:
   if (stack.size() >= 3) out.push_back(std::move(stack));
   return out;
 }
+
+}  // namespace
+
+namespace detail {
+
+std::vector<std::vector<HalfEdge>> face_rings(const PlanarMap& map, std::uint32_t f, std::vector<double>& areas) {
+  std::vector<std::vector<HalfEdge>> rings;
+  for (const auto& cycle : map.faces[f].cycles)
+    for (auto& loop : split_simple(map, cycle)) rings.push_back(std::move(loop));
+  areas.clear();
+  for (const auto& r : rings) areas.push_back(cycle_area(map, r));
+  if (rings.empty()) return rings;
+  // The outer ring is the one with positive area; it goes first.
+  const auto outer = static_cast<std::size_t>(std::max_element(areas.begin(), areas.end()) - areas.begin());
+  if (areas[outer] <= 0) {
+    rings.clear();
+    areas.clear();
+    return rings;
+  }
+  std::swap(rings[0], rings[outer]);
+  std::swap(areas[0], areas[outer]);
+  return rings;
+}
+
+}  // namespace detail
+
+namespace {
 
 // Winding number of p with respect to a closed polygon (an open polyline is closed implicitly).
 int winding(const std::vector<Point>& ring, Point p) {
@@ -149,21 +178,11 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
                                   const PieceOptions& options) {
   std::vector<Piece> pieces;
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
-    const MapFace& face = map.faces[f];
     Piece pc;
     pc.face = f;
-    // Rings as half-edge walks; split at pinch vertices into simple rings.
-    std::vector<std::vector<HalfEdge>> rings;
-    for (std::size_t ci = 0; ci < face.cycles.size(); ++ci) {
-      for (auto& loop : split_simple(map, face.cycles[ci])) rings.push_back(std::move(loop));
-    }
-    // The outer ring is the one ring with positive area.
     std::vector<double> areas;
-    for (const auto& r : rings) areas.push_back(cycle_area(map, r));
-    const auto outer = static_cast<std::size_t>(std::max_element(areas.begin(), areas.end()) - areas.begin());
-    if (rings.empty() || areas[outer] <= 0) continue;
-    std::rotate(rings.begin(), rings.begin() + static_cast<std::ptrdiff_t>(outer), rings.begin() + static_cast<std::ptrdiff_t>(outer) + 1);
-    std::rotate(areas.begin(), areas.begin() + static_cast<std::ptrdiff_t>(outer), areas.begin() + static_cast<std::ptrdiff_t>(outer) + 1);
+    const auto rings = detail::face_rings(map, f, areas);
+    if (rings.empty()) continue;
     for (std::uint32_t ri = 0; ri < rings.size(); ++ri) {
       std::vector<Point> pts;
       for (HalfEdge h : rings[ri]) pts.push_back(map.vertices[map.from(h)]);
