@@ -36,7 +36,8 @@ add_library(kerf
   src/sanitize.cpp
   src/pieces.cpp
   src/fabricate.cpp
-  src/snap.cpp)
+  src/snap.cpp
+  src/offset.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,0 +1,325 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Fit offsets: raw mitered offsets arranged in the exact planar map, positive winding kept.
+// Validation by distance measurements. docs/offset.md.
+
+#include <kerf/offset.h>
+#include <kerf/planar_map.h>
+
+#include "exact.h"
+#include "face_rings.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <unordered_map>
+
+namespace kerf {
+namespace {
+
+constexpr double kSqrt2 = 1.4142135623730951;
+
+// The raw mitered offset of one ring, to its left (the piece's side) by `delta`: every edge
+// translated by delta along its left normal, joined at reflex corners by the miter (the two
+// translated lines extended to meet, or capped by the miter limit) and at convex corners through
+// the original vertex. The latter makes small reversed loops that the winding rule removes, so
+// the kept region has the exact sharp corner (the intersection of the two offset half-planes)
+// even where edges are shorter than delta; joining convex corners by their miter point instead
+// would be wrong there (docs/offset.md).
+std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, double limit, std::size_t& capped) {
+  const std::size_t n = ring.size();
+  std::vector<Vec2> dir(n), nor(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 d = ring[(i + 1) % n] - ring[i];
+    const double len = length(d);
+    dir[i] = {d.x / len, d.y / len};
+    nor[i] = {-dir[i].y, dir[i].x};
+  }
+  std::vector<Point> out;
+  out.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t p = (i + n - 1) % n;
+    const Point v = ring[i];
+    const Vec2 n1 = nor[p], n2 = nor[i], d1 = dir[p], d2 = dir[i];
+    const double turn = cross(d1, d2), c = dot(n1, n2);
+    if (turn > 0 || (turn == 0 && c < 0)) {
+      out.push_back(v);  // convex corner (or a reversal): through the vertex
+    } else if (turn < 0) {
+      const double ratio2 = 2 / (1 + c);  // (|miter - v| / delta)^2; 1 + c > 0 unless reversed
+      if (ratio2 <= limit * limit) {
+        out.push_back(v + (delta / (1 + c)) * (n1 + n2));
+      } else {
+        // Cap: a flat end perpendicular to the bisector at distance limit * delta from v.
+        const Vec2 s = n1 + n2;
+        const double sl = length(s);
+        const Vec2 b = sl > 1e-12 ? Vec2{s.x / sl, s.y / sl} : d1;
+        const double db1 = dot(d1, b), db2 = dot(d2, b);
+        out.push_back(v + delta * n1 + ((limit * delta - delta * dot(n1, b)) / db1) * d1);
+        out.push_back(v + delta * n2 + ((limit * delta - delta * dot(n2, b)) / db2) * d2);
+        ++capped;
+      }
+    }
+    out.push_back(v + delta * n2);                   // edge i translated: start ...
+    out.push_back(ring[(i + 1) % n] + delta * n2);   // ... and end
+  }
+  return out;
+}
+
+struct Seg {
+  Point a, b;
+  std::uint32_t owner;  // piece id (or cut index)
+  std::uint32_t ring, index, count;
+};
+
+double seg_seg_distance(Point a, Point b, Point c, Point d) {
+  auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0) return 0;
+  return std::min({distance_to_segment(a, c, d), distance_to_segment(b, c, d), distance_to_segment(c, a, b),
+                   distance_to_segment(d, a, b)});
+}
+
+// Uniform grid of segments for radius queries.
+class SegIndex {
+ public:
+  SegIndex(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell) {
+    for (std::uint32_t i = 0; i < segs_.size(); ++i) {
+      const Seg& s = segs_[i];
+      cells(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y),
+            [&](std::uint64_t k) { grid_[k].push_back(i); });
+    }
+  }
+  const std::vector<Seg>& segs() const { return segs_; }
+  template <class F>
+  void near(Point a, Point b, double r, F&& f) const {
+    if (stamp_.size() != segs_.size()) stamp_.assign(segs_.size(), 0);
+    ++query_;
+    cells(std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r, std::max(a.y, b.y) + r, [&](std::uint64_t k) {
+      auto it = grid_.find(k);
+      if (it == grid_.end()) return;
+      for (std::uint32_t i : it->second)
+        if (stamp_[i] != query_) stamp_[i] = query_, f(segs_[i]);
+    });
+  }
+
+ private:
+  template <class F>
+  void cells(double x0, double y0, double x1, double y1, F&& f) const {
+    const auto cx0 = static_cast<std::int64_t>(std::floor(x0 / cell_)), cx1 = static_cast<std::int64_t>(std::floor(x1 / cell_));
+    const auto cy0 = static_cast<std::int64_t>(std::floor(y0 / cell_)), cy1 = static_cast<std::int64_t>(std::floor(y1 / cell_));
+    for (std::int64_t x = cx0; x <= cx1; ++x)
+      for (std::int64_t y = cy0; y <= cy1; ++y) f((static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu));
+  }
+  std::vector<Seg> segs_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+  mutable std::vector<std::uint32_t> stamp_;
+  mutable std::uint32_t query_ = 0;
+};
+
+template <class Poly>
+void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uint32_t r, Poly& out) {
+  const auto n = static_cast<std::uint32_t>(ring.size());
+  for (std::uint32_t i = 0; i < n; ++i) out.push_back({ring[i], ring[(i + 1) % n], owner, r, i, n});
+}
+
+bool in_polygon(const std::vector<Point>& ring, Point p) {
+  bool in = false;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Point a = ring[i], b = ring[(i + 1) % n];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
+  }
+  return in;
+}
+
+detail::IPoint grid_point(Point p) {
+  return {std::llround(p.x / kGridQuantumMm), std::llround(p.y / kGridQuantumMm)};
+}
+
+}  // namespace
+
+Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOptions& options) {
+  const double delta = options.fit_mm;
+  if (!(delta > 0) || !std::isfinite(delta))
+    return Error{ErrorKind::InvalidArgument, "the fit offset must be a positive finite number of mm", {}};
+  if (!(options.miter_limit >= kSqrt2) || !std::isfinite(options.miter_limit))
+    return Error{ErrorKind::InvalidArgument, "the miter limit must be a finite ratio >= sqrt(2)", {}};
+  Offsets out;
+  for (const Piece& pc : pieces) {
+    // 1. Raw mitered offsets of all rings, as closed polylines.
+    Linework lw;
+    lw.tolerance_mm = 0;
+    std::size_t capped = 0;
+    for (std::size_t r = 0; r <= pc.holes.size(); ++r) {
+      const auto& ring = r == 0 ? pc.outer : pc.holes[r - 1];
+      if (ring.size() < 3) continue;
+      std::vector<Point> raw = raw_offset(ring, delta, options.miter_limit, capped);
+      Polyline pl;
+      pl.curve = static_cast<std::uint32_t>(r);
+      pl.closed = true;
+      const auto n = static_cast<std::uint32_t>(raw.size());
+      for (std::uint32_t k = 0; k < n; ++k) {
+        pl.points.push_back(raw[k]);
+        pl.provenance.push_back({k, 0.0});
+      }
+      pl.points.push_back(raw[0]);
+      pl.provenance.push_back({n - 1, 1.0});
+      lw.polylines.push_back(std::move(pl));
+    }
+    if (capped > 0)
+      out.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
+    auto built = build_planar_map(lw);
+    if (!built) return built.error();
+    PlanarMap& map = *built;
+    // 2. Winding number of every face: 0 outside; crossing an edge changes it by the number of
+    //    raw-offset passes along that edge, counted by direction (exact: it is topology).
+    const std::size_t nf = map.faces.size(), ne = map.edges.size();
+    std::vector<int> delta_of(ne, 0);
+    std::vector<std::vector<std::uint32_t>> face_edges(nf);
+    for (std::uint32_t e = 0; e < ne; ++e) {
+      for (const EdgeSource& s : map.edges[e].sources) delta_of[e] += s.t1 > s.t0 ? 1 : -1;
+      face_edges[map.half_face[2 * e]].push_back(e);
+      face_edges[map.half_face[2 * e + 1]].push_back(e);
+    }
+    std::vector<int> wind(nf, 0);
+    std::vector<char> seen(nf, 0);
+    std::queue<std::uint32_t> todo;
+    todo.push(0);
+    seen[0] = 1;
+    while (!todo.empty()) {
+      const std::uint32_t f = todo.front();
+      todo.pop();
+      for (std::uint32_t e : face_edges[f]) {
+        const std::uint32_t left = map.half_face[2 * e], right = map.half_face[2 * e + 1];
+        const std::uint32_t g = left == f ? right : left;
+        if (seen[g]) continue;
+        seen[g] = 1;
+        wind[g] = g == left ? wind[f] + delta_of[e] : wind[f] - delta_of[e];
+        todo.push(g);
+      }
+    }
+    // 3. Keep the edges between positive and non-positive faces; rebuild; positive faces are cuts.
+    std::vector<MapEdge> keep;
+    std::vector<char> left_positive;
+    for (std::uint32_t e = 0; e < ne; ++e) {
+      const bool l = wind[map.half_face[2 * e]] > 0, r = wind[map.half_face[2 * e + 1]] > 0;
+      if (l == r) continue;
+      keep.push_back(std::move(map.edges[e]));
+      left_positive.push_back(l);
+    }
+    map.edges = std::move(keep);
+    rebuild_topology(map);
+    std::size_t made = 0;
+    for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
+      const HalfEdge h = map.faces[f].cycles[0][0];
+      const bool positive = h & 1 ? !left_positive[h >> 1] : left_positive[h >> 1];
+      if (!positive) continue;
+      std::vector<double> areas;
+      const auto rings = detail::face_rings(map, f, areas);
+      if (rings.empty()) continue;
+      Cut cut;
+      cut.piece = pc.id;
+      for (std::size_t r = 0; r < rings.size(); ++r) {
+        std::vector<Point> pts;
+        for (HalfEdge x : rings[r]) pts.push_back(map.vertices[map.from(x)]);
+        (r == 0 ? cut.outer : cut.holes.emplace_back()) = std::move(pts);
+        cut.area += areas[r];
+      }
+      out.cuts.push_back(std::move(cut));
+      ++made;
+    }
+    if (made == 0)
+      out.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
+    else if (made > 1)
+      out.issues.push_back({"split", "info", pc.id, out.cuts[out.cuts.size() - made].outer.front(), static_cast<double>(made), 1});
+  }
+  return out;
+}
+
+OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm) {
+  OffsetReport rep;
+  rep.fit_mm = fit_mm;
+  rep.cuts = cuts.size();
+  const double delta = fit_mm;
+  const double slack = 2 * kGridQuantumMm;  // output rounding: both rings are on the grid
+  std::map<std::uint32_t, const Piece*> by_id;
+  for (const Piece& p : pieces) by_id[p.id] = &p;
+  // Piece boundaries, indexed.
+  std::vector<Seg> psegs;
+  for (const Piece& p : pieces) {
+    ring_segments(p.outer, p.id, 0, psegs);
+    for (std::size_t h = 0; h < p.holes.size(); ++h) ring_segments(p.holes[h], p.id, static_cast<std::uint32_t>(h + 1), psegs);
+  }
+  const double cell = std::max(4 * delta, 0.5);
+  const SegIndex pidx(psegs, cell);
+  std::vector<Seg> csegs;
+  for (std::uint32_t c = 0; c < cuts.size(); ++c) {
+    ring_segments(cuts[c].outer, c, 0, csegs);
+    for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), csegs);
+  }
+  const SegIndex cidx(csegs, cell);
+  rep.min_boundary_distance = INFINITY;
+  rep.min_neighbour_gap = INFINITY;
+  auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
+    if (rep.issues.size() < 1000) rep.issues.push_back({kind, sev, piece, at, measured, limit});
+  };
+  for (const Seg& s : csegs) {
+    const Cut& cut = cuts[s.owner];
+    auto it = by_id.find(cut.piece);
+    if (it == by_id.end()) {
+      issue("outside-piece", "error", cut.piece, s.a, 0, 0);
+      continue;
+    }
+    const Piece& pc = *it->second;
+    // Inside the piece: the vertex is inside the outer ring and outside every hole.
+    bool inside = in_polygon(pc.outer, s.a);
+    for (const auto& h : pc.holes) inside = inside && !in_polygon(h, s.a);
+    if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
+    // Distance to its own piece's boundary (only segments within 2 delta can be too close).
+    double dmin = INFINITY;
+    pidx.near(s.a, s.b, 2 * delta, [&](const Seg& p) {
+      if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
+    });
+    if (dmin < rep.min_boundary_distance) rep.min_boundary_distance = dmin;
+    if (dmin < delta - slack) issue("too-close", "error", pc.id, s.a, dmin, delta);
+    // Other cuts: at least 2 delta away, never crossing; own ring: simple.
+    cidx.near(s.a, s.b, 2 * delta, [&](const Seg& o) {
+      if (o.owner == s.owner) {
+        if (o.ring == s.ring && (o.index == s.index || (o.index + 1) % o.count == s.index || (s.index + 1) % s.count == o.index))
+          return;
+        if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)) ||
+            seg_seg_distance(s.a, s.b, o.a, o.b) == 0)
+          issue("self-intersection", "error", cut.piece, s.a, 0, 0);
+        return;
+      }
+      const double d = seg_seg_distance(s.a, s.b, o.a, o.b);
+      if (cuts[o.owner].piece == cut.piece) return;  // parts of one split piece
+      ++rep.neighbour_pairs;
+      rep.min_neighbour_gap = std::min(rep.min_neighbour_gap, d);
+      if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)))
+        issue("overlap", "error", cut.piece, s.a, 0, 0);
+      else if (d < 2 * delta - 2 * slack)
+        issue("neighbour-gap", "error", cut.piece, s.a, d, 2 * delta);
+    });
+  }
+  // Straight stretches: the middle of each long piece edge is exactly delta from its cut.
+  std::map<std::uint32_t, std::vector<std::uint32_t>> cuts_of;
+  for (std::uint32_t c = 0; c < cuts.size(); ++c) cuts_of[cuts[c].piece].push_back(c);
+  rep.max_fit_deviation = 0;
+  for (const Seg& p : psegs) {
+    if (distance(p.a, p.b) < 6 * delta) continue;
+    const Point m = midpoint(p.a, p.b);
+    double d = INFINITY;
+    cidx.near(m, m, 1.5 * delta, [&](const Seg& c) {
+      if (cuts[c.owner].piece == p.owner) d = std::min(d, distance_to_segment(m, c.a, c.b));
+    });
+    if (!(d <= 1.5 * delta)) continue;  // no cut alongside here (a neck, or the piece vanished)
+    ++rep.straight_samples;
+    const double dev = std::abs(d - delta);
+    rep.max_fit_deviation = std::max(rep.max_fit_deviation, dev);
+    if (dev > slack) issue("not-at-fit", "error", p.owner, m, d, delta);
+  }
+  return rep;
+}
+
+}  // namespace kerf
