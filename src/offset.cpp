@@ -302,22 +302,31 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
         issue("neighbour-gap", "error", cut.piece, s.a, d, 2 * delta);
     });
   }
-  // Straight stretches: the middle of each long piece edge is exactly delta from its cut.
-  std::map<std::uint32_t, std::vector<std::uint32_t>> cuts_of;
-  for (std::uint32_t c = 0; c < cuts.size(); ++c) cuts_of[cuts[c].piece].push_back(c);
+  // Straight stretches away from corners: for the middle m of each piece edge at least 6 delta
+  // long, the point q = m + delta * (inward normal) is where the cut must pass, unless another
+  // part of the boundary comes within delta of q, or a corner is within 5 delta (mitered and
+  // capped corners reshape the cut there). Where it must pass, |dist(m, cut) - delta| <= slack.
   rep.max_fit_deviation = 0;
   for (const Seg& p : psegs) {
-    if (distance(p.a, p.b) < 6 * delta) continue;
+    const double len = distance(p.a, p.b);
+    if (len < 6 * delta) continue;
     const Point m = midpoint(p.a, p.b);
+    const Vec2 inward{-(p.b.y - p.a.y) / len, (p.b.x - p.a.x) / len};
+    const Point q = m + delta * inward;
+    bool away = true;
+    pidx.near(q, q, 5 * delta, [&](const Seg& o) {
+      if (o.owner != p.owner || (o.ring == p.ring && o.index == p.index)) return;
+      if (distance_to_segment(q, o.a, o.b) < delta || distance(q, o.a) < 5 * delta || distance(q, o.b) < 5 * delta) away = false;
+    });
+    if (!away) continue;
     double d = INFINITY;
     cidx.near(m, m, 1.5 * delta, [&](const Seg& c) {
       if (cuts[c.owner].piece == p.owner) d = std::min(d, distance_to_segment(m, c.a, c.b));
     });
-    if (!(d <= 1.5 * delta)) continue;  // no cut alongside here (a neck, or the piece vanished)
     ++rep.straight_samples;
     const double dev = std::abs(d - delta);
     rep.max_fit_deviation = std::max(rep.max_fit_deviation, dev);
-    if (dev > slack) issue("not-at-fit", "error", p.owner, m, d, delta);
+    if (!(dev <= slack)) issue("not-at-fit", "error", p.owner, m, d, delta);
   }
   return rep;
 }

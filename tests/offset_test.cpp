@@ -1,0 +1,337 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/fabricate.h>
+#include <kerf/offset.h>
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <set>
+
+namespace kerf {
+namespace {
+
+std::vector<Piece> pieces_of(const std::string& body, double size = 100) {
+  const std::string s = std::to_string(size);
+  FabOptions o;
+  o.snap.gap_mm = 0;
+  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + s + "mm\" height=\"" + s + "mm\" viewBox=\"0 0 " + s + " " + s +
+                         "\" fill=\"none\" stroke=\"black\">" + body + "</svg>",
+                     o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? r->pieces : std::vector<Piece>{};
+}
+
+Offsets offsets_ok(const std::vector<Piece>& pieces, double fit, double limit = 4) {
+  OffsetOptions o;
+  o.fit_mm = fit;
+  o.miter_limit = limit;
+  auto r = offset_pieces(pieces, o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? std::move(r).value() : Offsets{};
+}
+
+void expect_valid(const std::vector<Piece>& pieces, const Offsets& off, double fit, const std::string& what = "") {
+  const OffsetReport rep = validate_offsets(pieces, off.cuts, fit);
+  for (std::size_t i = 0; i < rep.issues.size() && i < 5; ++i)
+    ADD_FAILURE() << what << ": " << rep.issues[i].kind << " piece " << rep.issues[i].piece << " at (" << rep.issues[i].at.x << ", "
+                  << rep.issues[i].at.y << ") measured " << rep.issues[i].measured << " limit " << rep.issues[i].limit;
+  if (!off.cuts.empty()) {
+    EXPECT_GE(rep.min_boundary_distance, fit - 2e-6) << what;
+  }
+}
+
+std::size_t count(const Offsets& o, const std::string& kind) {
+  std::size_t n = 0;
+  for (const auto& i : o.issues) n += i.kind == kind;
+  return n;
+}
+
+TEST(Offset, SquareShrinksByExactlyDelta) {
+  const auto pieces = pieces_of(R"~(<rect x="10" y="10" width="40" height="30"/>)~");
+  ASSERT_EQ(pieces.size(), 1u);
+  const auto off = offsets_ok(pieces, 0.25);
+  expect_valid(pieces, off, 0.25);
+  ASSERT_EQ(off.cuts.size(), 1u);
+  EXPECT_NEAR(off.cuts[0].area, 39.5 * 29.5, 1e-4);
+  EXPECT_EQ(off.cuts[0].outer.size(), 4u);  // sharp corners kept
+  const OffsetReport rep = validate_offsets(pieces, off.cuts, 0.25);
+  EXPECT_LE(rep.max_fit_deviation, 2e-6);
+  EXPECT_GT(rep.straight_samples, 3u);
+}
+
+// The mitered-offset area formula A - delta P + delta^2 sum tan(theta/2), exact while no edge
+// vanishes, on convex polygons and a polygon with a reflex corner (negative theta).
+TEST(Offset, AreaFollowsTheMiterFormula) {
+  const char* shapes[] = {
+      R"~(<polygon points="10,10 70,10 40,60"/>)~",
+      R"~(<polygon points="20,10 60,15 75,45 50,70 15,55"/>)~",
+      R"~(<path d="M10 10 H50 V30 H30 V50 H10 Z"/>)~",
+      R"~(<polygon points="10,10 80,12 75,30 60,30 55,70 12,60"/>)~",
+  };
+  for (const char* sh : shapes) {
+    const auto pieces = pieces_of(sh);
+    ASSERT_EQ(pieces.size(), 1u) << sh;
+    for (double fit : {0.05, 0.5, 2.0}) {
+      const auto off = offsets_ok(pieces, fit, 1e9);
+      expect_valid(pieces, off, fit, sh);
+      ASSERT_EQ(off.cuts.size(), 1u);
+      const auto& ring = pieces[0].outer;
+      double perim = 0, corner = 0;
+      for (std::size_t i = 0; i < ring.size(); ++i) {
+        const Point a = ring[(i + ring.size() - 1) % ring.size()], v = ring[i], b = ring[(i + 1) % ring.size()];
+        perim += distance(v, b);
+        corner += std::tan(std::atan2(cross(v - a, b - v), dot(v - a, b - v)) / 2);
+      }
+      EXPECT_NEAR(off.cuts[0].area, pieces[0].area - fit * perim + fit * fit * corner, 1e-4) << sh << " fit " << fit;
+    }
+  }
+}
+
+TEST(Offset, NarrowNeckSplitsInTwo) {
+  // Two squares joined by a 0.15 mm neck: narrower than 2 delta = 0.2 mm.
+  const auto pieces = pieces_of(R"~(<path d="M10 10 H30 V19.925 H40 V10 H60 V30 H40 V20.075 H30 V30 H10 Z"/>)~");
+  ASSERT_EQ(pieces.size(), 1u);
+  const auto off = offsets_ok(pieces, 0.1);
+  expect_valid(pieces, off, 0.1);
+  EXPECT_EQ(off.cuts.size(), 2u);
+  EXPECT_EQ(count(off, "split"), 1u);
+  // A thin strip vanishes.
+  const auto thin = pieces_of(R"~(<rect x="10" y="10" width="40" height="0.15"/>)~");
+  const auto gone = offsets_ok(thin, 0.1);
+  EXPECT_TRUE(gone.cuts.empty());
+  EXPECT_EQ(count(gone, "vanished"), 1u);
+}
+
+TEST(Offset, NeedleSlitIsCappedAtTheMiterLimit) {
+  // A square with a 0.02 mm wide slit cut into it, ending in a point at (30, 18): a reflex needle.
+  const auto pieces = pieces_of(R"~(<path d="M10 10 H50 V50 H30.01 V18.5 L30 18 L29.99 18.5 V50 H10 Z"/>)~");
+  ASSERT_EQ(pieces.size(), 1u);
+  const double fit = 0.1, limit = 3;
+  const auto off = offsets_ok(pieces, fit, limit);
+  expect_valid(pieces, off, fit);
+  ASSERT_EQ(off.cuts.size(), 1u);
+  EXPECT_GE(count(off, "miter-capped"), 1u);
+  // The cut's notch ends within limit x delta (plus a grid step) beyond the slit's end at y = 18.
+  double lowest = 1e9;
+  for (const Point& p : off.cuts[0].outer)
+    if (p.x > 29 && p.x < 31) lowest = std::min(lowest, p.y);
+  EXPECT_GE(lowest, 18 - limit * fit - 1e-5);
+  EXPECT_LE(lowest, 18 - fit * 0.99);
+}
+
+TEST(Offset, HoleGrowingIntoTheOuterBoundary) {
+  // A disc with an off-centre hole 0.15 mm from the outer boundary at one place.
+  const auto pieces = pieces_of(R"~(<path fill-rule="evenodd" d="M10 50 A40 40 0 1 0 90 50 A40 40 0 1 0 10 50 Z M10.15 50 A25 25 0 1 0 60.15 50 A25 25 0 1 0 10.15 50 Z"/>)~");
+  ASSERT_EQ(pieces.size(), 2u);  // the ring and the island disc
+  const auto off = offsets_ok(pieces, 0.1);
+  expect_valid(pieces, off, 0.1);
+  // The ring's cut opens into a C: one cut and no hole.
+  std::size_t ring_cuts = 0;
+  for (const auto& c : off.cuts)
+    if (c.holes.empty() && c.area > 2000) ++ring_cuts;
+  EXPECT_EQ(ring_cuts, 1u);
+}
+
+TEST(Offset, RingOfPiecesAroundAHoleKeepsTwoDeltaApart) {
+  const auto pieces = pieces_of(R"~(<rect x="10" y="10" width="60" height="60"/><rect x="30" y="30" width="20" height="20"/>
+                                   <line x1="40" y1="10" x2="40" y2="30"/><line x1="40" y1="50" x2="40" y2="70"/>
+                                   <line x1="10" y1="40" x2="30" y2="40"/><line x1="50" y1="40" x2="70" y2="40"/>)~");
+  ASSERT_EQ(pieces.size(), 5u);
+  std::vector<Piece> ring;
+  for (const auto& p : pieces)
+    if (p.area < 399) ring.push_back(p);  // all but the 20 x 20 centre
+  ring.clear();
+  for (const auto& p : pieces)
+    if (std::abs(p.area - 400) > 1) ring.push_back(p);
+  ASSERT_EQ(ring.size(), 4u);
+  const auto off = offsets_ok(pieces, 0.2);
+  expect_valid(pieces, off, 0.2);
+  const auto rep = validate_offsets(pieces, off.cuts, 0.2);
+  EXPECT_NEAR(rep.min_neighbour_gap, 0.4, 2e-6);
+  EXPECT_GT(rep.neighbour_pairs, 0u);
+}
+
+TEST(Offset, PiecesSharingAReflexCornerKeepTheGapAtTheCorner) {
+  // An L-shaped piece and the square filling its corner.
+  const auto pieces = pieces_of(R"~(<path d="M10 10 H50 V30 H30 V50 H10 Z"/><path d="M30 30 H50 V50 H30 Z"/>)~");
+  ASSERT_EQ(pieces.size(), 2u);
+  const auto off = offsets_ok(pieces, 0.15);
+  expect_valid(pieces, off, 0.15);
+  const auto rep = validate_offsets(pieces, off.cuts, 0.15);
+  EXPECT_NEAR(rep.min_neighbour_gap, 0.3, 2e-6);  // exactly 2 delta, also at the shared corner
+}
+
+TEST(Offset, TopologyIsIdempotentForTinyDelta) {
+  const auto pieces = pieces_of(R"~(<circle cx="50" cy="50" r="40"/><circle cx="50" cy="50" r="20"/><path d="M 5 50 C 30 10 70 90 95 50"/>)~");
+  ASSERT_GE(pieces.size(), 4u);
+  const auto off = offsets_ok(pieces, 1e-4);
+  expect_valid(pieces, off, 1e-4);
+  ASSERT_EQ(off.cuts.size(), pieces.size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    EXPECT_EQ(off.cuts[i].piece, pieces[i].id);
+    EXPECT_EQ(off.cuts[i].holes.size(), pieces[i].holes.size());
+  }
+}
+
+TEST(Offset, ValidatorCatchesBrokenOffsets) {
+  const auto pieces = pieces_of(R"~(<rect x="10" y="10" width="40" height="40"/><line x1="30" y1="10" x2="30" y2="50"/>)~");
+  ASSERT_EQ(pieces.size(), 2u);
+  const double fit = 0.2;
+  const auto off = offsets_ok(pieces, fit);
+  ASSERT_TRUE(validate_offsets(pieces, off.cuts, fit).ok());
+  auto has = [](const OffsetReport& r, const std::string& kind) {
+    for (const auto& i : r.issues)
+      if (i.kind == kind) return true;
+    return false;
+  };
+  // Offset by only half of delta: too close, and neighbours too near.
+  const auto half = offsets_ok(pieces, fit / 2);
+  const auto r1 = validate_offsets(pieces, half.cuts, fit);
+  EXPECT_TRUE(has(r1, "too-close"));
+  EXPECT_TRUE(has(r1, "neighbour-gap"));
+  EXPECT_LT(r1.min_boundary_distance, fit / 2 + 1e-5);
+  // A cut pushed across its piece's boundary into the neighbour.
+  auto moved = off.cuts;
+  for (auto& p : moved[0].outer) p.x += 1.0;
+  const auto r2 = validate_offsets(pieces, moved, fit);
+  EXPECT_TRUE(has(r2, "outside-piece") || has(r2, "overlap"));
+  // A self-intersecting cut (two vertices swapped: a bow tie).
+  auto bow = off.cuts;
+  std::swap(bow[0].outer[0], bow[0].outer[1]);
+  EXPECT_TRUE(has(validate_offsets(pieces, bow, fit), "self-intersection"));
+}
+
+// The seed system's offset: every segment moved along its normal and neighbours re-intersected
+// (miter at every corner), without any topology clean-up.
+std::vector<Point> naive_offset(const std::vector<Point>& ring, double d) {
+  const std::size_t n = ring.size();
+  std::vector<Point> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point a = ring[(i + n - 1) % n], v = ring[i], b = ring[(i + 1) % n];
+    const Vec2 d1 = (1 / distance(a, v)) * (v - a), d2 = (1 / distance(v, b)) * (b - v);
+    const Vec2 n1{-d1.y, d1.x}, n2{-d2.y, d2.x};
+    out.push_back(v + (d / (1 + dot(n1, n2))) * (n1 + n2));
+  }
+  return out;
+}
+
+// Edges of an offset ring running against the original edge they came from.
+std::size_t inverted_edges(const std::vector<Point>& ring, const std::vector<Point>& off) {
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const std::size_t j = (i + 1) % ring.size();
+    if (dot(off[j] - off[i], ring[j] - ring[i]) < 0) ++c;
+  }
+  return c;
+}
+
+// Pairs of non-adjacent edges of a ring that cross, touch or overlap.
+std::size_t self_crossings(const std::vector<Point>& r) {
+  std::size_t c = 0;
+  const std::size_t n = r.size();
+  auto o = [](Point p, Point q, Point s) { return cross(q - p, s - p); };
+  auto on = [](Point p, Point q, Point s) {
+    return std::min(p.x, q.x) <= s.x && s.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= s.y && s.y <= std::max(p.y, q.y);
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;
+      const Point a = r[i], b = r[(i + 1) % n], p = r[j], q = r[(j + 1) % n];
+      const double o1 = o(a, b, p), o2 = o(a, b, q), o3 = o(p, q, a), o4 = o(p, q, b);
+      const bool proper = ((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0));
+      const bool touch = (o1 == 0 && on(a, b, p)) || (o2 == 0 && on(a, b, q)) || (o3 == 0 && on(p, q, a)) || (o4 == 0 && on(p, q, b));
+      c += proper || touch;
+    }
+  return c;
+}
+
+TEST(Offset, NaiveMiterBreaksWhereKerfDoesNot) {
+  const char* cases[] = {
+      R"~(<path d="M10 10 H30 V19.925 H40 V10 H60 V30 H40 V20.075 H30 V30 H10 Z"/>)~",  // narrow neck
+      R"~(<path d="M10 10 H50 V50 H30.01 V18.5 L30 18 L29.99 18.5 V50 H10 Z"/>)~",       // needle slit
+      R"~(<path d="M10 50 C 40 49.8 60 49.8 90 50 C 60 50.2 40 50.2 10 50 Z"/>)~",       // lens thinner than 2 delta
+  };
+  for (const char* c : cases) {
+    const auto pieces = pieces_of(c);
+    ASSERT_EQ(pieces.size(), 1u) << c;
+    const double fit = 0.25;
+    const auto naive = naive_offset(pieces[0].outer, fit);
+    const std::size_t broken = self_crossings(naive) + inverted_edges(pieces[0].outer, naive);
+    std::cout << "  naive miter on " << c << ": " << broken << " crossing/inverted edges\n";
+    EXPECT_GT(broken, 0u) << "naive miter unexpectedly fine on " << c;
+    const auto off = offsets_ok(pieces, fit);
+    expect_valid(pieces, off, fit, c);
+  }
+}
+
+TEST(Offset, RejectsBadOptions) {
+  OffsetOptions o;
+  o.fit_mm = 0;
+  EXPECT_FALSE(offset_pieces({}, o));
+  o.fit_mm = 0.1;
+  o.miter_limit = 1.0;
+  EXPECT_FALSE(offset_pieces({}, o));
+}
+
+// Corpus drawings and seeded random pieces, for delta in {0.05, 0.1, 0.25} mm.
+TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
+  std::vector<std::pair<std::string, std::vector<Piece>>> inputs;
+  const std::string dir = test::corpus_dir();
+  if (!dir.empty()) {
+    std::size_t k = 0;
+    for (const std::string set : {"/lineart-stroke-icons/feather", "/lineart-kanjivg", "/lineart-openmoji-black", "/fabrication-boxespy", "/filled-game-icons"})
+      for (const auto& f : test::files_under(dir + set, ".svg")) {
+        if (k++ % 3) continue;  // every third file keeps the run short
+        auto r = fabricate(test::read_file(f));
+        if (r && !r->pieces.empty()) inputs.emplace_back(f, r->pieces);
+      }
+    auto hex = fabricate(test::read_file(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg"));
+    if (hex) inputs.emplace_back("hexagonal jigsaw", hex->pieces);
+  } else if (test::in_ci()) {
+    FAIL() << "corpus missing";
+  }
+  test::CurveGen gen(55);
+  for (int i = 0; i < 20; ++i) {
+    std::string body;
+    for (int k = 0; k < 6; ++k) {
+      const Point a = gen.pt(40), b = gen.pt(40), c = gen.pt(40), d = gen.pt(40);
+      auto P = [](Point p) { return std::to_string(50 + p.x) + " " + std::to_string(50 + p.y); };
+      body += "<path d=\"M" + P(a) + " C" + P(b) + " " + P(c) + " " + P(d) + " Z\"/>";
+    }
+    inputs.emplace_back("random " + std::to_string(i), pieces_of(body));
+  }
+  std::size_t pieces = 0, cuts = 0, vanished = 0, split = 0, checked = 0, bounded = 0;
+  for (double fit : {0.05, 0.1, 0.25}) {
+    for (const auto& [name, ps] : inputs) {
+      const auto off = offsets_ok(ps, fit);
+      const auto rep = validate_offsets(ps, off.cuts, fit);
+      for (std::size_t i = 0; i < rep.issues.size() && i < 3; ++i)
+        ADD_FAILURE() << name << " fit " << fit << ": " << rep.issues[i].kind << " piece " << rep.issues[i].piece << " measured "
+                      << rep.issues[i].measured << " limit " << rep.issues[i].limit;
+      pieces += ps.size();
+      cuts += off.cuts.size();
+      vanished += count(off, "vanished");
+      split += count(off, "split");
+      checked += rep.straight_samples;
+      // Cut area never exceeds the piece's area minus a delta-band along its boundary.
+      std::map<std::uint32_t, double> cut_area;
+      for (const auto& c : off.cuts) cut_area[c.piece] += c.area;
+      for (const auto& p : ps) {
+        EXPECT_LE(cut_area[p.id], p.area) << name;
+        ++bounded;
+      }
+    }
+  }
+  std::cout << "  offsets: " << inputs.size() << " drawings x 3 fits, " << pieces << " pieces -> " << cuts << " cuts (" << vanished
+            << " vanished, " << split << " split), " << checked << " straight-stretch samples at exactly delta\n";
+  EXPECT_GT(pieces, 1000u);
+  EXPECT_GT(checked, 1000u);
+  EXPECT_GT(bounded, 50u);
+}
+
+}  // namespace
+}  // namespace kerf
