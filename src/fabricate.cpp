@@ -41,6 +41,17 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   r.timings_ms.emplace_back("sanitize", sw.lap());
   r.pieces = extract_pieces(r.map, r.art, r.lines, o.pieces);
   r.timings_ms.emplace_back("pieces", sw.lap());
+  if (o.fit) {
+    auto off = offset_pieces(r.pieces, o.offset);
+    if (!off) return off.error();
+    r.cuts = std::move(off->cuts);
+    r.issues = std::move(off->issues);
+    r.timings_ms.emplace_back("offset", sw.lap());
+    // Every run validates its own output; what validation finds is reported, never hidden.
+    const OffsetReport rep = validate_offsets(r.pieces, r.cuts, o.offset.fit_mm);
+    r.issues.insert(r.issues.end(), rep.issues.begin(), rep.issues.end());
+    r.timings_ms.emplace_back("validate", sw.lap());
+  }
   return r;
 }
 

@@ -139,6 +139,23 @@ std::string fab_svg(const FabResult& fab, bool curves) {
     for (const auto& path : r.paths) append_points_d(d, path, false);
     o += "<path data-kind=\"" + r.kind + "\" d=\"" + d + "\"/>\n";
   }
+  if (!fab.cuts.empty()) {
+    o += "</g>\n<g id=\"cuts\" inkscape:groupmode=\"layer\" inkscape:label=\"cuts (fit offset)\" fill=\"none\" "
+         "stroke=\"#1f4fd1\" stroke-width=\"" + detail::number(line) + "\">\n";
+    for (const Cut& c : fab.cuts) {
+      std::string d;
+      append_points_d(d, c.outer, true);
+      for (const auto& hole : c.holes) append_points_d(d, hole, true);
+      o += "<path data-piece=\"" + std::to_string(c.piece) + "\" d=\"" + d + "\"/>\n";
+    }
+  }
+  if (!fab.issues.empty()) {
+    o += "</g>\n<g id=\"issues\" inkscape:groupmode=\"layer\" inkscape:label=\"issues\" fill=\"none\" "
+         "stroke=\"#d62728\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
+    for (const OffsetIssue& is : fab.issues)
+      o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" cx=\"" + detail::number(is.at.x) +
+           "\" cy=\"" + detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\"/>\n";
+  }
   o += "</g>\n<g id=\"junctions\" inkscape:groupmode=\"layer\" inkscape:label=\"junctions inferred by snapping\" "
        "fill=\"none\" stroke=\"#0a7d32\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
   for (const Junction& j : fab.junctions) {

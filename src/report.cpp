@@ -116,6 +116,16 @@ std::string fab_report_json(const FabResult& fab) {
     for (const Run& r : p.runs)
       runs.push_back(Json{{"ring", r.ring}, {"curve", art.curves[r.curve].id}, {"t0", r.t0}, {"t1", r.t1}});
     jp["runs"] = std::move(runs);
+    if (!fab.cuts.empty() || !fab.issues.empty()) {
+      Json cuts = Json::array();
+      for (const Cut& c : fab.cuts) {
+        if (c.piece != p.id) continue;
+        Json hs = Json::array();
+        for (const auto& h : c.holes) hs.push_back(ring_json(h));
+        cuts.push_back(Json{{"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}});
+      }
+      jp["cuts"] = std::move(cuts);
+    }
     pieces.push_back(std::move(jp));
   }
   j["pieces"] = std::move(pieces);
@@ -149,6 +159,11 @@ std::string fab_report_json(const FabResult& fab) {
     junctions.push_back(std::move(jj));
   }
   j["junctions"] = std::move(junctions);
+  Json issues = Json::array();
+  for (const OffsetIssue& is : fab.issues)
+    issues.push_back(Json{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
+                          {"measured", is.measured}, {"limit", is.limit}});
+  j["issues"] = std::move(issues);
   Json warns = Json::array();
   for (const auto& w : art.warnings) warns.push_back(warning_json(w));
   j["warnings"] = std::move(warns);
@@ -163,6 +178,7 @@ std::string fab_report_json(const FabResult& fab) {
   stats["faces"] = fab.map.faces.size();
   stats["components"] = fab.map.components;
   stats["pieces"] = fab.pieces.size();
+  stats["cuts"] = fab.cuts.size();
   Json t;
   for (const auto& [stage, ms] : fab.timings_ms) t[stage] = ms;
   stats["timings_ms"] = std::move(t);

@@ -81,6 +81,8 @@ struct FabArgs {
   double min_area = 0;
   double min_width = 0;
   double gap = kerf::kDefaultGapMm;
+  double fit = 0;
+  double miter_limit = 4;
   std::vector<std::string> veto;
   bool curves = false;
   bool filled_only = false;
@@ -94,6 +96,9 @@ int run_fab(const FabArgs& a) {
   opt.sanitize.min_width_mm = a.min_width;
   opt.snap.gap_mm = a.gap;
   opt.snap.veto = a.veto;
+  opt.fit = a.fit > 0;
+  opt.offset.fit_mm = a.fit;
+  opt.offset.miter_limit = a.miter_limit;
   opt.pieces.filled_only = a.filled_only;
   std::ifstream in(a.input, std::ios::binary);
   if (!in) return fail("cannot open " + a.input);
@@ -120,6 +125,11 @@ int run_fab(const FabArgs& a) {
               "%zu small/thin/sliver pieces; %zu warnings; %.1f ms\n",
               a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), fab->junctions.size(), dangling, merged,
               fab->art.warnings.size(), ms);
+  if (opt.fit) {
+    std::size_t errors = 0;
+    for (const auto& is : fab->issues) errors += is.severity == "error";
+    std::printf("  fit %g mm: %zu cuts, %zu offset issues (%zu errors)\n", a.fit, fab->cuts.size(), fab->issues.size(), errors);
+  }
   std::printf("  wrote %s and %s\n", svg_path.c_str(), json_path.c_str());
   return kExitOk;
 }
@@ -173,6 +183,15 @@ int main(int argc, char** argv) {
                    "Close gaps up to this between stroke ends and curves, and merge slivers thinner than it, mm (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--fit", fb.fit,
+                   "Shrink every piece by this fit tolerance (mm) with sharp corners, so neighbours are 2x apart; "
+                   "adds cuts to the report and a cuts layer to the SVG (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--miter-limit", fb.miter_limit,
+                   "Cap reflex corners of cuts whose miter would lie farther than this many fits from the corner")
+      ->capture_default_str()
+      ->check(CLI::Range(1.4143, 1e6));
   fabc->add_option("--veto", fb.veto, "Junction id (from a report) not to apply; repeatable");
   fabc->add_flag("--curves", fb.curves, "Write piece outlines as trimmed original Béziers instead of polygons");
   fabc->add_flag("--filled-only", fb.filled_only, "Keep only pieces covered by a filled shape");

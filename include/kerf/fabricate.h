@@ -2,11 +2,13 @@
 #pragma once
 
 /// \file fabricate.h
-/// The whole fabrication job as one call: read → flatten → snap → planar map → sanitize → pieces.
+/// The whole fabrication job as one call: read → flatten → snap → planar map → sanitize → pieces
+/// (→ fit offsets, validated).
 /// Each stage is also callable on its own; this facade only chains them and times them.
 
 #include <kerf/art.h>
 #include <kerf/flatten.h>
+#include <kerf/offset.h>
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
 #include <kerf/sanitize.h>
@@ -30,6 +32,9 @@ struct FabOptions {
   PlanarMapOptions map;
   SanitizeOptions sanitize;
   PieceOptions pieces;
+  /// Fit offsets: computed when `fit` is true, with `offset.fit_mm` as δ.
+  bool fit = false;
+  OffsetOptions offset;
 };
 
 /// Everything the job produced, stage by stage.
@@ -41,6 +46,8 @@ struct FabResult {
   PlanarMapStats map_stats;
   std::vector<Piece> pieces;
   std::vector<Removal> removed;
+  std::vector<Cut> cuts;                 ///< with FabOptions::fit
+  std::vector<OffsetIssue> issues;       ///< offsetting findings and validation issues
   std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in order
 };
 

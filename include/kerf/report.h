@@ -22,9 +22,11 @@ namespace kerf {
 std::string flatten_report_json(const Art& art, const Linework& lines);
 
 /// The `kerf fab` report: `{"units":"mm","pieces":[{"id","area","fill","curves":[ids],
-/// "outer":[[x,y],..],"holes":[[[x,y],..]],"runs":[{"ring","curve","t0","t1"}]}],
+/// "outer":[[x,y],..],"holes":[[[x,y],..]],"runs":[{"ring","curve","t0","t1"}],
+/// "cuts":[{"outer","holes","area"}] (with fit offsets)}],
 /// "removed":[{"kind","at","size","width","merged","curves"}],
-/// "junctions":[{"id","kind","curves","at","to","distance"}],"warnings":[..],
+/// "junctions":[{"id","kind","curves","at","to","distance"}],
+/// "issues":[{"kind","severity","piece","at","measured","limit"}],"warnings":[..],
 /// "stats":{"curves","segments","vertices","edges","faces","pieces","crossings","timings_ms":{..}}}`.
 /// Curves are named by their ids; t0/t1 are normalised curve parameters (see EdgeSource).
 std::string fab_report_json(const FabResult& fab);
