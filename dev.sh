@@ -58,6 +58,7 @@ case "${1:-example}" in
     build
     ./build/bench/flatten_bench
     ./build/bench/planar_map_bench
+    ./build/bench/offset_bench
     ;;
   *)
     echo "usage: $0 [example|test|build|bench]" >&2

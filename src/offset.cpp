@@ -21,29 +21,40 @@ constexpr double kSqrt2 = 1.4142135623730951;
 
 // The raw mitered offset of one ring, to its left (the piece's side) by `delta`: every edge
 // translated by delta along its left normal, joined at reflex corners by the miter (the two
-// translated lines extended to meet, or capped by the miter limit) and at convex corners through
-// the original vertex. The latter makes small reversed loops that the winding rule removes, so
-// the kept region has the exact sharp corner (the intersection of the two offset half-planes)
-// even where edges are shorter than delta; joining convex corners by their miter point instead
-// would be wrong there (docs/offset.md).
+// translated lines extended to meet, or capped by the miter limit) and at convex corners by the
+// miter where it trims both translated edges by at most half, else through the original vertex.
+// Going through the vertex makes small reversed loops that the winding rule removes, so the kept
+// region has the exact sharp corner (the intersection of the two offset half-planes) also where
+// edges are shorter than the trim; a miter point there would be wrong (docs/offset.md).
 std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, double limit, std::size_t& capped) {
   const std::size_t n = ring.size();
   std::vector<Vec2> dir(n), nor(n);
+  std::vector<double> len(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 d = ring[(i + 1) % n] - ring[i];
-    const double len = length(d);
-    dir[i] = {d.x / len, d.y / len};
+    len[i] = length(d);
+    dir[i] = {d.x / len[i], d.y / len[i]};
     nor[i] = {-dir[i].y, dir[i].x};
   }
   std::vector<Point> out;
-  out.reserve(3 * n);
+  out.reserve(2 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t p = (i + n - 1) % n;
     const Point v = ring[i];
     const Vec2 n1 = nor[p], n2 = nor[i], d1 = dir[p], d2 = dir[i];
     const double turn = cross(d1, d2), c = dot(n1, n2);
     if (turn > 0 || (turn == 0 && c < 0)) {
-      out.push_back(v);  // convex corner (or a reversal): through the vertex
+      // Convex. Where the miter trims both adjacent translated edges by at most half their
+      // length (delta tan(theta/2) = delta |turn| / (1 + c)), the miter point is the corner of
+      // the kept region and nothing else is needed; otherwise go through the vertex.
+      const double trim = 1 + c > 1e-12 ? delta * std::abs(turn) / (1 + c) : INFINITY;
+      if (trim <= 0.5 * std::min(len[p], len[i])) {
+        out.push_back(v + (delta / (1 + c)) * (n1 + n2));
+      } else {
+        out.push_back(v + delta * n1);
+        out.push_back(v);
+        out.push_back(v + delta * n2);
+      }
     } else if (turn < 0) {
       const double ratio2 = 2 / (1 + c);  // (|miter - v| / delta)^2; 1 + c > 0 unless reversed
       if (ratio2 <= limit * limit) {
@@ -58,9 +69,9 @@ std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, doub
         out.push_back(v + delta * n2 + ((limit * delta - delta * dot(n2, b)) / db2) * d2);
         ++capped;
       }
+    } else {
+      out.push_back(v + delta * n2);  // straight through: the two translated edges are one line
     }
-    out.push_back(v + delta * n2);                   // edge i translated: start ...
-    out.push_back(ring[(i + 1) % n] + delta * n2);   // ... and end
   }
   return out;
 }

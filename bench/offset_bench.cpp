@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Fit offsets of every piece of a corpus jigsaw: kerf (exact, validated) against GEOS's mitre
+// buffer (floating point) when installed, in the same run. Counter "invalid" = pieces whose
+// result fails kerf's distance validation (for GEOS: pieces whose buffer comes back invalid or
+// empty while kerf's cut is not).
+
+#include <kerf/fabricate.h>
+#include <kerf/offset.h>
+
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <iterator>
+#include <map>
+
+#ifdef KERF_HAVE_GEOS
+#include <geos_c.h>
+#endif
+
+namespace {
+
+const std::vector<kerf::Piece>& jigsaw_pieces(int which) {
+  static std::map<int, std::vector<kerf::Piece>> cache;
+  auto it = cache.find(which);
+  if (it == cache.end()) {
+    static const char* names[] = {"mchrisman-irregular-115.svg", "mchrisman-deco-620-pattern.svg"};
+    std::ifstream in(std::string(KERF_CORPUS_DIR) + "/lineart-jigsaw/" + names[which]);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto fab = kerf::fabricate(text);
+    it = cache.emplace(which, fab ? fab->pieces : std::vector<kerf::Piece>{}).first;
+  }
+  return it->second;
+}
+
+void BM_KerfOffset(benchmark::State& st) {
+  const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
+  kerf::OffsetOptions o;
+  o.fit_mm = 0.1;
+  std::size_t cuts = 0, invalid = 0;
+  for (auto _ : st) {
+    auto off = kerf::offset_pieces(pieces, o);
+    cuts = off ? off->cuts.size() : 0;
+    benchmark::DoNotOptimize(cuts);
+    st.PauseTiming();
+    if (off) invalid = kerf::validate_offsets(pieces, off->cuts, o.fit_mm).issues.size();
+    st.ResumeTiming();
+  }
+  st.counters["pieces"] = static_cast<double>(pieces.size());
+  st.counters["cuts"] = static_cast<double>(cuts);
+  st.counters["invalid"] = static_cast<double>(invalid);
+}
+BENCHMARK(BM_KerfOffset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+#ifdef KERF_HAVE_GEOS
+void BM_GeosMitreBuffer(benchmark::State& st) {
+  const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
+  GEOSContextHandle_t h = GEOS_init_r();
+  std::vector<GEOSGeometry*> polys;
+  for (const auto& p : pieces) {
+    auto ring = [&](const std::vector<kerf::Point>& r) {
+      GEOSCoordSequence* seq = GEOSCoordSeq_create_r(h, static_cast<unsigned>(r.size() + 1), 2);
+      for (unsigned i = 0; i <= r.size(); ++i) GEOSCoordSeq_setXY_r(h, seq, i, r[i % r.size()].x, r[i % r.size()].y);
+      return GEOSGeom_createLinearRing_r(h, seq);
+    };
+    std::vector<GEOSGeometry*> holes;
+    for (const auto& hole : p.holes) holes.push_back(ring(hole));
+    polys.push_back(GEOSGeom_createPolygon_r(h, ring(p.outer), holes.data(), static_cast<unsigned>(holes.size())));
+  }
+  std::size_t invalid = 0, parts = 0;
+  for (auto _ : st) {
+    invalid = parts = 0;
+    for (GEOSGeometry* g : polys) {
+      GEOSGeometry* b = GEOSBufferWithStyle_r(h, g, -0.1, 8, GEOSBUF_CAP_FLAT, GEOSBUF_JOIN_MITRE, 4.0);
+      if (!b || GEOSisValid_r(h, b) != 1 || GEOSisEmpty_r(h, b)) ++invalid;
+      else parts += static_cast<std::size_t>(GEOSGetNumGeometries_r(h, b));
+      if (b) GEOSGeom_destroy_r(h, b);
+    }
+  }
+  for (GEOSGeometry* g : polys) GEOSGeom_destroy_r(h, g);
+  GEOS_finish_r(h);
+  st.counters["pieces"] = static_cast<double>(pieces.size());
+  st.counters["cuts"] = static_cast<double>(parts);
+  st.counters["invalid"] = static_cast<double>(invalid);
+}
+BENCHMARK(BM_GeosMitreBuffer)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+
+BENCHMARK_MAIN();
