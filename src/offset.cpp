@@ -7,6 +7,7 @@
 
 #include "exact.h"
 #include "face_rings.h"
+#include "segment_grid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -90,43 +91,7 @@ double seg_seg_distance(Point a, Point b, Point c, Point d) {
                    distance_to_segment(d, a, b)});
 }
 
-// Uniform grid of segments for radius queries.
-class SegIndex {
- public:
-  SegIndex(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell) {
-    for (std::uint32_t i = 0; i < segs_.size(); ++i) {
-      const Seg& s = segs_[i];
-      cells(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y),
-            [&](std::uint64_t k) { grid_[k].push_back(i); });
-    }
-  }
-  const std::vector<Seg>& segs() const { return segs_; }
-  template <class F>
-  void near(Point a, Point b, double r, F&& f) const {
-    if (stamp_.size() != segs_.size()) stamp_.assign(segs_.size(), 0);
-    ++query_;
-    cells(std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r, std::max(a.y, b.y) + r, [&](std::uint64_t k) {
-      auto it = grid_.find(k);
-      if (it == grid_.end()) return;
-      for (std::uint32_t i : it->second)
-        if (stamp_[i] != query_) stamp_[i] = query_, f(segs_[i]);
-    });
-  }
-
- private:
-  template <class F>
-  void cells(double x0, double y0, double x1, double y1, F&& f) const {
-    const auto cx0 = static_cast<std::int64_t>(std::floor(x0 / cell_)), cx1 = static_cast<std::int64_t>(std::floor(x1 / cell_));
-    const auto cy0 = static_cast<std::int64_t>(std::floor(y0 / cell_)), cy1 = static_cast<std::int64_t>(std::floor(y1 / cell_));
-    for (std::int64_t x = cx0; x <= cx1; ++x)
-      for (std::int64_t y = cy0; y <= cy1; ++y) f((static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu));
-  }
-  std::vector<Seg> segs_;
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
-  mutable std::vector<std::uint32_t> stamp_;
-  mutable std::uint32_t query_ = 0;
-};
+using SegIndex = detail::SegmentGrid<Seg>;
 
 template <class Poly>
 void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uint32_t r, Poly& out) {
@@ -288,13 +253,15 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
     // Distance to its own piece's boundary (only segments within 2 delta can be too close).
     double dmin = INFINITY;
-    pidx.near(s.a, s.b, 2 * delta, [&](const Seg& p) {
+    pidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
+      const Seg& p = pidx.segs()[k];
       if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
     });
     if (dmin < rep.min_boundary_distance) rep.min_boundary_distance = dmin;
     if (dmin < delta - slack) issue("too-close", "error", pc.id, s.a, dmin, delta);
     // Other cuts: at least 2 delta away, never crossing; own ring: simple.
-    cidx.near(s.a, s.b, 2 * delta, [&](const Seg& o) {
+    cidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
+      const Seg& o = cidx.segs()[k];
       if (o.owner == s.owner) {
         if (o.ring == s.ring && (o.index == s.index || (o.index + 1) % o.count == s.index || (s.index + 1) % s.count == o.index))
           return;
@@ -325,13 +292,15 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     const Vec2 inward{-(p.b.y - p.a.y) / len, (p.b.x - p.a.x) / len};
     const Point q = m + delta * inward;
     bool away = true;
-    pidx.near(q, q, 5 * delta, [&](const Seg& o) {
+    pidx.near(q, q, 5 * delta, [&](std::uint32_t k) {
+      const Seg& o = pidx.segs()[k];
       if (o.owner != p.owner || (o.ring == p.ring && o.index == p.index)) return;
       if (distance_to_segment(q, o.a, o.b) < delta || distance(q, o.a) < 5 * delta || distance(q, o.b) < 5 * delta) away = false;
     });
     if (!away) continue;
     double d = INFINITY;
-    cidx.near(m, m, 1.5 * delta, [&](const Seg& c) {
+    cidx.near(m, m, 1.5 * delta, [&](std::uint32_t k) {
+      const Seg& c = cidx.segs()[k];
       if (cuts[c.owner].piece == p.owner) d = std::min(d, distance_to_segment(m, c.a, c.b));
     });
     ++rep.straight_samples;

@@ -4,6 +4,8 @@
 
 #include <kerf/snap.h>
 
+#include "segment_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,42 +19,19 @@ struct Chord {
   Point a, b;
 };
 
-// Uniform grid over chords for radius queries.
+// Chords near a point, each once, in index order (deterministic).
 class ChordIndex {
  public:
-  ChordIndex(std::vector<Chord> chords, double cell) : chords_(std::move(chords)), cell_(cell) {
-    for (std::uint32_t i = 0; i < chords_.size(); ++i) {
-      const Chord& c = chords_[i];
-      for_cells(std::min(c.a.x, c.b.x), std::min(c.a.y, c.b.y), std::max(c.a.x, c.b.x), std::max(c.a.y, c.b.y),
-                [&](std::uint64_t k) { cells_[k].push_back(i); });
-    }
-  }
-  const std::vector<Chord>& chords() const { return chords_; }
-
-  // Chords whose boxes come within r of p, each once, in index order (deterministic).
+  ChordIndex(std::vector<Chord> chords, double cell) : grid_(std::move(chords), cell) {}
+  const std::vector<Chord>& chords() const { return grid_.segs(); }
   void near(Point p, double r, std::vector<std::uint32_t>& out) const {
     out.clear();
-    for_cells(p.x - r, p.y - r, p.x + r, p.y + r, [&](std::uint64_t k) {
-      auto it = cells_.find(k);
-      if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-    });
+    grid_.near(p, p, r, [&](std::uint32_t i) { out.push_back(i); });
     std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
 
  private:
-  template <class F>
-  void for_cells(double x0, double y0, double x1, double y1, F&& f) const {
-    const auto cx0 = static_cast<std::int64_t>(std::floor(x0 / cell_)), cx1 = static_cast<std::int64_t>(std::floor(x1 / cell_));
-    const auto cy0 = static_cast<std::int64_t>(std::floor(y0 / cell_)), cy1 = static_cast<std::int64_t>(std::floor(y1 / cell_));
-    for (std::int64_t cx = cx0; cx <= cx1; ++cx)
-      for (std::int64_t cy = cy0; cy <= cy1; ++cy)
-        f((static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu));
-  }
-
-  std::vector<Chord> chords_;
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+  detail::SegmentGrid<Chord> grid_;
 };
 
 struct End {
@@ -88,6 +67,20 @@ void last_stretch(const std::vector<Point>& pts, bool at_start, std::size_t k, d
   b = at_start ? pts[k + 1] : pts[n - 2 - k];
   const double len = distance(a, b);
   if (len > room) b = lerp(a, b, room / len);
+}
+
+// Calls hit(a, b) for each piece of the stroke's last stretch (arc length <= room from the end,
+// nearest first) until it returns true; returns whether one did.
+template <class Hit>
+bool last_stretch_any(const std::vector<Point>& pts, bool at_start, double room, Hit&& hit) {
+  double s = 0;
+  for (std::size_t k = 0; k + 1 < pts.size() && s < room; ++k) {
+    Point a, b;
+    last_stretch(pts, at_start, k, room - s, a, b);
+    if (hit(a, b)) return true;
+    s += distance(a, b);
+  }
+  return false;
 }
 
 bool segments_touch(Point a, Point b, Point c, Point d) {
@@ -169,21 +162,12 @@ Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
     }
     if (!free_end[i]) continue;
     // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
-    const std::size_t n = pl.points.size();
-    double s = 0;
-    for (std::size_t k = 0; k + 1 < n && s < gap && free_end[i]; ++k) {
-      Point a, b;
-      last_stretch(pl.points, e.at_start, k, gap - s, a, b);
-      for (std::uint32_t ci : cand) {
-        const Chord& c = all[ci];
-        if (c.line == e.line) continue;
-        if (segments_touch(a, b, c.a, c.b)) {
-          free_end[i] = 0;
-          break;
-        }
-      }
-      s += distance(a, b);
-    }
+    if (last_stretch_any(pl.points, e.at_start, gap, [&](Point a, Point b) {
+          for (std::uint32_t ci : cand)
+            if (all[ci].line != e.line && segments_touch(a, b, all[ci].a, all[ci].b)) return true;
+          return false;
+        }))
+      free_end[i] = 0;
   }
 
   auto add = [&](const char* kind, const End& e, Point to, std::vector<std::uint32_t> curves) {
@@ -245,21 +229,16 @@ Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
   for (std::size_t i = 0; i < ends.size() && !extensions.empty(); ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
-    const auto& pts = lines.polylines[e.line].points;
-    const std::size_t n = pts.size();
-    double s = 0;
-    for (std::size_t k = 0; k + 1 < n && s < gap && free_end[i]; ++k) {
-      Point a, b;
-      last_stretch(pts, e.at_start, k, gap - s, a, b);
-      // The connector lands on a stroke at q (computed in doubles, so "on" means within a
-      // rounding-sized distance); it may also cross the stretch outright.
-      for (const auto& [p, q] : extensions)
-        if (!(p == e.p) && (segments_touch(a, b, p, q) || distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y)))) {
-          free_end[i] = 0;
-          break;
-        }
-      s += distance(a, b);
-    }
+    // The connector lands on a stroke at q (computed in doubles, so "on" means within a
+    // rounding-sized distance); it may also cross the stretch outright.
+    if (last_stretch_any(lines.polylines[e.line].points, e.at_start, gap, [&](Point a, Point b) {
+          for (const auto& [p, q] : extensions)
+            if (!(p == e.p) &&
+                (segments_touch(a, b, p, q) || distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y))))
+              return true;
+          return false;
+        }))
+      free_end[i] = 0;
   }
 
   // 3. Pairs of free ends within the gap, closest first (ties by position): order-independent.
