@@ -80,7 +80,7 @@ ParabolaParams parabola_params(Point p0, Point p1, Point p2, double sqrt_tol) {
   const Vec2 d01 = p1 - p0, d12 = p2 - p1, dd = d01 - d12;
   const double cr = cross(p2 - p0, dd);
   const double x0 = dot(d01, dd) / cr, x2 = dot(d12, dd) / cr;
-  const double scale = std::abs(cr / (length(dd) * (x2 - x0)));
+  const double scale = std::abs(cr / (std::sqrt(dot(dd, dd)) * (x2 - x0)));
   if (!(std::isfinite(x0) && std::isfinite(x2) && std::isfinite(scale)) || scale == 0 ||
       x0 == x2) {
     return r;  // straight (collinear control points): one chord; certification decides
@@ -226,12 +226,22 @@ void flatten_segment(const Segment& s, double tolerance, std::vector<Point>& poi
   const double sqrt_tol = std::sqrt(target);
   ParabolaParams params[64];
   double total = 0;
+  // Sub-cubic on [a, b] from end points and end derivatives (hodograph form), sharing each knot's
+  // point and derivative between neighbouring pieces; its mid-point quadratic has control point
+  // (3 (q1 + q2) - q0 - q3) / 4.
+  const double h = 1.0 / nq;
+  Point pa = s.p[0];
+  Vec2 da = derivative(s, 0.0);
   for (int i = 0; i < nq; ++i) {
-    const Segment c = subsegment(s, static_cast<double>(i) / nq, static_cast<double>(i + 1) / nq);
-    const Point ctrl{(3 * (c.p[1].x + c.p[2].x) - c.p[0].x - c.p[3].x) / 4,
-                     (3 * (c.p[1].y + c.p[2].y) - c.p[0].y - c.p[3].y) / 4};
-    params[i] = parabola_params(c.p[0], ctrl, c.p[3], sqrt_tol);
+    const double tb = static_cast<double>(i + 1) / nq;
+    const Point pb = i + 1 == nq ? s.p[3] : eval(s, tb);
+    const Vec2 db = derivative(s, tb);
+    const Point q1 = pa + (h / 3) * da, q2 = pb - (h / 3) * db;
+    const Point ctrl{(3 * (q1.x + q2.x) - pa.x - pb.x) / 4, (3 * (q1.y + q2.y) - pa.y - pb.y) / 4};
+    params[i] = parabola_params(pa, ctrl, pb, sqrt_tol);
     total += params[i].val;
+    pa = pb;
+    da = db;
   }
   const double count = std::ceil(0.5 * total / sqrt_tol);
   const int n = count >= 1 && count < 1e7 ? static_cast<int>(count) : 1;
