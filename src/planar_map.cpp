@@ -30,8 +30,8 @@ struct Frag {
 };
 
 // Uniform grid of square cells over integer coordinates, for broad-phase queries. Items are
-// registered in every cell their bounding box overlaps; cells are stored as a sorted array of
-// (cell key, item) so that building is one sort and lookups are binary searches.
+// registered in every cell their bounding box overlaps. Cells live in an open-addressing table,
+// each holding a singly linked list of its entries: building is linear, with no sorting.
 class CellGrid {
  public:
   explicit CellGrid(std::int64_t cell) : cell_(std::max<std::int64_t>(cell, 1)) {}
@@ -49,41 +49,50 @@ class CellGrid {
       for (std::int64_t cy = cy0; cy <= cy1; ++cy) f(key(cx, cy));
   }
 
-  void add(std::uint32_t item, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
-    for_box(x0, y0, x1, y1, [&](std::uint64_t k) { entries_.emplace_back(k, item); });
-  }
-  // Sorts the entries and builds an open-addressing table from cell key to its entry range.
-  void finish() {
-    std::sort(entries_.begin(), entries_.end());
-    std::size_t cap = 16;
-    while (cap < 2 * entries_.size()) cap *= 2;
+  // Reserve for about n entries before adding (the table does not grow).
+  void reserve(std::size_t n) {
+    std::size_t cap = 64;
+    while (cap < 2 * n) cap *= 2;
     slots_.assign(cap, Slot{});
     mask_ = cap - 1;
-    for (std::size_t i = 0; i < entries_.size();) {
-      std::size_t j = i;
-      while (j < entries_.size() && entries_[j].first == entries_[i].first) ++j;
-      std::size_t h = hash(entries_[i].first) & mask_;
-      while (slots_[h].end != 0) h = (h + 1) & mask_;
-      slots_[h] = {entries_[i].first, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)};
-      i = j;
-    }
+    item_.reserve(n);
+    next_.reserve(n);
+  }
+  void add(std::uint32_t item, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
+    for_box(x0, y0, x1, y1, [&](std::uint64_t k) {
+      if (2 * (used_ + 1) > slots_.size()) grow();
+      Slot& s = slot_for(k);
+      item_.push_back(item);
+      next_.push_back(s.head);
+      s.head = static_cast<std::uint32_t>(item_.size());  // 1-based: 0 ends a list
+    });
   }
 
-  // Items registered in cell k, as a range of entries.
-  std::pair<std::size_t, std::size_t> items(std::uint64_t k) const {
+  // Calls f(item) for every entry of cell k.
+  template <class F>
+  void items(std::uint64_t k, F&& f) const {
     for (std::size_t h = hash(k) & mask_;; h = (h + 1) & mask_) {
       const Slot& s = slots_[h];
-      if (s.end == 0) return {0, 0};
-      if (s.key == k) return {s.begin, s.end};
+      if (s.head == 0) return;
+      if (s.key == k) {
+        for (std::uint32_t e = s.head; e != 0; e = next_[e - 1]) f(item_[e - 1]);
+        return;
+      }
     }
   }
-  std::uint32_t item(std::size_t i) const { return entries_[i].second; }
-  const std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries() const { return entries_; }
+  // Calls f(key, first entry) for every non-empty cell; entries continue with next_entry().
+  template <class F>
+  void cells(F&& f) const {
+    for (const Slot& s : slots_)
+      if (s.head != 0) f(s.key, s.head);
+  }
+  std::uint32_t entry_item(std::uint32_t e) const { return item_[e - 1]; }
+  std::uint32_t next_entry(std::uint32_t e) const { return next_[e - 1]; }
 
  private:
   struct Slot {
     std::uint64_t key = 0;
-    std::uint32_t begin = 0, end = 0;  // end == 0: empty slot (a used range is never empty)
+    std::uint32_t head = 0;  // 0: empty slot
   };
   static std::size_t hash(std::uint64_t k) {
     k ^= k >> 33;
@@ -91,19 +100,38 @@ class CellGrid {
     k ^= k >> 33;
     return static_cast<std::size_t>(k);
   }
+  Slot& slot_for(std::uint64_t k) {
+    for (std::size_t h = hash(k) & mask_;; h = (h + 1) & mask_) {
+      Slot& s = slots_[h];
+      if (s.head == 0) {
+        s.key = k;
+        ++used_;
+        return s;
+      }
+      if (s.key == k) return s;
+    }
+  }
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Slot{});
+    mask_ = slots_.size() - 1;
+    used_ = 0;
+    for (const Slot& s : old)
+      if (s.head != 0) slot_for(s.key).head = s.head;
+  }
 
   std::int64_t cell_;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries_;
   std::vector<Slot> slots_;
-  std::size_t mask_ = 0;
+  std::size_t mask_ = 0, used_ = 0;
+  std::vector<std::uint32_t> item_, next_;
 };
 
 // Hot pixels indexed by the cells their squares overlap.
 class HotIndex {
  public:
   HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), hot_(hot), stamp_(hot.size(), 0) {
+    grid_.reserve(2 * hot.size());
     for (std::uint32_t i = 0; i < hot.size(); ++i) grid_.add(i, hot[i].x - 1, hot[i].y - 1, hot[i].x + 1, hot[i].y + 1);
-    grid_.finish();
   }
 
   // Hot pixels met by segment ab (including those of a and b), sorted along a -> b.
@@ -111,13 +139,11 @@ class HotIndex {
     out.clear();
     ++query_;
     grid_.for_box(std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y), [&](std::uint64_t k) {
-      const auto [lo, hi] = grid_.items(k);
-      for (std::size_t e = lo; e < hi; ++e) {
-        const std::uint32_t i = grid_.item(e);
-        if (stamp_[i] == query_) continue;
+      grid_.items(k, [&](std::uint32_t i) {
+        if (stamp_[i] == query_) return;
         stamp_[i] = query_;
         if (detail::segment_meets_pixel(a, b, hot_[i])) out.push_back(hot_[i]);
-      }
+      });
     });
     std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
       const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
@@ -142,27 +168,26 @@ void for_overlapping_pairs(std::size_t n, std::int64_t cell, GetSeg&& seg, F&& f
     std::int64_t x0, y0, x1, y1;
   };
   std::vector<B> box(n);
+  grid.reserve(2 * n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto [a, b] = seg(i);
     box[i] = {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
     grid.add(i, box[i].x0, box[i].y0, box[i].x1, box[i].y1);
   }
-  grid.finish();
-  const auto& es = grid.entries();
-  for (std::size_t lo = 0; lo < es.size();) {
-    std::size_t hi = lo;
-    while (hi < es.size() && es[hi].first == es[lo].first) ++hi;
-    for (std::size_t p = lo; p < hi; ++p)
-      for (std::size_t q = p + 1; q < hi; ++q) {
-        const std::uint32_t i = es[p].second, j = es[q].second;
+  std::vector<std::uint32_t> members;
+  grid.cells([&](std::uint64_t key, std::uint32_t head) {
+    members.clear();
+    for (std::uint32_t e = head; e != 0; e = grid.next_entry(e)) members.push_back(grid.entry_item(e));
+    for (std::size_t p = 0; p < members.size(); ++p)
+      for (std::size_t q = p + 1; q < members.size(); ++q) {
+        const std::uint32_t i = members[p], j = members[q];
         const B &u = box[i], &v = box[j];
         const std::int64_t x0 = std::max(u.x0, v.x0), y0 = std::max(u.y0, v.y0);
         if (x0 > std::min(u.x1, v.x1) || y0 > std::min(u.y1, v.y1)) continue;  // boxes apart
-        if (CellGrid::key(grid.cell_of(x0), grid.cell_of(y0)) != es[lo].first) continue;  // other cell
+        if (CellGrid::key(grid.cell_of(x0), grid.cell_of(y0)) != key) continue;  // visited in another cell
         f(std::min(i, j), std::max(i, j));
       }
-    lo = hi;
-  }
+  });
 }
 
 // Cell size for a set of segments: twice the mean extent, so a segment touches few cells.
@@ -446,6 +471,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
     const bool rerouted = !pending.empty();
+    const std::size_t unchanged = frags.size();  // frags[unchanged..] will be the rerouted ones
     // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
@@ -464,18 +490,35 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       pending = std::move(next);
     }
     // 5. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
-    //    becomes one more hot pixel and the rounding is redone. When no chord was rerouted the
-    //    fragments are the chords, which step 2 found crossing-free, so there is nothing to check.
+    //    becomes one more hot pixel and the rounding is redone. Unchanged chords cannot cross
+    //    each other (step 2 would have found it and rerouted both), so only pairs with a
+    //    rerouted fragment are tested: those are indexed, and every fragment queries them.
     std::size_t added = 0;
     if (rerouted) {
-      auto frag_seg = [&](std::uint32_t i) { return std::pair{frags[i].a, frags[i].b}; };
-      for_overlapping_pairs(frags.size(), cell, frag_seg, [&](std::uint32_t i, std::uint32_t j) {
-        const Frag &x = frags[i], &y = frags[j];
-        if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-          hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-          ++added;
-        }
-      });
+      const std::size_t first_changed = unchanged;
+      CellGrid changed(cell);
+      changed.reserve(2 * (frags.size() - first_changed));
+      for (std::size_t i = first_changed; i < frags.size(); ++i) {
+        const Frag& f = frags[i];
+        changed.add(static_cast<std::uint32_t>(i), std::min(f.a.x, f.b.x), std::min(f.a.y, f.b.y), std::max(f.a.x, f.b.x),
+                    std::max(f.a.y, f.b.y));
+      }
+      std::vector<std::uint32_t> stamp(frags.size(), UINT32_MAX);
+      for (std::uint32_t i = 0; i < frags.size(); ++i) {
+        const Frag& x = frags[i];
+        changed.for_box(std::min(x.a.x, x.b.x), std::min(x.a.y, x.b.y), std::max(x.a.x, x.b.x), std::max(x.a.y, x.b.y),
+                        [&](std::uint64_t k) {
+                          changed.items(k, [&](std::uint32_t j) {
+                            if (stamp[j] == i || (i >= first_changed && j <= i)) return;
+                            stamp[j] = i;
+                            const Frag& y = frags[j];
+                            if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
+                              hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
+                              ++added;
+                            }
+                          });
+                        });
+      }
     }
     if (added == 0) break;
     if (round >= 8)
