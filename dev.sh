@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # kerf's one entry point for people and CI.
 #   ./dev.sh example   install missing Debian packages, build, run the fabrication job on the bundled example
-#   ./dev.sh test      install missing Debian packages, build, run every test (what CI runs)
+#   ./dev.sh test      install missing Debian packages, build, run every test (what CI runs):
+#                      the suite, then again under AddressSanitizer + UBSan, then each fuzzer for
+#                      a short bounded run (30 s, fixed seed) under the sanitizers
 #   ./dev.sh build     install missing Debian packages and build only
 #   ./dev.sh bench     build and run the benchmarks (figures are ratios within one run)
 set -euo pipefail
@@ -12,7 +14,8 @@ cd "$(dirname "$0")"
 PACKAGES=(cmake ninja-build g++ ccache pkg-config
           libpugixml-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libcgal-dev libgmp-dev libmpfr-dev libboost-dev)
+          libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+          clang libclang-rt-14-dev)
 
 ensure_packages() {
   local missing=() p
@@ -28,6 +31,46 @@ ensure_packages() {
   fi
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (clang), benchmarks off.
+sanitized_tests() {
+  local launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKERF_BUILD_BENCHMARKS=OFF \
+    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" >/dev/null
+  cmake --build build-asan
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    # CgalReference: CGAL 5.5's arrangement iterators trip UBSan's downcast check in CGAL's own
+    # headers; those tests run in the regular build above.
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E 'install.consumer|CgalReference'
+}
+
+# Each fuzz target under libFuzzer + sanitizers for a bounded time, from the seed corpora, with a
+# fixed seed so that CI runs are reproducible. New inputs go to a scratch folder, never the repo.
+fuzz_runs() {
+  local launcher=() seconds="${KERF_FUZZ_SECONDS:-30}"
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKERF_LIBFUZZER=ON \
+    -DKERF_BUILD_TESTS=OFF -DKERF_BUILD_BENCHMARKS=OFF -DKERF_BUILD_APPS=OFF \
+    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined" "${launcher[@]}" >/dev/null
+  cmake --build build-fuzz
+  local scratch t
+  scratch=$(mktemp -d)
+  for t in svg path_data flatten planar_map; do
+    mkdir -p "$scratch/$t"
+    local seeds=(fuzz/seeds tests/data)
+    [ "$t" = svg ] && [ -d ../shared/corpus/parser-resvg ] && seeds+=(../shared/corpus/parser-resvg)
+    echo "dev.sh: fuzzing $t for ${seconds}s"
+    (cd "$scratch" && "$OLDPWD/build-fuzz/fuzz/${t}_fuzz" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix="$scratch/$t-" "$scratch/$t" "${seeds[@]/#/$OLDPWD/}" 2>&1 | tail -n 3)
+    if ls "$scratch/$t-"* >/dev/null 2>&1; then
+      echo "dev.sh: fuzzer $t found a failing input: $(ls "$scratch/$t-"*)" >&2
+      return 1
+    fi
+  done
+  rm -rf "$scratch"
 }
 
 build() {
@@ -48,6 +91,12 @@ case "${1:-example}" in
     ensure_packages
     build
     ctest --test-dir build --output-on-failure -j "$(nproc)"
+    if command -v clang++ >/dev/null; then
+      sanitized_tests
+      fuzz_runs
+    else
+      echo "dev.sh: clang not found: sanitizer and fuzzer runs skipped" >&2
+    fi
     ;;
   build)
     ensure_packages
