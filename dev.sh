@@ -7,6 +7,7 @@
 #                      a short bounded run (30 s, fixed seed) under the sanitizers
 #   ./dev.sh build     install missing Debian packages and build only
 #   ./dev.sh bench     build and run the benchmarks (figures are ratios within one run)
+#   ./dev.sh peers     build and write docs/benchmarks.md: the planar-map peers report
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -109,8 +110,13 @@ case "${1:-example}" in
     ./build/bench/planar_map_bench
     ./build/bench/offset_bench
     ;;
+  peers)
+    ensure_packages
+    build
+    cmake -DBENCH=build/bench/planar_map_bench -DOUT=docs/benchmarks.md -P bench/peers.cmake
+    ;;
   *)
-    echo "usage: $0 [example|test|build|bench]" >&2
+    echo "usage: $0 [example|test|build|bench|peers]" >&2
     exit 2
     ;;
 esac

@@ -53,6 +53,14 @@ const Linework& jigsaw(int which) {
   return it->second;
 }
 
+// Degenerate family f (0..2) at size 2000, exact (jitter 0) or perturbed by 1e-6 mm.
+const Linework& degenerate_input(int code) {
+  static std::map<int, Linework> cache;
+  auto it = cache.find(code);
+  if (it == cache.end()) it = cache.emplace(code, kerf::bench::degenerate(code / 2, 2000, code % 2 ? 1e-6 : 0.0, 7)).first;
+  return it->second;
+}
+
 std::size_t count_segments(const Linework& lw) {
   std::size_t n = 0;
   for (const auto& p : lw.polylines) n += p.points.size() - 1;
@@ -71,6 +79,7 @@ void run_kerf(benchmark::State& st, const Linework& lw) {
     benchmark::DoNotOptimize(faces);
   }
   st.counters["faces"] = static_cast<double>(faces);
+  st.counters["segments"] = static_cast<double>(count_segments(lw));
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * count_segments(lw)));
 }
 
@@ -142,17 +151,24 @@ void BM_KerfSynthetic(benchmark::State& st) { run_kerf(st, synthetic(static_cast
 void BM_KerfJigsaw(benchmark::State& st) { run_kerf(st, jigsaw(static_cast<int>(st.range(0)))); }
 BENCHMARK(BM_KerfSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KerfJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+// Arg = 2 * family + perturbed: 0/1 collinear overlaps, 2/3 lines through one point, 4/5 near-tangent circles.
+void BM_KerfDegenerate(benchmark::State& st) { run_kerf(st, degenerate_input(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_KerfDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 #ifdef KERF_HAVE_CGAL
 void BM_CgalEpeckSynthetic(benchmark::State& st) { run_cgal(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
 void BM_CgalEpeckJigsaw(benchmark::State& st) { run_cgal(st, jigsaw(static_cast<int>(st.range(0)))); }
 BENCHMARK(BM_CgalEpeckSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CgalEpeckJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+void BM_CgalEpeckDegenerate(benchmark::State& st) { run_cgal(st, degenerate_input(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_CgalEpeckDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 #endif
 #ifdef KERF_HAVE_GEOS
 void BM_GeosSynthetic(benchmark::State& st) { run_geos(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
 void BM_GeosJigsaw(benchmark::State& st) { run_geos(st, jigsaw(static_cast<int>(st.range(0)))); }
 BENCHMARK(BM_GeosSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GeosJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+void BM_GeosDegenerate(benchmark::State& st) { run_geos(st, degenerate_input(static_cast<int>(st.range(0)))); }
+BENCHMARK(BM_GeosDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 #endif
 
 }  // namespace

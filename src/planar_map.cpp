@@ -129,22 +129,42 @@ class CellGrid {
 // Hot pixels indexed by the cells their squares overlap.
 class HotIndex {
  public:
-  HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), hot_(hot), stamp_(hot.size(), 0) {
+  HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), cell_(std::max<std::int64_t>(cell, 1)), hot_(hot), stamp_(hot.size(), 0) {
     grid_.reserve(2 * hot.size());
     for (std::uint32_t i = 0; i < hot.size(); ++i) grid_.add(i, hot[i].x - 1, hot[i].y - 1, hot[i].x + 1, hot[i].y + 1);
   }
 
-  // Hot pixels met by segment ab (including those of a and b), sorted along a -> b.
+  // Hot pixels met by segment ab (including those of a and b), sorted along a -> b. The cells
+  // visited are those along the segment (per column of cells, the rows its y-range spans there,
+  // padded by a pixel), not its whole box: long diagonal chords over a fine grid stay linear.
   void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
     out.clear();
     ++query_;
-    grid_.for_box(std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y), [&](std::uint64_t k) {
+    auto visit = [&](std::uint64_t k) {
       grid_.items(k, [&](std::uint32_t i) {
         if (stamp_[i] == query_) return;
         stamp_[i] = query_;
         if (detail::segment_meets_pixel(a, b, hot_[i])) out.push_back(hot_[i]);
       });
-    });
+    };
+    IPoint l = a, r = b;
+    if (r.x < l.x) std::swap(l, r);
+    const std::int64_t c0 = grid_.cell_of(l.x - 1), c1 = grid_.cell_of(r.x + 1);
+    const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
+    const double cell = static_cast<double>(cell_);
+    for (std::int64_t cx = c0; cx <= c1; ++cx) {
+      double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
+      if (dx > 0) {
+        const double xl = std::max(static_cast<double>(cx) * cell, static_cast<double>(l.x));
+        const double xr = std::min(static_cast<double>(cx + 1) * cell, static_cast<double>(r.x));
+        y0 = static_cast<double>(l.y) + dy * std::clamp((xl - static_cast<double>(l.x)) / dx, 0.0, 1.0);
+        y1 = static_cast<double>(l.y) + dy * std::clamp((xr - static_cast<double>(l.x)) / dx, 0.0, 1.0);
+      }
+      if (y1 < y0) std::swap(y0, y1);
+      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2);
+      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2);
+      for (std::int64_t cy = r0; cy <= r1; ++cy) visit(CellGrid::key(cx, cy));
+    }
     std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
       const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
       return dp < dq || (dp == dq && p < q);
@@ -154,6 +174,7 @@ class HotIndex {
 
  private:
   CellGrid grid_;
+  std::int64_t cell_;
   const std::vector<IPoint>& hot_;
   std::vector<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
@@ -454,7 +475,18 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   for (int round = 0;; ++round) {
     std::sort(hot.begin(), hot.end());
     hot.erase(std::unique(hot.begin(), hot.end()), hot.end());
-    HotIndex index(hot, cell);
+    // Cells for the hot-pixel index: a few pixels each where pixels spread evenly; queries walk
+    // along segments, so a fine grid costs nothing for long chords.
+    std::int64_t hot_cell = cell;
+    {
+      std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
+      for (const IPoint& g : hot) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
+      if (!hot.empty()) {
+        const double area = (static_cast<double>(maxx - minx) + 1) * (static_cast<double>(maxy - miny) + 1);
+        hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(hot.size()))), 16, cell);
+      }
+    }
+    HotIndex index(hot, hot_cell);
     std::vector<IPoint> chain;
     // 3. Snap rounding: every chord becomes the path through the centres of the hot pixels it
     //    meets, in order along it.
@@ -471,7 +503,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
     const bool rerouted = !pending.empty();
-    const std::size_t unchanged = frags.size();  // frags[unchanged..] will be the rerouted ones
     // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
@@ -490,35 +521,27 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       pending = std::move(next);
     }
     // 5. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
-    //    becomes one more hot pixel and the rounding is redone. Unchanged chords cannot cross
-    //    each other (step 2 would have found it and rerouted both), so only pairs with a
-    //    rerouted fragment are tested: those are indexed, and every fragment queries them.
+    //    becomes one more hot pixel and the rounding is redone. When no chord was rerouted the
+    //    fragments are the chords, which step 2 found crossing-free. Otherwise the distinct grid
+    //    segments are tested (overlapping art repeats the same fragment many times), with cells
+    //    sized to them rather than to the chords.
     std::size_t added = 0;
     if (rerouted) {
-      const std::size_t first_changed = unchanged;
-      CellGrid changed(cell);
-      changed.reserve(2 * (frags.size() - first_changed));
-      for (std::size_t i = first_changed; i < frags.size(); ++i) {
-        const Frag& f = frags[i];
-        changed.add(static_cast<std::uint32_t>(i), std::min(f.a.x, f.b.x), std::min(f.a.y, f.b.y), std::max(f.a.x, f.b.x),
-                    std::max(f.a.y, f.b.y));
-      }
-      std::vector<std::uint32_t> stamp(frags.size(), UINT32_MAX);
-      for (std::uint32_t i = 0; i < frags.size(); ++i) {
-        const Frag& x = frags[i];
-        changed.for_box(std::min(x.a.x, x.b.x), std::min(x.a.y, x.b.y), std::max(x.a.x, x.b.x), std::max(x.a.y, x.b.y),
-                        [&](std::uint64_t k) {
-                          changed.items(k, [&](std::uint32_t j) {
-                            if (stamp[j] == i || (i >= first_changed && j <= i)) return;
-                            stamp[j] = i;
-                            const Frag& y = frags[j];
-                            if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-                              hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-                              ++added;
-                            }
-                          });
-                        });
-      }
+      std::vector<std::pair<IPoint, IPoint>> uniq;
+      uniq.reserve(frags.size());
+      for (const Frag& f : frags) uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
+      std::sort(uniq.begin(), uniq.end(), [](const auto& x, const auto& y) {
+        return x.first < y.first || (x.first == y.first && x.second < y.second);
+      });
+      uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
+      auto useg = [&](std::uint32_t i) { return uniq[i]; };
+      for_overlapping_pairs(uniq.size(), pick_cell(uniq.size(), useg), useg, [&](std::uint32_t i, std::uint32_t j) {
+        const auto &x = uniq[i], &y = uniq[j];
+        if (detail::properly_cross(x.first, x.second, y.first, y.second)) {
+          hot.push_back(detail::crossing_pixel(x.first, x.second, y.first, y.second));
+          ++added;
+        }
+      });
     }
     if (added == 0) break;
     if (round >= 8)
