@@ -9,12 +9,21 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <map>
 
 #ifdef KERF_HAVE_GEOS
 #include <geos_c.h>
+#endif
+#ifdef KERF_HAVE_CLIPPER
+#include <polyclipping/clipper.hpp>
+#endif
+#ifdef KERF_HAVE_CGAL
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/create_offset_polygons_from_polygon_with_holes_2.h>
 #endif
 
 namespace {
@@ -84,6 +93,88 @@ void BM_GeosMitreBuffer(benchmark::State& st) {
 }
 BENCHMARK(BM_GeosMitreBuffer)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 #endif
+
+#ifdef KERF_HAVE_CLIPPER
+// Clipper 6 miter offset (limit 4) on the same pieces, on the same 2^-20 mm integer grid.
+void BM_Clipper6Miter(benchmark::State& st) {
+  const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
+  const double scale = 1048576.0;
+  std::vector<ClipperLib::Paths> input;
+  for (const auto& p : pieces) {
+    ClipperLib::Paths paths;
+    auto ring = [&](const std::vector<kerf::Point>& r) {
+      ClipperLib::Path path;
+      for (const auto& q : r) path.push_back({static_cast<ClipperLib::cInt>(std::llround(q.x * scale)), static_cast<ClipperLib::cInt>(std::llround(q.y * scale))});
+      paths.push_back(std::move(path));
+    };
+    ring(p.outer);
+    for (const auto& h : p.holes) ring(h);
+    input.push_back(std::move(paths));
+  }
+  std::size_t parts = 0, empty = 0;
+  for (auto _ : st) {
+    parts = empty = 0;
+    for (const auto& paths : input) {
+      ClipperLib::ClipperOffset co(4.0);
+      co.AddPaths(paths, ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
+      ClipperLib::Paths out;
+      co.Execute(out, -0.1 * scale);
+      parts += out.size();
+      empty += out.empty();
+    }
+  }
+  st.counters["pieces"] = static_cast<double>(pieces.size());
+  st.counters["rings"] = static_cast<double>(parts);
+  st.counters["empty"] = static_cast<double>(empty);
+}
+BENCHMARK(BM_Clipper6Miter)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+#endif
+
+#ifdef KERF_HAVE_CGAL
+// CGAL's straight-skeleton interior offset (inexact kernel) on the first 10 pieces only: it is far
+// too slow for all of them (compare per piece: kerf and the others above cover every piece).
+void BM_CgalSkeletonFirst10(benchmark::State& st) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
+  std::vector<CGAL::Polygon_with_holes_2<K>> polys;
+  for (std::size_t i = 0; i < pieces.size() && i < 10; ++i) {
+    CGAL::Polygon_2<K> outer;
+    for (const auto& q : pieces[i].outer) outer.push_back(K::Point_2(q.x, q.y));
+    CGAL::Polygon_with_holes_2<K> pwh(outer);
+    for (const auto& h : pieces[i].holes) {
+      CGAL::Polygon_2<K> hole;
+      for (const auto& q : h) hole.push_back(K::Point_2(q.x, q.y));
+      pwh.add_hole(hole);
+    }
+    polys.push_back(std::move(pwh));
+  }
+  std::size_t parts = 0;
+  for (auto _ : st) {
+    parts = 0;
+    for (const auto& p : polys) parts += CGAL::create_interior_skeleton_and_offset_polygons_with_holes_2(0.1, p).size();
+  }
+  st.counters["pieces"] = static_cast<double>(polys.size());
+  st.counters["parts"] = static_cast<double>(parts);
+}
+BENCHMARK(BM_CgalSkeletonFirst10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
+#endif
+
+// kerf on the same first 10 pieces, for the per-piece comparison with the skeleton.
+void BM_KerfOffsetFirst10(benchmark::State& st) {
+  const auto& all = jigsaw_pieces(static_cast<int>(st.range(0)));
+  const std::vector<kerf::Piece> pieces(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(10, all.size())));
+  kerf::OffsetOptions o;
+  o.fit_mm = 0.1;
+  std::size_t cuts = 0;
+  for (auto _ : st) {
+    auto off = kerf::offset_pieces(pieces, o);
+    cuts = off ? off->cuts.size() : 0;
+    benchmark::DoNotOptimize(cuts);
+  }
+  st.counters["pieces"] = static_cast<double>(pieces.size());
+  st.counters["cuts"] = static_cast<double>(cuts);
+}
+BENCHMARK(BM_KerfOffsetFirst10)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
