@@ -25,7 +25,7 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   auto lines = flatten(r.art, o.flatten_tolerance_mm);
   if (!lines) return lines.error();
   r.timings_ms.emplace_back("flatten", sw.lap());
-  auto snapped = snap(*lines, o.snap);
+  auto snapped = snap(std::move(*lines), o.snap);
   if (!snapped) return snapped.error();
   r.lines = std::move(snapped->lines);
   r.junctions = std::move(snapped->junctions);

@@ -10,8 +10,6 @@
 #include <cmath>
 #include <numeric>
 #include <string>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace kerf {
 

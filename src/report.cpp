@@ -3,6 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
+
 namespace kerf {
 namespace {
 
@@ -22,6 +24,13 @@ Json warning_json(const Warning& w) {
   }
   if (!w.where.element.empty()) j["element"] = w.where.element;
   return j;
+}
+
+// Curve indices as their ids.
+Json curve_ids(const Art& art, const std::vector<std::uint32_t>& curves) {
+  Json a = Json::array();
+  for (std::uint32_t c : curves) a.push_back(art.curves[c].id);
+  return a;
 }
 
 }  // namespace
@@ -94,6 +103,8 @@ std::string fab_report_json(const FabResult& fab) {
   j["units"] = "mm";
   j["tolerance"] = fab.lines.tolerance_mm;
   j["quantum"] = fab.map.quantum_mm;
+  std::map<std::uint32_t, std::vector<const Cut*>> cuts_of;
+  for (const Cut& c : fab.cuts) cuts_of[c.piece].push_back(&c);
   Json pieces = Json::array();
   auto ring_json = [](const std::vector<Point>& r) {
     Json a = Json::array();
@@ -105,9 +116,7 @@ std::string fab_report_json(const FabResult& fab) {
     jp["id"] = p.id;
     jp["area"] = p.area;
     jp["fill"] = color_json(p.fill);
-    Json curves = Json::array();
-    for (std::uint32_t c : p.curves) curves.push_back(art.curves[c].id);
-    jp["curves"] = std::move(curves);
+    jp["curves"] = curve_ids(art, p.curves);
     jp["outer"] = ring_json(p.outer);
     Json holes = Json::array();
     for (const auto& h : p.holes) holes.push_back(ring_json(h));
@@ -118,11 +127,10 @@ std::string fab_report_json(const FabResult& fab) {
     jp["runs"] = std::move(runs);
     if (!fab.cuts.empty() || !fab.issues.empty()) {
       Json cuts = Json::array();
-      for (const Cut& c : fab.cuts) {
-        if (c.piece != p.id) continue;
+      for (const Cut* c : cuts_of[p.id]) {
         Json hs = Json::array();
-        for (const auto& h : c.holes) hs.push_back(ring_json(h));
-        cuts.push_back(Json{{"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}});
+        for (const auto& h : c->holes) hs.push_back(ring_json(h));
+        cuts.push_back(Json{{"outer", ring_json(c->outer)}, {"holes", std::move(hs)}, {"area", c->area}});
       }
       jp["cuts"] = std::move(cuts);
     }
@@ -139,9 +147,7 @@ std::string fab_report_json(const FabResult& fab) {
       jr["width"] = r.width;
       jr["merged"] = r.merged;
     }
-    Json curves = Json::array();
-    for (std::uint32_t c : r.curves) curves.push_back(art.curves[c].id);
-    jr["curves"] = std::move(curves);
+    jr["curves"] = curve_ids(art, r.curves);
     removed.push_back(std::move(jr));
   }
   j["removed"] = std::move(removed);
@@ -150,9 +156,7 @@ std::string fab_report_json(const FabResult& fab) {
     Json jj;
     jj["id"] = jn.id;
     jj["kind"] = jn.kind;
-    Json curves = Json::array();
-    for (std::uint32_t c : jn.curves) curves.push_back(art.curves[c].id);
-    jj["curves"] = std::move(curves);
+    jj["curves"] = curve_ids(art, jn.curves);
     jj["at"] = point_json(jn.at);
     jj["to"] = point_json(jn.to);
     jj["distance"] = jn.distance;

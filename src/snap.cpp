@@ -101,13 +101,15 @@ std::string junction_id(const char* kind, Point p) {
 
 }  // namespace
 
-Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
+Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   const double gap = options.gap_mm;
   if (!std::isfinite(gap) || gap < 0)
     return Error{ErrorKind::InvalidArgument, "the snapping gap must be a finite number of mm >= 0", {}};
   Snapped out;
-  out.lines = lines;
-  if (gap == 0) return out;
+  if (gap == 0) {
+    out.lines = std::move(lines);
+    return out;
+  }
   if (gap <= 2 * lines.tolerance_mm)
     return Error{ErrorKind::InvalidArgument,
                  "the snapping gap must exceed twice the flattening tolerance (so flattening cannot decide a near miss)", {}};
@@ -170,6 +172,7 @@ Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
       free_end[i] = 0;
   }
 
+  std::vector<Polyline> connectors;  // one per junction, same order
   auto add = [&](const char* kind, const End& e, Point to, std::vector<std::uint32_t> curves) {
     Junction j;
     j.kind = kind;
@@ -186,7 +189,7 @@ Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
     const Provenance pr = e.at_start ? src.provenance.front() : src.provenance.back();
     conn.points = {e.p, to};
     conn.provenance = {pr, pr};
-    out.lines.polylines.push_back(std::move(conn));
+    connectors.push_back(std::move(conn));
     out.junctions.push_back(std::move(j));
   };
 
@@ -308,16 +311,13 @@ Expected<Snapped> snap(const Linework& lines, const SnapOptions& options) {
   std::vector<std::size_t> perm(out.junctions.size());
   for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = k;
   std::sort(perm.begin(), perm.end(), [&](std::size_t x, std::size_t y) { return out.junctions[x].id < out.junctions[y].id; });
-  const std::size_t base = lines.polylines.size();
   std::vector<Junction> js;
-  std::vector<Polyline> conns;
+  out.lines = std::move(lines);
   for (std::size_t k : perm) {
     js.push_back(std::move(out.junctions[k]));
-    conns.push_back(std::move(out.lines.polylines[base + k]));
+    out.lines.polylines.push_back(std::move(connectors[k]));
   }
   out.junctions = std::move(js);
-  out.lines.polylines.resize(base);
-  for (auto& c : conns) out.lines.polylines.push_back(std::move(c));
   return out;
 }
 

@@ -11,6 +11,7 @@
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -234,6 +235,7 @@ class Reader {
   double length_attr(const pugi::xml_node& n, const char* name, int axis, const Viewport& vp,
                      double fallback, const std::string& id);
   std::optional<Affine> parse_transform(std::string_view v) const;
+  std::optional<std::array<double, 4>> viewbox(const pugi::xml_node& n, bool report);
   Affine viewbox_transform(const pugi::xml_node& n, double w, double h, bool& has_vb, Viewport& vp);
 
   bool visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index, const std::string& name);
@@ -370,27 +372,36 @@ std::optional<Affine> Reader::parse_transform(std::string_view v) const {
   return m;
 }
 
-// Maps a viewBox onto a viewport of w x h (in the parent's units) per preserveAspectRatio.
-Affine Reader::viewbox_transform(const pugi::xml_node& n, double w, double h, bool& has_vb, Viewport& vp) {
-  has_vb = false;
+// The element's viewBox (x, y, width, height), when present and valid; an invalid one is
+// reported (when `report`) and ignored.
+std::optional<std::array<double, 4>> Reader::viewbox(const pugi::xml_node& n, bool report) {
   const std::string_view vb = attr(n, "viewBox");
-  vp = Viewport{w, h};
-  if (vb.empty()) return {};
-  double v[4];
+  if (vb.empty()) return std::nullopt;
+  std::array<double, 4> v{};
   std::size_t i = 0;
   for (int k = 0; k < 4; ++k) {
     while (i < vb.size() && (detail::is_svg_space(vb[i]) || vb[i] == ',')) ++i;
     const auto num = detail::parse_number(vb, i);
     if (!num) {
-      warn("invalid-attribute", "viewBox", "invalid viewBox=\"" + std::string(vb) + "\"; ignored", loc(n));
-      return {};
+      if (report) warn("invalid-attribute", "viewBox", "invalid viewBox=\"" + std::string(vb) + "\"; ignored", loc(n));
+      return std::nullopt;
     }
-    v[k] = *num;
+    v[static_cast<std::size_t>(k)] = *num;
   }
   if (v[2] <= 0 || v[3] <= 0) {
-    warn("invalid-attribute", "viewBox", "viewBox with non-positive size; ignored", loc(n));
-    return {};
+    if (report) warn("invalid-attribute", "viewBox", "viewBox with non-positive size; ignored", loc(n));
+    return std::nullopt;
   }
+  return v;
+}
+
+// Maps a viewBox onto a viewport of w x h (in the parent's units) per preserveAspectRatio.
+Affine Reader::viewbox_transform(const pugi::xml_node& n, double w, double h, bool& has_vb, Viewport& vp) {
+  has_vb = false;
+  vp = Viewport{w, h};
+  const auto vbox = viewbox(n, true);
+  if (!vbox) return {};
+  const std::array<double, 4>& v = *vbox;
   has_vb = true;
   vp = Viewport{v[2], v[3]};
   double sx = w / v[2], sy = h / v[3];
@@ -974,14 +985,7 @@ Expected<Art> Reader::run() {
   double wmm = abs_length_mm("width", pw, hw), hmm = abs_length_mm("height", ph, hh);
   // viewBox size in user units (px when no other size is known).
   double vbw = 0, vbh = 0;
-  {
-    Viewport tmp;
-    bool has_vb = false;
-    std::map<WarnKey, WarnAgg> saved = warnings_;
-    viewbox_transform(root, 1, 1, has_vb, tmp);
-    warnings_ = saved;  // reported once below
-    if (has_vb) vbw = tmp.w, vbh = tmp.h;
-  }
+  if (const auto vbox = viewbox(root, false)) vbw = (*vbox)[2], vbh = (*vbox)[3];  // reported below
   if (!hw && !hh && vbw > 0) {
     wmm = vbw / kPxPerMm, hmm = vbh / kPxPerMm;
   } else if (!hw && hh && vbh > 0) {

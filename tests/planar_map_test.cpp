@@ -112,23 +112,28 @@ TEST(PlanarMap, TangentCircles) {
   EXPECT_EQ(f.pieces.size(), 4u);
 }
 
-TEST(PlanarMap, ThousandLinesThroughOnePoint) {
-  std::string body = R"~(<rect x="-100" y="-100" width="200" height="200"/>)~";
-  const int n = 1000;
+// n lines through the origin inside `frame`: line i at angle pi (i + phase) / n, half-length r,
+// with end points exactly opposite (on a 2^-10 mm grid), so every line passes exactly through
+// the origin.
+std::string star_svg(const std::string& frame, int n, double r, double phase) {
+  std::string body = frame;
   for (int i = 0; i < n; ++i) {
-    const double a = 3.14159265358979 * i / n;
-    // End points exactly opposite, so every line passes exactly through the origin.
-    const double x = std::ldexp(std::round(std::ldexp(90 * std::cos(a), 10)), -10);
-    const double y = std::ldexp(std::round(std::ldexp(90 * std::sin(a), 10)), -10);
+    const double a = 3.14159265358979 * (i + phase) / n;
+    const double x = std::ldexp(std::round(std::ldexp(r * std::cos(a), 10)), -10);
+    const double y = std::ldexp(std::round(std::ldexp(r * std::sin(a), 10)), -10);
     body += "<line x1=\"" + std::to_string(x) + "\" y1=\"" + std::to_string(y) + "\" x2=\"" + std::to_string(-x) + "\" y2=\"" +
             std::to_string(-y) + "\"/>";
   }
-  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200mm\" height=\"200mm\" viewBox=\"-100 -100 200 200\" fill=\"none\" stroke=\"black\">" + body + "</svg>");
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200mm\" height=\"200mm\" viewBox=\"-100 -100 200 200\" "
+         "fill=\"none\" stroke=\"black\">" + body + "</svg>";
+}
+
+TEST(PlanarMap, ThousandLinesThroughOnePoint) {
+  auto r = fabricate(star_svg(R"~(<rect x="-100" y="-100" width="200" height="200"/>)~", 1000, 90, 0));
   ASSERT_TRUE(r) << r.error().describe();
   expect_valid(*r, "star");
-  // Lines end inside the box, so their far parts dangle; the star itself has 2n wedges, which
-  // join into the single ring between the star and the box: 2n + 1 pieces... but the wedges are
-  // not closed at their outer ends, so only the box remains as one piece with the star removed.
+  // The lines end inside the box, so the star's 2n wedges are open at their outer ends: the star
+  // is one dangling group and the box stays one piece.
   EXPECT_EQ(r->pieces.size(), 1u);
   std::size_t dangling = 0;
   for (const auto& rem : r->removed) dangling += rem.kind == "dangling-edges";
@@ -136,16 +141,8 @@ TEST(PlanarMap, ThousandLinesThroughOnePoint) {
 }
 
 TEST(PlanarMap, StarClosedByACircleHasTwoWedgesPerLine) {
-  std::string body = R"~(<circle cx="0" cy="0" r="80"/>)~";
   const int n = 200;
-  for (int i = 0; i < n; ++i) {
-    const double a = 3.14159265358979 * (i + 0.5) / n;
-    const double x = std::ldexp(std::round(std::ldexp(95 * std::cos(a), 10)), -10);
-    const double y = std::ldexp(std::round(std::ldexp(95 * std::sin(a), 10)), -10);
-    body += "<line x1=\"" + std::to_string(x) + "\" y1=\"" + std::to_string(y) + "\" x2=\"" + std::to_string(-x) + "\" y2=\"" +
-            std::to_string(-y) + "\"/>";
-  }
-  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200mm\" height=\"200mm\" viewBox=\"-100 -100 200 200\" fill=\"none\" stroke=\"black\">" + body + "</svg>");
+  auto r = fabricate(star_svg(R"~(<circle cx="0" cy="0" r="80"/>)~", n, 95, 0.5));
   ASSERT_TRUE(r) << r.error().describe();
   expect_valid(*r, "closed star");
   EXPECT_EQ(r->pieces.size(), static_cast<std::size_t>(2 * n));

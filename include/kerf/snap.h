@@ -51,6 +51,7 @@ struct Snapped {
 /// than the gap, are left alone (sanitize trims them as tails). Deterministic and independent
 /// of the order of the polylines. Spatially indexed: about O(n) for line art.
 /// InvalidArgument when gap is negative or not more than twice the flattening tolerance.
-Expected<Snapped> snap(const Linework& lines, const SnapOptions& options = {});
+/// Takes the linework by value: pass an rvalue to reuse it for the result without a copy.
+Expected<Snapped> snap(Linework lines, const SnapOptions& options = {});
 
 }  // namespace kerf
