@@ -37,7 +37,10 @@ add_library(kerf
   src/pieces.cpp
   src/fabricate.cpp
   src/snap.cpp
-  src/offset.cpp)
+  src/offset.cpp
+  src/winding.cpp
+  src/morphology.cpp
+  src/machining.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

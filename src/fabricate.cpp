@@ -52,6 +52,14 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
     r.issues.insert(r.issues.end(), rep.issues.begin(), rep.issues.end());
     r.timings_ms.emplace_back("validate", sw.lap());
   }
+  if (o.check) {
+    CheckOptions co = o.checks;
+    if (o.fit) co.fit_mm = o.offset.fit_mm;
+    auto rep = check_machinability(r.art, r.pieces, r.cuts, o.tool, o.stock, co);
+    if (!rep) return rep.error();
+    r.machining = std::move(rep).value();
+    r.timings_ms.emplace_back("checks", sw.lap());
+  }
   return r;
 }
 

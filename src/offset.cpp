@@ -6,13 +6,12 @@
 #include <kerf/planar_map.h>
 
 #include "exact.h"
-#include "face_rings.h"
 #include "segment_grid.h"
+#include "winding.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <queue>
 #include <unordered_map>
 
 namespace kerf {
@@ -122,88 +121,19 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     return Error{ErrorKind::InvalidArgument, "the miter limit must be a finite ratio >= sqrt(2)", {}};
   Offsets out;
   for (const Piece& pc : pieces) {
-    // 1. Raw mitered offsets of all rings, as closed polylines.
-    Linework lw;
-    lw.tolerance_mm = 0;
+    // Raw mitered offsets of all rings; the cut is where their winding number is positive.
+    std::vector<std::vector<Point>> raw;
     std::size_t capped = 0;
     for (std::size_t r = 0; r <= pc.holes.size(); ++r) {
       const auto& ring = r == 0 ? pc.outer : pc.holes[r - 1];
-      if (ring.size() < 3) continue;
-      std::vector<Point> raw = raw_offset(ring, delta, options.miter_limit, capped);
-      Polyline pl;
-      pl.curve = static_cast<std::uint32_t>(r);
-      pl.closed = true;
-      const auto n = static_cast<std::uint32_t>(raw.size());
-      for (std::uint32_t k = 0; k < n; ++k) {
-        pl.points.push_back(raw[k]);
-        pl.provenance.push_back({k, 0.0});
-      }
-      pl.points.push_back(raw[0]);
-      pl.provenance.push_back({n - 1, 1.0});
-      lw.polylines.push_back(std::move(pl));
+      if (ring.size() >= 3) raw.push_back(raw_offset(ring, delta, options.miter_limit, capped));
     }
     if (capped > 0)
       out.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
-    auto built = build_planar_map(lw);
-    if (!built) return built.error();
-    PlanarMap& map = *built;
-    // 2. Winding number of every face: 0 outside; crossing an edge changes it by the number of
-    //    raw-offset passes along that edge, counted by direction (exact: it is topology).
-    const std::size_t nf = map.faces.size(), ne = map.edges.size();
-    std::vector<int> delta_of(ne, 0);
-    std::vector<std::vector<std::uint32_t>> face_edges(nf);
-    for (std::uint32_t e = 0; e < ne; ++e) {
-      for (const EdgeSource& s : map.edges[e].sources) delta_of[e] += s.t1 > s.t0 ? 1 : -1;
-      face_edges[map.half_face[2 * e]].push_back(e);
-      face_edges[map.half_face[2 * e + 1]].push_back(e);
-    }
-    std::vector<int> wind(nf, 0);
-    std::vector<char> seen(nf, 0);
-    std::queue<std::uint32_t> todo;
-    todo.push(0);
-    seen[0] = 1;
-    while (!todo.empty()) {
-      const std::uint32_t f = todo.front();
-      todo.pop();
-      for (std::uint32_t e : face_edges[f]) {
-        const std::uint32_t left = map.half_face[2 * e], right = map.half_face[2 * e + 1];
-        const std::uint32_t g = left == f ? right : left;
-        if (seen[g]) continue;
-        seen[g] = 1;
-        wind[g] = g == left ? wind[f] + delta_of[e] : wind[f] - delta_of[e];
-        todo.push(g);
-      }
-    }
-    // 3. Keep the edges between positive and non-positive faces; rebuild; positive faces are cuts.
-    std::vector<MapEdge> keep;
-    std::vector<char> left_positive;
-    for (std::uint32_t e = 0; e < ne; ++e) {
-      const bool l = wind[map.half_face[2 * e]] > 0, r = wind[map.half_face[2 * e + 1]] > 0;
-      if (l == r) continue;
-      keep.push_back(std::move(map.edges[e]));
-      left_positive.push_back(l);
-    }
-    map.edges = std::move(keep);
-    rebuild_topology(map);
-    std::size_t made = 0;
-    for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
-      const HalfEdge h = map.faces[f].cycles[0][0];
-      const bool positive = h & 1 ? !left_positive[h >> 1] : left_positive[h >> 1];
-      if (!positive) continue;
-      std::vector<double> areas;
-      const auto rings = detail::face_rings(map, f, areas);
-      if (rings.empty()) continue;
-      Cut cut;
-      cut.piece = pc.id;
-      for (std::size_t r = 0; r < rings.size(); ++r) {
-        std::vector<Point> pts;
-        for (HalfEdge x : rings[r]) pts.push_back(map.vertices[map.from(x)]);
-        (r == 0 ? cut.outer : cut.holes.emplace_back()) = std::move(pts);
-        cut.area += areas[r];
-      }
-      out.cuts.push_back(std::move(cut));
-      ++made;
-    }
+    auto regions = detail::positive_regions(raw);
+    if (!regions) return regions.error();
+    const std::size_t made = regions->size();
+    for (Region& reg : *regions) out.cuts.push_back({pc.id, std::move(reg.outer), std::move(reg.holes), reg.area});
     if (made == 0)
       out.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
     else if (made > 1)

@@ -40,6 +40,29 @@ void append_points_d(std::string& d, const std::vector<Point>& pts, bool closed)
   if (closed && !pts.empty()) d += "Z";
 }
 
+// The stretch of an art curve as Bézier pieces (wrapping through the start where t0 > t1).
+std::vector<Segment> span_segments(const ArtCurve& c, double t0, double t1) {
+  std::vector<Segment> out;
+  const auto K = static_cast<double>(c.segments.size());
+  auto piece = [&](double a, double b) {
+    for (std::size_t k = 0; k < c.segments.size(); ++k) {
+      const double lo = std::max(a * K - static_cast<double>(k), 0.0), hi = std::min(b * K - static_cast<double>(k), 1.0);
+      if (hi > lo) out.push_back(subsegment(c.segments[k], lo, hi));
+    }
+  };
+  if (t0 <= t1) {
+    piece(t0, t1);
+  } else {
+    piece(t0, 1);
+    piece(0, t1);
+  }
+  return out;
+}
+
+const char* severity_colour(const std::string& severity) {
+  return severity == "error" ? "#d62728" : severity == "warning" ? "#ff7f0e" : "#1f77b4";
+}
+
 std::string escape(const std::string& s) {
   std::string r;
   for (char ch : s) {
@@ -156,6 +179,27 @@ std::string fab_svg(const FabResult& fab, bool curves) {
       o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" cx=\"" + detail::number(is.at.x) +
            "\" cy=\"" + detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\"/>\n";
   }
+  if (!fab.machining.issues.empty()) {
+    o += "</g>\n<g id=\"machining\" inkscape:groupmode=\"layer\" inkscape:label=\"machinability\" stroke-width=\"" +
+         detail::number(2 * line) + "\" fill-rule=\"evenodd\">\n";
+    for (const MachiningIssue& is : fab.machining.issues) {
+      const std::string colour = severity_colour(is.severity);
+      const std::string attrs = "data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" data-measured=\"" +
+                                detail::number(is.measured) + "\" data-limit=\"" + detail::number(is.limit) + "\"";
+      std::string d;
+      for (const Region& r : is.region) {
+        append_points_d(d, r.outer, true);
+        for (const auto& h : r.holes) append_points_d(d, h, true);
+      }
+      if (is.kind == "concave-curvature")
+        for (const CurveSpan& c : is.curves) append_segments_d(d, span_segments(fab.art.curves[c.curve], c.t0, c.t1), false);
+      if (!d.empty())
+        o += "<path " + attrs + " fill=\"" + (is.kind == "concave-curvature" ? std::string("none") : colour) + "\" fill-opacity=\"0.5\" stroke=\"" +
+             colour + "\" d=\"" + d + "\"/>\n";
+      o += "<circle " + attrs + " fill=\"none\" stroke=\"" + colour + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
+           detail::number(is.at.y) + "\" r=\"" + detail::number(8 * line) + "\"/>\n";
+    }
+  }
   o += "</g>\n<g id=\"junctions\" inkscape:groupmode=\"layer\" inkscape:label=\"junctions inferred by snapping\" "
        "fill=\"none\" stroke=\"#0a7d32\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
   for (const Junction& j : fab.junctions) {
@@ -163,6 +207,50 @@ std::string fab_svg(const FabResult& fab, bool curves) {
     append_points_d(d, {j.at, j.to}, false);
     o += "<path data-junction=\"" + escape(j.id) + "\" d=\"" + d + "\"/>\n<circle cx=\"" + detail::number(j.at.x) +
          "\" cy=\"" + detail::number(j.at.y) + "\" r=\"" + detail::number(4 * line) + "\"/>\n";
+  }
+  o += "</g>\n</svg>\n";
+  return o;
+}
+
+std::string art_issues_svg(const FabResult& fab) {
+  const Art& art = fab.art;
+  Box b = art.control_bounds();
+  if (b.empty()) b.add(Point{0, 0});
+  b.add(Point{0, 0});
+  b.add(Point{art.width_mm, art.height_mm});
+  const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
+  const double line = std::max(w, h) / 1500;
+  std::string o;
+  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
+       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(b.min_x) + " " +
+       detail::number(b.min_y) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
+  o += "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) + "\" width=\"" + detail::number(w) +
+       "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
+  o += "<g id=\"art\" inkscape:groupmode=\"layer\" inkscape:label=\"art\" fill=\"none\" stroke=\"#555\" stroke-width=\"" +
+       detail::number(line) + "\">\n";
+  for (const ArtCurve& c : art.curves) {
+    std::string d;
+    append_segments_d(d, c.segments, c.closed);
+    o += "<path data-curve=\"" + escape(c.id) + "\" d=\"" + d + "\"/>\n";
+  }
+  o += "</g>\n<g id=\"issues\" inkscape:groupmode=\"layer\" inkscape:label=\"machinability issues on the art\" fill=\"none\" "
+       "stroke-linecap=\"round\" stroke-opacity=\"0.75\">\n";
+  for (const MachiningIssue& is : fab.machining.issues) {
+    const std::string colour = severity_colour(is.severity);
+    const std::string title = "<title>" + is.kind + " (" + is.severity + "), piece " + std::to_string(is.piece) + ": measured " +
+                              detail::number(is.measured) + ", limit " + detail::number(is.limit) + "</title>";
+    for (const CurveSpan& c : is.curves) {
+      std::string d;
+      append_segments_d(d, span_segments(art.curves[c.curve], c.t0, c.t1), false);
+      if (d.empty()) continue;
+      o += "<path data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" data-curve=\"" +
+           escape(art.curves[c.curve].id) + "\" data-t0=\"" + detail::number(c.t0) + "\" data-t1=\"" + detail::number(c.t1) +
+           "\" stroke=\"" + colour + "\" stroke-width=\"" + detail::number(6 * line) + "\" d=\"" + d + "\">" + title + "</path>\n";
+    }
+    o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" stroke=\"" + colour +
+         "\" stroke-width=\"" + detail::number(2 * line) + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
+         detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\">" + title + "</circle>\n";
   }
   o += "</g>\n</svg>\n";
   return o;

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
 
 namespace kerf {
@@ -167,7 +168,37 @@ std::string fab_report_json(const FabResult& fab) {
   for (const OffsetIssue& is : fab.issues)
     issues.push_back(Json{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
                           {"measured", is.measured}, {"limit", is.limit}});
+  for (const MachiningIssue& is : fab.machining.issues) {
+    Json ji{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
+            {"measured", is.measured}, {"limit", is.limit}};
+    if (is.kind == "unreachable" || is.kind == "fragile") ji["width"] = is.width;
+    if (!is.curves.empty()) {  // the first (most) responsible curve inline, all of them in "curves"
+      ji["curve"] = art.curves[is.curves[0].curve].id;
+      ji["t0"] = is.curves[0].t0;
+      ji["t1"] = is.curves[0].t1;
+    }
+    Json spans = Json::array();
+    for (const CurveSpan& c : is.curves) spans.push_back(Json{{"curve", art.curves[c.curve].id}, {"t0", c.t0}, {"t1", c.t1}});
+    ji["curves"] = std::move(spans);
+    issues.push_back(std::move(ji));
+  }
   j["issues"] = std::move(issues);
+  if (fab.machining.tool_radius_mm > 0) {
+    Json m;
+    m["bit_diameter"] = 2 * fab.machining.tool_radius_mm;
+    m["arc_tolerance"] = fab.machining.arc_tolerance_mm;
+    m["errors"] = fab.machining.count("error");
+    m["warnings"] = fab.machining.count("warning");
+    Json comp = Json::array();
+    if (std::any_of(fab.machining.issues.begin(), fab.machining.issues.end(), [](const MachiningIssue& i) { return i.kind == "compensated"; }))
+      for (const Cut& c : fab.machining.compensated) {
+        Json hs = Json::array();
+        for (const auto& h : c.holes) hs.push_back(ring_json(h));
+        comp.push_back(Json{{"piece", c.piece}, {"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}});
+      }
+    m["compensated_cuts"] = std::move(comp);
+    j["machining"] = std::move(m);
+  }
   Json warns = Json::array();
   for (const auto& w : art.warnings) warns.push_back(warning_json(w));
   j["warnings"] = std::move(warns);

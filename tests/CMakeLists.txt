@@ -12,7 +12,9 @@ add_executable(kerf_tests
   corpus_test.cpp
   planar_map_test.cpp
   snap_test.cpp
-  offset_test.cpp)
+  offset_test.cpp
+  morphology_test.cpp
+  machining_test.cpp)
 target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
 target_compile_definitions(kerf_tests PRIVATE
   KERF_CORPUS_DIR="${KERF_CORPUS_DIR}"

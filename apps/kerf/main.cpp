@@ -12,6 +12,8 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +24,7 @@
 namespace {
 
 constexpr int kExitOk = 0;
+constexpr int kExitStrict = 1;  // --strict and an error-severity machinability issue
 constexpr int kExitBadInput = 2;
 
 int fail(const std::string& message) {
@@ -86,7 +89,38 @@ struct FabArgs {
   std::vector<std::string> veto;
   bool curves = false;
   bool filled_only = false;
+  double bit = 0;
+  double min_feature = 0;
+  double max_deviation = 0.05;
+  double min_piece_area = 0;
+  std::string stock;
+  bool compensate = false;
+  bool strict = false;
 };
+
+// "WxH" or "WxHxT" in mm.
+bool parse_stock(const std::string& text, kerf::Stock& stock) {
+  double v[3] = {0, 0, 0};
+  int n = 0;
+  std::size_t pos = 0;
+  while (n < 3) {
+    std::size_t used = 0;
+    try {
+      v[n] = std::stod(text.substr(pos), &used);
+    } catch (...) {
+      return false;
+    }
+    if (!(v[n] > 0) || !std::isfinite(v[n])) return false;
+    ++n;
+    pos += used;
+    if (pos == text.size()) break;
+    if (text[pos] != 'x' && text[pos] != 'X') return false;
+    ++pos;
+  }
+  if (n < 2 || pos != text.size()) return false;
+  stock = {v[0], v[1], v[2]};
+  return true;
+}
 
 int run_fab(const FabArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -100,6 +134,17 @@ int run_fab(const FabArgs& a) {
   opt.offset.fit_mm = a.fit;
   opt.offset.miter_limit = a.miter_limit;
   opt.pieces.filled_only = a.filled_only;
+  opt.check = a.bit > 0;
+  opt.tool.diameter_mm = a.bit;
+  opt.checks.min_feature_mm = a.min_feature;
+  opt.checks.max_deviation_mm = a.max_deviation;
+  opt.checks.arc_tolerance_mm = std::min(opt.checks.arc_tolerance_mm, a.max_deviation / 4);
+  opt.checks.min_area_mm2 = a.min_piece_area;
+  opt.checks.compensate = a.compensate;
+  if (!a.stock.empty() && !parse_stock(a.stock, opt.stock)) return fail("--stock wants WxH or WxHxT in mm, got '" + a.stock + "'");
+  if (!opt.check && (a.min_feature > 0 || !a.stock.empty() || a.compensate || a.strict || a.min_piece_area > 0))
+    return fail("--min-feature, --stock, --min-piece-area, --compensate and --strict need --bit");
+  if (a.compensate && !opt.fit) return fail("--compensate needs --fit (the gap it keeps is 2 x fit)");
   std::ifstream in(a.input, std::ios::binary);
   if (!in) return fail("cannot open " + a.input);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -118,6 +163,10 @@ int run_fab(const FabArgs& a) {
     return fail(s.error().describe());
   if (auto s = kerf::write_file_atomic(svg_path, kerf::fab_svg(*fab, a.curves), inputs); !s)
     return fail(s.error().describe());
+  const std::string art_path = (std::filesystem::path(a.outdir) / (stem + ".art-issues.svg")).string();
+  if (opt.check) {
+    if (auto s = kerf::write_file_atomic(art_path, kerf::art_issues_svg(*fab), inputs); !s) return fail(s.error().describe());
+  }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::size_t dangling = 0, merged = 0;
   for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;  // merged: small, thin, sliver
@@ -130,7 +179,20 @@ int run_fab(const FabArgs& a) {
     for (const auto& is : fab->issues) errors += is.severity == "error";
     std::printf("  fit %g mm: %zu cuts, %zu offset issues (%zu errors)\n", a.fit, fab->cuts.size(), fab->issues.size(), errors);
   }
-  std::printf("  wrote %s and %s\n", svg_path.c_str(), json_path.c_str());
+  std::size_t machining_errors = 0;
+  if (opt.check) {
+    std::map<std::string, std::size_t> kinds;
+    for (const auto& is : fab->machining.issues) ++kinds[is.kind];
+    machining_errors = fab->machining.count("error");
+    std::printf("  bit %g mm: %zu machinability issues (%zu errors)", a.bit, fab->machining.issues.size(), machining_errors);
+    for (const auto& [k, n] : kinds) std::printf("%s %zu %s", k == kinds.begin()->first ? ":" : ",", n, k.c_str());
+    std::printf("\n");
+  }
+  std::printf("  wrote %s and %s%s%s\n", svg_path.c_str(), json_path.c_str(), opt.check ? " and " : "", opt.check ? art_path.c_str() : "");
+  if (a.strict && machining_errors > 0) {
+    std::fprintf(stderr, "kerf: --strict: %zu error-severity machinability issues\n", machining_errors);
+    return kExitStrict;
+  }
   return kExitOk;
 }
 
@@ -139,7 +201,8 @@ int run_fab(const FabArgs& a) {
 int main(int argc, char** argv) {
   CLI::App app{
       "kerf turns vector art (SVG) into pieces a CNC machine can cut.\n"
-      "All lengths are millimetres. Exit status: 0 success, 2 bad input or usage (one line on stderr).",
+      "All lengths are millimetres. Exit status: 0 success, 1 machinability errors under --strict,\n"
+      "2 bad input or usage (one line on stderr).",
       "kerf"};
   app.set_version_flag("--version", std::string("kerf ") + "0.1.0");
   app.require_subcommand(1);
@@ -195,6 +258,23 @@ int main(int argc, char** argv) {
   fabc->add_option("--veto", fb.veto, "Junction id (from a report) not to apply; repeatable");
   fabc->add_flag("--curves", fb.curves, "Write piece outlines as trimmed original Béziers instead of polygons");
   fabc->add_flag("--filled-only", fb.filled_only, "Keep only pieces covered by a filled shape");
+  fabc->add_option("--bit", fb.bit,
+                   "Check machinability for a flat end mill of this diameter (mm): unreachable corners and slots, "
+                   "concave curvature, size; adds issues to the report, a layer to the SVG and <stem>.art-issues.svg")
+      ->check(CLI::PositiveNumber);
+  fabc->add_option("--max-deviation", fb.max_deviation, "Report material the bit leaves deeper than this, mm")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  fabc->add_option("--min-feature", fb.min_feature, "Report stretches of pieces narrower than this as fragile, mm (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_option("--stock", fb.stock, "Report pieces that fit this sheet in no rotation: WxH or WxHxT, mm");
+  fabc->add_option("--min-piece-area", fb.min_piece_area, "Report pieces smaller than this as too small to handle, mm² (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  fabc->add_flag("--compensate", fb.compensate,
+                 "Round each piece where a neighbour's bit-rounded corner would close the 2x fit gap (needs --fit)");
+  fabc->add_flag("--strict", fb.strict, "Exit with status 1 when any error-severity machinability issue exists");
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,7 @@
 
 #include <kerf/art.h>
 #include <kerf/flatten.h>
+#include <kerf/machining.h>
 #include <kerf/offset.h>
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
@@ -35,6 +36,12 @@ struct FabOptions {
   /// Fit offsets: computed when `fit` is true, with `offset.fit_mm` as δ.
   bool fit = false;
   OffsetOptions offset;
+  /// Machinability checks: run when `check` is true, on the cuts (or the pieces without `fit`).
+  /// `checks.fit_mm` is set from the offset when `fit` is on.
+  bool check = false;
+  Tool tool;
+  Stock stock;
+  CheckOptions checks;
 };
 
 /// Everything the job produced, stage by stage.
@@ -48,6 +55,7 @@ struct FabResult {
   std::vector<Removal> removed;
   std::vector<Cut> cuts;                 ///< with FabOptions::fit
   std::vector<OffsetIssue> issues;       ///< offsetting findings and validation issues
+  MachiningReport machining;             ///< with FabOptions::check
   std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in order
 };
 

@@ -24,4 +24,10 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines);
 /// Béziers (`piece_curves`) instead of polygons. A second layer draws what sanitize removed.
 std::string fab_svg(const FabResult& fab, bool curves);
 
+/// The artist's drawing annotated with the machinability findings: every art curve, and over
+/// it each issue's responsible curve stretches (`data-kind`, `data-piece`, `data-curve`,
+/// `data-t0`, `data-t1`, coloured by severity, with a <title> describing the finding) and a
+/// marker at the issue's location.
+std::string art_issues_svg(const FabResult& fab);
+
 }  // namespace kerf

@@ -1,0 +1,618 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Machinability checks: closing/opening by the bit, curvature on the art, stock fit, fit
+// compensation; every finding attributed to art curves. docs/machining.md.
+
+#include <kerf/machining.h>
+#include <kerf/detail/poly.h>
+#include <kerf/tolerance.h>
+
+#include "morphology_cycles.h"
+#include "segment_grid.h"
+#include "winding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace kerf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct BSeg {
+  Point a, b;
+  std::uint32_t ring = 0, index = 0;
+};
+using Grid = detail::SegmentGrid<BSeg>;
+
+Region to_region(const Cut& c) { return {c.outer, c.holes, c.area}; }
+
+Box bounds_of(const Region& r) {
+  Box b;
+  for (const Point& p : r.outer) b.add(p);
+  return b;
+}
+Box bounds_of(const std::vector<Region>& rs) {
+  Box b;
+  for (const Region& r : rs) b.add(bounds_of(r));
+  return b;
+}
+Box grown(Box b, double d) {
+  if (b.empty()) return b;
+  return {b.min_x - d, b.min_y - d, b.max_x + d, b.max_y + d};
+}
+bool overlaps(const Box& a, const Box& b) {
+  return !a.empty() && !b.empty() && a.min_x <= b.max_x && b.min_x <= a.max_x && a.min_y <= b.max_y && b.min_y <= a.max_y;
+}
+
+template <class F>
+void for_edges(const std::vector<Region>& rs, F&& f) {
+  for (const Region& r : rs) {
+    auto ring = [&](const std::vector<Point>& pts, std::uint32_t ri) {
+      for (std::uint32_t i = 0, n = static_cast<std::uint32_t>(pts.size()); i < n; ++i) f(pts[i], pts[(i + 1) % n], ri, i);
+    };
+    ring(r.outer, 0);
+    for (std::size_t h = 0; h < r.holes.size(); ++h) ring(r.holes[h], static_cast<std::uint32_t>(h + 1));
+  }
+}
+
+void for_rings_reversed(const std::vector<Region>& rs, std::vector<std::vector<Point>>& out) {
+  for (const Region& r : rs) {
+    out.emplace_back(r.outer.rbegin(), r.outer.rend());
+    for (const auto& h : r.holes) out.emplace_back(h.rbegin(), h.rend());
+  }
+}
+
+Grid boundary_grid(const std::vector<Region>& rs, double cell) {
+  std::vector<BSeg> segs;
+  for_edges(rs, [&](Point a, Point b, std::uint32_t ri, std::uint32_t i) { segs.push_back({a, b, ri, i}); });
+  return Grid(std::move(segs), cell);
+}
+
+// Distance from p to the nearest segment of the grid, searching outwards; INFINITY when empty.
+double nearest_distance(const Grid& g, Point p, double start, const BSeg** which = nullptr) {
+  if (g.segs().empty()) return INFINITY;
+  double best = INFINITY;
+  for (double r = start;; r *= 2) {
+    g.near(p, p, r, [&](std::uint32_t k) {
+      const BSeg& s = g.segs()[k];
+      const double d = distance_to_segment(p, s.a, s.b);
+      if (d < best) {
+        best = d;
+        if (which) *which = &s;
+      }
+    });
+    if (best <= r || r > 1e7) return best;
+  }
+}
+
+// Vertices of the regions plus points along their edges no farther apart than `step`.
+std::vector<Point> boundary_samples(const std::vector<Region>& rs, double step) {
+  std::vector<Point> out;
+  for_edges(rs, [&](Point a, Point b, std::uint32_t, std::uint32_t) {
+    out.push_back(a);
+    const int k = std::min(1024, static_cast<int>(std::ceil(distance(a, b) / step)));
+    for (int i = 1; i < k; ++i) out.push_back(lerp(a, b, static_cast<double>(i) / k));
+  });
+  return out;
+}
+
+// ---- Attribution: from points near a piece's boundary to art curves and parameters. ----
+
+class Attributor {
+ public:
+  Attributor(const Art& art, const Piece& piece) : art_(art), piece_(piece), grid_(boundary_grid({Region{piece.outer, piece.holes, 0}}, 1.0)) {}
+
+  /// Records the art parameter of the piece boundary point nearest to p.
+  void add(Point p) {
+    const BSeg* s = nullptr;
+    if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) return;
+    const std::vector<Point>& ring = s->ring == 0 ? piece_.outer : piece_.holes[s->ring - 1];
+    const auto n = static_cast<std::uint32_t>(ring.size());
+    for (std::size_t r = 0; r < piece_.runs.size(); ++r) {
+      const Run& run = piece_.runs[r];
+      if (run.ring != s->ring || run.vertex_count < 2 || (s->index + n - run.first_vertex) % n >= run.vertex_count - 1) continue;
+      const double t = parameter(run, p);
+      auto [it, fresh] = acc_.try_emplace(r, std::pair{t, t});
+      if (!fresh) it->second = {std::min(it->second.first, t), std::max(it->second.second, t)};
+      return;
+    }
+  }
+  bool empty() const { return acc_.empty(); }
+
+  /// The recorded stretches, merged per curve (closed curves may wrap through their start).
+  std::vector<CurveSpan> spans() const {
+    std::map<std::uint32_t, std::vector<std::pair<double, double>>> per;
+    for (const auto& [r, lh] : acc_) per[piece_.runs[r].curve].push_back(lh);
+    std::vector<CurveSpan> out;
+    for (auto& [c, v] : per) {
+      std::sort(v.begin(), v.end());
+      std::vector<std::pair<double, double>> m;
+      for (const auto& iv : v) {
+        if (!m.empty() && iv.first <= m.back().second + 1e-9) m.back().second = std::max(m.back().second, iv.second);
+        else m.push_back(iv);
+      }
+      if (m.size() > 1 && art_.curves[c].closed && m.front().first <= 1e-9 && m.back().second >= 1 - 1e-9) {
+        m.front().first = m.back().first;  // wraps through the start: t0 > t1
+        m.pop_back();
+      }
+      for (const auto& iv : m) out.push_back({c, iv.first, iv.second});
+    }
+    return out;
+  }
+
+ private:
+  // The normalised parameter of the closest point to p on the run's stretch of its curve.
+  double parameter(const Run& run, Point p) const {
+    const double lo = std::min(run.t0, run.t1), hi = std::max(run.t0, run.t1);
+    const auto& segs = art_.curves[run.curve].segments;
+    const auto K = static_cast<double>(segs.size());
+    if (segs.empty() || hi <= lo) return lo;
+    const auto k0 = static_cast<std::size_t>(std::clamp(std::floor(lo * K), 0.0, K - 1));
+    const auto k1 = static_cast<std::size_t>(std::clamp(std::ceil(hi * K) - 1, 0.0, K - 1));
+    // Segments in order of their control boxes' distance; stop once a box is farther than the
+    // best point found (the convex hull property: the segment lies in its control box).
+    std::vector<std::pair<double, std::size_t>> order;
+    order.reserve(k1 - k0 + 1);
+    for (std::size_t k = k0; k <= k1; ++k) {
+      const Box b = control_bounds(segs[k]);
+      const double dx = std::max({b.min_x - p.x, 0.0, p.x - b.max_x}), dy = std::max({b.min_y - p.y, 0.0, p.y - b.max_y});
+      order.push_back({std::hypot(dx, dy), k});
+    }
+    std::sort(order.begin(), order.end());
+    double best_d = INFINITY, best_t = lo;
+    for (const auto& [box_d, k] : order) {
+      if (box_d > best_d) break;
+      const Nearest nr = nearest(segs[k], p);
+      if (nr.distance < best_d) best_d = nr.distance, best_t = std::clamp((static_cast<double>(k) + nr.t) / K, lo, hi);
+    }
+    return best_t;
+  }
+
+  const Art& art_;
+  const Piece& piece_;
+  Grid grid_;
+  std::map<std::size_t, std::pair<double, double>> acc_;  // run index -> parameter range
+};
+
+// ---- Concave curvature on the art. ----
+
+// Power-basis polynomials, coefficients by ascending degree.
+using Poly = std::array<double, 13>;
+Poly mul(const Poly& a, const Poly& b) {
+  Poly r{};
+  for (int i = 0; i < 13; ++i)
+    for (int j = 0; i + j < 13; ++j) r[i + j] += a[i] * b[j];
+  return r;
+}
+Poly sub(Poly a, const Poly& b) {
+  for (int i = 0; i < 13; ++i) a[i] -= b[i];
+  return a;
+}
+Poly scale(Poly a, double s) {
+  for (double& x : a) x *= s;
+  return a;
+}
+Poly deriv(const Poly& a) {
+  Poly r{};
+  for (int i = 1; i < 13; ++i) r[i - 1] = i * a[i];
+  return r;
+}
+double at(const Poly& a, double t) {
+  double v = 0;
+  for (int i = 12; i >= 0; --i) v = v * t + a[i];
+  return v;
+}
+int degree(const Poly& a) {
+  for (int i = 12; i > 0; --i)
+    if (a[i] != 0) return i;
+  return 0;
+}
+void roots(const Poly& a, double lo, double hi, std::vector<double>& out) {
+  const int n = degree(a);
+  if (n == 0) return;
+  const auto b = detail::to_bernstein<13>(a.data(), n);
+  detail::bernstein_roots(b, 0.0, 1.0, [&](double t) {
+    if (t > lo && t < hi) out.push_back(t);
+  });
+}
+
+struct Coords {
+  Poly x{}, y{};
+};
+Coords power_basis(const Segment& s) {
+  Coords c;
+  const Point* p = s.p.data();
+  switch (s.degree()) {
+    case 1:
+      c.x[0] = p[0].x, c.x[1] = p[1].x - p[0].x;
+      c.y[0] = p[0].y, c.y[1] = p[1].y - p[0].y;
+      break;
+    case 2:
+      c.x[0] = p[0].x, c.x[1] = 2 * (p[1].x - p[0].x), c.x[2] = p[0].x - 2 * p[1].x + p[2].x;
+      c.y[0] = p[0].y, c.y[1] = 2 * (p[1].y - p[0].y), c.y[2] = p[0].y - 2 * p[1].y + p[2].y;
+      break;
+    default:
+      c.x[0] = p[0].x, c.x[1] = 3 * (p[1].x - p[0].x), c.x[2] = 3 * (p[0].x - 2 * p[1].x + p[2].x);
+      c.x[3] = -p[0].x + 3 * p[1].x - 3 * p[2].x + p[3].x;
+      c.y[0] = p[0].y, c.y[1] = 3 * (p[1].y - p[0].y), c.y[2] = 3 * (p[0].y - 2 * p[1].y + p[2].y);
+      c.y[3] = -p[0].y + 3 * p[1].y - 3 * p[2].y + p[3].y;
+  }
+  return c;
+}
+
+struct Span {
+  double a, b;       // normalised curve parameters, a < b
+  double min_radius;
+  double at_t;       // normalised parameter of the minimum
+};
+
+// Spans of segment k (local parameters [a, b]) where the boundary, traversed with the piece on
+// its left in direction `sign` along the curve, turns right with radius below r. Decided on
+// polynomials: the turn direction is the sign of c = x'y'' - y'x'', and radius < r exactly when
+// h = r^2 c^2 - |B'|^6 > 0; interval ends are roots of c and h, isolated by Bernstein
+// subdivision; the minimum radius is at an end or a root of (c^2 / |B'|^6)'.
+void concave_spans(const Segment& s, std::size_t k, double K, double a, double b, int sign, double r, std::vector<Span>& out) {
+  if (s.kind == SegmentKind::Line) return;
+  const Coords P = power_basis(s);
+  const Poly dx = deriv(P.x), dy = deriv(P.y), ddx = deriv(dx), ddy = deriv(dy);
+  const Poly c = sub(mul(dx, ddy), mul(dy, ddx));
+  const Poly s2 = [&] {
+    Poly q = mul(dx, dx);
+    const Poly yy = mul(dy, dy);
+    for (int i = 0; i < 13; ++i) q[i] += yy[i];
+    return q;
+  }();
+  const Poly h = sub(scale(mul(c, c), r * r), mul(mul(s2, s2), s2));
+  std::vector<double> cuts{a, b};
+  roots(c, a, b, cuts);
+  roots(h, a, b, cuts);
+  std::sort(cuts.begin(), cuts.end());
+  const Poly g = sub(scale(mul(deriv(c), s2), 2), scale(mul(c, deriv(s2)), 3));
+  std::vector<double> crit;
+  roots(g, a, b, crit);
+  auto radius = [&](double t) {
+    const double cv = std::abs(at(c, t));
+    return cv > 0 ? std::pow(at(s2, t), 1.5) / cv : INFINITY;
+  };
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double u = cuts[i], v = cuts[i + 1];
+    if (!(v > u)) continue;
+    const double m = 0.5 * (u + v);
+    if (!(sign * at(c, m) < 0 && at(h, m) > 0)) continue;
+    Span sp{(static_cast<double>(k) + u) / K, (static_cast<double>(k) + v) / K, INFINITY, 0};
+    auto consider = [&](double t) {
+      const double rr = radius(t);
+      if (rr < sp.min_radius) sp.min_radius = rr, sp.at_t = (static_cast<double>(k) + t) / K;
+    };
+    consider(u), consider(v), consider(m);
+    for (double t : crit)
+      if (t > u && t < v) consider(t);
+    if (!out.empty() && std::abs(out.back().b - sp.a) <= 1e-12) {  // continues across segments
+      if (sp.min_radius < out.back().min_radius) out.back().min_radius = sp.min_radius, out.back().at_t = sp.at_t;
+      out.back().b = sp.b;
+    } else {
+      out.push_back(sp);
+    }
+  }
+}
+
+Point curve_point(const ArtCurve& curve, double t) {
+  const auto K = static_cast<double>(curve.segments.size());
+  const double x = std::clamp(t * K, 0.0, K);
+  const auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
+  return eval(curve.segments[k], x - static_cast<double>(k));
+}
+
+// ---- Size. ----
+
+std::vector<Point> convex_hull(std::vector<Point> p) {
+  std::sort(p.begin(), p.end(), [](Point a, Point b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  if (p.size() < 3) return p;
+  std::vector<Point> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+struct Fit {
+  bool fits = false;
+  double angle = 0;       // radians, where it fits (or the best found)
+  double best_scale = INFINITY;  // smallest max(w / W, h / H) seen
+};
+
+// Does the hull fit a W x H rectangle in some rotation? Branch and bound over the angle: the
+// extents change with the angle at most 2 rho per radian (rho: farthest hull point from the box
+// centre), so an interval whose centre misses by more than that margin cannot fit anywhere.
+Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
+  Box b;
+  for (const Point& p : hull) b.add(p);
+  const Point c{0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
+  double rho = 0;
+  for (const Point& p : hull) rho = std::max(rho, distance(p, c));
+  Fit fit;
+  auto extents = [&](double th, double& w, double& h) {
+    const Vec2 u{std::cos(th), std::sin(th)}, v{-u.y, u.x};
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+    for (const Point& p : hull) {
+      const double pu = dot(p - c, u), pv = dot(p - c, v);
+      u0 = std::min(u0, pu), u1 = std::max(u1, pu), v0 = std::min(v0, pv), v1 = std::max(v1, pv);
+    }
+    w = u1 - u0, h = v1 - v0;
+  };
+  std::vector<std::pair<double, double>> todo;  // (centre, half-width) of angle intervals
+  const int n0 = 180;
+  for (int i = 0; i < n0; ++i) todo.push_back({(i + 0.5) * kPi / n0, 0.5 * kPi / n0});
+  for (int budget = 100000; !todo.empty() && budget > 0; --budget) {
+    const auto [th, e] = todo.back();
+    todo.pop_back();
+    double w, h;
+    extents(th, w, h);
+    const double sc = std::max(w / W, h / H);
+    if (sc < fit.best_scale) fit.best_scale = sc, fit.angle = th;
+    if (w <= W && h <= H) {
+      fit.fits = true;
+      fit.angle = th;
+      return fit;
+    }
+    if (w - 2 * rho * e > W || h - 2 * rho * e > H) continue;
+    if (e < 1e-9) {  // undecidable at double precision: within 2e-9 rho mm of fitting
+      fit.fits = true;
+      fit.angle = th;
+      return fit;
+    }
+    todo.push_back({th - e / 2, e / 2});
+    todo.push_back({th + e / 2, e / 2});
+  }
+  return fit;
+}
+
+MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t piece, Point at, double measured, double limit) {
+  MachiningIssue is;
+  is.kind = kind, is.severity = severity, is.piece = piece, is.at = at, is.measured = measured, is.limit = limit;
+  return is;
+}
+
+Point region_anchor(const Region& r) {
+  Box b = bounds_of(r);
+  return {0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
+}
+
+}  // namespace
+
+std::size_t MachiningReport::count(const std::string& severity) const {
+  return static_cast<std::size_t>(std::count_if(issues.begin(), issues.end(), [&](const MachiningIssue& i) { return i.severity == severity; }));
+}
+
+Expected<MachiningReport> check_machinability(const Art& art, const std::vector<Piece>& pieces, const std::vector<Cut>& cuts_in,
+                                              const Tool& tool, const Stock& stock, const CheckOptions& options) {
+  const double r = 0.5 * tool.diameter_mm;
+  const double tol = options.arc_tolerance_mm;
+  if (!(r > 0) || !std::isfinite(r)) return Error{ErrorKind::InvalidArgument, "the bit diameter must be a positive finite number of mm", {}};
+  if (!(options.max_deviation_mm > 0) || !std::isfinite(options.max_deviation_mm))
+    return Error{ErrorKind::InvalidArgument, "the maximum deviation must be a positive finite number of mm", {}};
+  if (!(tol > 0) || !(tol <= options.max_deviation_mm / 4))
+    return Error{ErrorKind::InvalidArgument, "the arc tolerance must be positive and at most a quarter of the maximum deviation", {}};
+  if (!(options.min_feature_mm >= 0) || !std::isfinite(options.min_feature_mm) || !(options.min_area_mm2 >= 0) ||
+      !std::isfinite(options.min_area_mm2) || !(options.fit_mm >= 0) || !std::isfinite(options.fit_mm))
+    return Error{ErrorKind::InvalidArgument, "minimum feature, minimum area and fit must be finite and not negative", {}};
+  if (!(stock.width_mm >= 0) || !(stock.height_mm >= 0) || !std::isfinite(stock.width_mm) || !std::isfinite(stock.height_mm))
+    return Error{ErrorKind::InvalidArgument, "the stock size must be finite and not negative", {}};
+
+  std::vector<Cut> cuts = cuts_in;
+  if (cuts.empty())
+    for (const Piece& p : pieces) cuts.push_back({p.id, p.outer, p.holes, p.area});
+  std::map<std::uint32_t, const Piece*> by_id;
+  for (const Piece& p : pieces) by_id[p.id] = &p;
+
+  MachiningReport rep;
+  rep.tool_radius_mm = r;
+  rep.arc_tolerance_mm = tol;
+  // Approximation artefacts (strips between the cut and the approximate closing) are at most
+  // 2 tol thick plus a grid step per operation; `band` is comfortably above that.
+  const double band = 2 * tol + 8 * kGridQuantumMm;
+  // Sampling step along region boundaries: the distance function is 1-Lipschitz, so a maximum
+  // between samples exceeds the sampled one by at most step / 2 (deepest points are vertices,
+  // sampled exactly, except on ridges between two far walls).
+  const double step = std::max(options.max_deviation_mm / 2, 2 * tol);
+
+  auto attribute = [&](const Piece* pc, const std::vector<Point>& pts) {
+    std::vector<CurveSpan> out;
+    if (!pc) return out;
+    Attributor at(art, *pc);
+    for (const Point& p : pts) at.add(p);
+    return at.spans();
+  };
+
+  std::vector<std::vector<Region>> unreachable(cuts.size());  // full closing \ cut, per cut
+  for (std::size_t ci = 0; ci < cuts.size(); ++ci) {
+    const Cut& cut = cuts[ci];
+    const Piece* pc = by_id.count(cut.piece) ? by_id[cut.piece] : nullptr;
+    const std::vector<Region> C{to_region(cut)};
+
+    // Unreachable material: closing \ cut, where it stands farther than `band` from the cut (the
+    // approximation strips along the cut are thinner). The closing is erode(dilate(C)); the
+    // erosion and the difference share one planar map: the erosion's cycles wind once exactly
+    // on the closing, the reversed cycles of C ⊕ band at least once (negatively) on C ⊕ band.
+    auto D = dilate(C, r, tol, DiskBound::Outside);
+    if (!D) return D.error();
+    const detail::DiskCycles q_in(r, tol, DiskBound::Inside);
+    std::vector<std::vector<Point>> cycles;
+    detail::add_erosion_cycles(*D, q_in, cycles);
+    detail::add_dilation_cycles(C, detail::DiskCycles(band, tol, DiskBound::Outside), true, cycles);
+    auto deep = detail::positive_regions(cycles);
+    if (!deep) return deep.error();
+    // Depth: the distance to the milled area M = (complement of D) ⊕ Q_in, which is the
+    // distance to D's boundary minus r, within tol (Q_in lies within tol inside the disk).
+    const Grid dgrid = boundary_grid(*D, std::max(r, 0.5));
+    for (const Region& d : *deep) {
+      const Box db = grown(bounds_of(d), 8 * band);
+      double depth = 0;
+      Point where = d.outer.front();
+      std::vector<Point> blame;
+      auto consider = [&](Point p) {
+        const double dk = nearest_distance(dgrid, p, 2 * r) - r;
+        if (dk > band) blame.push_back(p);
+        if (dk > depth) depth = dk, where = p;
+      };
+      for (const Point& p : boundary_samples({d}, step)) consider(p);
+      for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {  // the cut's own corners
+        if (db.contains(p) && (contains(d, p) || distance_to_boundary(d, p) <= 8 * band)) consider(p);
+      });
+      if (!(depth > options.max_deviation_mm)) continue;
+      MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
+      is.width = 2 * (largest_inscribed_circle(d, 0.1 * tol).radius + band);
+      is.curves = attribute(pc, blame);
+      is.region = {d};
+      rep.issues.push_back(std::move(is));
+    }
+    if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included
+      std::vector<std::vector<Point>> ucycles;
+      detail::add_erosion_cycles(*D, q_in, ucycles);
+      for_rings_reversed(C, ucycles);
+      auto U = detail::positive_regions(ucycles);
+      if (!U) return U.error();
+      unreachable[ci] = std::move(*U);
+    }
+
+    // Fragile parts: cut \ opening, farther than `band` inside the cut; reported where the lost
+    // part is deeper than half the minimum feature (so convex corners of 60° and wider are not
+    // "fragile"). The opening is dilate(erode(C)); the dilation and the difference share a map.
+    if (options.min_feature_mm > 0) {
+      const double rf = 0.5 * options.min_feature_mm;
+      auto E = erode(C, rf, tol, DiskBound::Outside);
+      if (!E) return E.error();
+      std::vector<std::vector<Point>> fcycles;
+      detail::add_erosion_cycles(C, detail::DiskCycles(band, tol, DiskBound::Outside), fcycles);
+      detail::add_dilation_cycles(*E, detail::DiskCycles(rf, tol, DiskBound::Inside), true, fcycles);
+      auto thin = detail::positive_regions(fcycles);
+      if (!thin) return thin.error();
+      const Grid egrid = boundary_grid(*E, std::max(rf, 0.5));
+      for (const Region& t : *thin) {
+        double depth = E->empty() ? INFINITY : 0;
+        std::vector<Point> blame;
+        for (const Point& p : boundary_samples({t}, step)) {
+          if (!E->empty()) depth = std::max(depth, nearest_distance(egrid, p, 2 * rf) - rf);
+          blame.push_back(p);
+        }
+        if (!(depth > rf)) continue;
+        const InscribedCircle ic = largest_inscribed_circle(t, 0.1 * tol);
+        const double width = 2 * (ic.radius + band);
+        if (!(width < options.min_feature_mm)) continue;
+        MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
+        is.width = width;
+        is.curves = attribute(pc, blame);
+        is.region = {t};
+        rep.issues.push_back(std::move(is));
+      }
+    }
+
+    // Size.
+    if (stock.width_mm > 0 && stock.height_mm > 0 && cut.outer.size() >= 3) {
+      const Fit f = fits_stock(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
+      if (!f.fits) {
+        MachiningIssue is = make_issue("oversize", "error", cut.piece, region_anchor(C[0]), f.best_scale, 1.0);
+        is.curves = attribute(pc, cut.outer);
+        is.region = C;
+        rep.issues.push_back(std::move(is));
+      }
+    }
+    if (options.min_area_mm2 > 0 && cut.area < options.min_area_mm2) {
+      MachiningIssue is = make_issue("undersize", "warning", cut.piece, region_anchor(C[0]), cut.area, options.min_area_mm2);
+      is.curves = attribute(pc, cut.outer);
+      is.region = C;
+      rep.issues.push_back(std::move(is));
+    }
+  }
+
+  // Concave curvature on the art, on each piece's side of each curve it is bounded by.
+  for (const Piece& pc : pieces) {
+    for (const Run& run : pc.runs) {
+      const ArtCurve& curve = art.curves[run.curve];
+      const double lo = std::min(run.t0, run.t1), hi = std::max(run.t0, run.t1);
+      if (!(hi > lo) || curve.segments.empty()) continue;
+      const auto K = static_cast<double>(curve.segments.size());
+      std::vector<Span> spans;
+      for (std::size_t k = static_cast<std::size_t>(std::floor(lo * K)); k < curve.segments.size() && static_cast<double>(k) < hi * K; ++k) {
+        const double a = std::max(0.0, lo * K - static_cast<double>(k)), b = std::min(1.0, hi * K - static_cast<double>(k));
+        if (b > a) concave_spans(curve.segments[k], k, K, a, b, run.t1 >= run.t0 ? 1 : -1, r, spans);
+      }
+      for (const Span& s : spans) {
+        MachiningIssue is = make_issue("concave-curvature", "warning", pc.id, curve_point(curve, s.at_t), s.min_radius, r);
+        is.curves = {{run.curve, s.a, s.b}};
+        rep.issues.push_back(std::move(is));
+      }
+    }
+  }
+
+  // Fit compensation: each cut loses what lies within 2δ of the material its neighbours' bit
+  // leaves behind (the full closing \ cut of every other piece, approximation strips included,
+  // so the gap holds everywhere; the strips cost at most 2 tol of extra gap).
+  rep.compensated = cuts;
+  if (options.compensate && options.fit_mm > 0) {
+    const double gap = 2 * options.fit_mm;
+    std::vector<std::vector<Region>> grown_u(cuts.size());
+    std::vector<Box> grown_box(cuts.size());
+    for (std::size_t a = 0; a < cuts.size(); ++a) {
+      if (unreachable[a].empty()) continue;
+      auto g = dilate(unreachable[a], gap, tol, DiskBound::Outside);
+      if (!g) return g.error();
+      grown_u[a] = std::move(*g);
+      grown_box[a] = bounds_of(grown_u[a]);
+    }
+    std::vector<Cut> out;
+    for (std::size_t b = 0; b < cuts.size(); ++b) {
+      const Cut& cut = cuts[b];
+      const std::vector<Region> C{to_region(cut)};
+      const Box cb = bounds_of(C[0]);
+      std::vector<Region> cutter;
+      for (std::size_t a = 0; a < cuts.size(); ++a)
+        if (cuts[a].piece != cut.piece && overlaps(grown_box[a], cb)) cutter.insert(cutter.end(), grown_u[a].begin(), grown_u[a].end());
+      if (cutter.empty()) {
+        out.push_back(cut);
+        continue;
+      }
+      auto kept = difference(C, cutter);
+      if (!kept) return kept.error();
+      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
+      // Report the removals deeper than the approximation strips.
+      auto removed = difference(C, *kept);
+      if (!removed) return removed.error();
+      // Removals shallower than half the deviation limit (the approximation strips shave a few
+      // tol everywhere along shared boundaries) are applied but not reported one by one.
+      auto inner = erode(C, 0.5 * options.max_deviation_mm, tol, DiskBound::Outside);
+      if (!inner) return inner.error();
+      auto deep = intersection(*removed, *inner);
+      if (!deep) return deep.error();
+      const Grid cgrid = boundary_grid(C, 0.5);
+      const Piece* pc = by_id.count(cut.piece) ? by_id[cut.piece] : nullptr;
+      for (const Region& d : *deep) {
+        double depth = 0;
+        Point where = d.outer.front();
+        std::vector<Point> pts = boundary_samples({d}, step);
+        for (const Point& p : pts) {
+          const double dc = nearest_distance(cgrid, p, 0.5);
+          if (dc > depth) depth = dc, where = p;
+        }
+        MachiningIssue is = make_issue("compensated", "info", cut.piece, where, depth, gap);
+        is.curves = attribute(pc, pts);
+        is.region = {d};
+        rep.issues.push_back(std::move(is));
+      }
+    }
+    rep.compensated = std::move(out);
+  }
+
+  std::stable_sort(rep.issues.begin(), rep.issues.end(), [](const MachiningIssue& a, const MachiningIssue& b) { return a.piece < b.piece; });
+  return rep;
+}
+
+}  // namespace kerf

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Morphology by a polygonal disk: convolution cycles arranged in the exact planar map, positive
+// winding kept (see morphology.h and docs/machining.md).
+
+#include <kerf/morphology.h>
+
+#include "morphology_cycles.h"
+#include "winding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+namespace kerf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+int disk_vertex_count(double radius, double tolerance) {
+  // Circumscribed polygon error: radius (1 / cos(pi/m) - 1) <= tolerance (the inscribed one's
+  // radius (1 - cos(pi/m)) is smaller), so one count serves both bounds.
+  const double half = std::acos(1 / (1 + tolerance / radius));
+  double m = half > 0 ? std::ceil(kPi / half) : 4096;
+  m = std::clamp(m, 8.0, 4096.0);
+  return static_cast<int>(std::ceil(m / 4) * 4);
+}
+
+// The convolution cycle of a ring (its interior on the left) with the convex polygon q
+// (counter-clockwise, vertex k at angle 2 pi (k + offset) / m): every edge translated by the
+// vertex of q that supports the edge's outward normal, and at every ring vertex the walk along
+// q's vertices from one support to the next, forward at left turns and backward at right turns.
+// Its winding number is positive exactly on ring ⊕ q (Guibas, Ramshaw & Stolfi's convolution).
+std::vector<Point> convolve(const std::vector<Point>& in, const std::vector<Vec2>& q, double offset) {
+  std::vector<Point> ring;
+  ring.reserve(in.size());
+  for (const Point& p : in)
+    if (ring.empty() || !(p == ring.back())) ring.push_back(p);
+  while (ring.size() > 1 && ring.front() == ring.back()) ring.pop_back();
+  const std::size_t n = ring.size();
+  if (n < 2) return {};
+  const auto m = static_cast<long long>(q.size());
+  std::vector<Vec2> dir(n);
+  std::vector<long long> sup(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    dir[i] = ring[(i + 1) % n] - ring[i];
+    const double phi = std::atan2(-dir[i].x, dir[i].y);  // the right normal (d.y, -d.x)
+    const long long k = std::llround(phi * static_cast<double>(m) / (2 * kPi) - offset);
+    sup[i] = ((k % m) + m) % m;
+  }
+  std::vector<Point> out;
+  out.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    const Point start = ring[i] + q[sup[i]];
+    if (out.empty() || !(out.back() == start)) out.push_back(start);
+    out.push_back(ring[j] + q[sup[i]]);
+    const long long p = ((sup[j] - sup[i]) % m + m) % m;
+    long long steps = 0;
+    if (p != 0) {
+      if (2 * p < m - 2) {
+        steps = p;
+      } else if (2 * p > m + 2) {
+        steps = p - m;
+      } else {  // about a half turn: the turn's own sign decides
+        const double turn = cross(dir[i], dir[j]);
+        steps = turn > 0 || (turn == 0 && dot(dir[i], dir[j]) < 0) ? p : p - m;
+      }
+    }
+    const long long sign = steps > 0 ? 1 : -1;
+    for (long long k = 1; k < std::llabs(steps); ++k) out.push_back(ring[j] + q[((sup[i] + sign * k) % m + m) % m]);
+  }
+  while (out.size() > 1 && out.back() == out.front()) out.pop_back();
+  return out;
+}
+
+template <class F>
+void for_rings(const std::vector<Region>& regions, F&& f) {
+  for (const Region& r : regions) {
+    f(r.outer);
+    for (const auto& h : r.holes) f(h);
+  }
+}
+
+double shoelace(const std::vector<Point>& ring) {
+  double a = 0;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) a += cross(ring[i] - Point{0, 0}, ring[(i + 1) % n] - Point{0, 0});
+  return 0.5 * a;
+}
+double polygon_area(const std::vector<Vec2>& q) {
+  double a = 0;
+  for (std::size_t i = 0, n = q.size(); i < n; ++i) a += cross(q[i], q[(i + 1) % n]);
+  return 0.5 * a;
+}
+
+Status check_disk(double radius, double tolerance) {
+  if (!(radius > 0) || !std::isfinite(radius) || !(tolerance > 0) || !std::isfinite(tolerance))
+    return Error{ErrorKind::InvalidArgument, "a morphology radius and tolerance must be positive finite mm", {}};
+  return Done{};
+}
+
+}  // namespace
+
+namespace detail {
+
+DiskCycles::DiskCycles(double radius, double tolerance, DiskBound bound)
+    : q(disk_polygon(radius, tolerance, bound)), offset(bound == DiskBound::Inside ? 0.0 : 0.5), area(polygon_area(q)) {}
+
+// P ⊕ Q = (outer ⊕ Q) minus, for every hole H, the points whose Q lies inside H. The
+// convolution cycle of the outer ring winds positively exactly on outer ⊕ Q; that of a hole
+// winds -1 exactly on H ⊖ Q, provided H cannot fit inside one copy of Q. A hole of smaller
+// area than Q cannot hold a copy of Q either, so H ⊖ Q is empty and the hole simply fills:
+// its cycle is left out (kept, it would wind -1 where Q swallows the whole hole).
+void add_dilation_cycles(const std::vector<Region>& regions, const DiskCycles& disk, bool reversed, std::vector<std::vector<Point>>& out) {
+  auto add = [&](const std::vector<Point>& ring) {
+    std::vector<Point> c = convolve(ring, disk.q, disk.offset);
+    if (reversed) std::reverse(c.begin(), c.end());
+    if (c.size() >= 2) out.push_back(std::move(c));
+  };
+  for (const Region& r : regions) {
+    if (r.outer.size() >= 3) add(r.outer);
+    for (const auto& h : r.holes)
+      if (h.size() >= 3 && -shoelace(h) >= disk.area) add(h);
+  }
+}
+
+// Erosion is the complement of the dilation of the complement: the complement's boundary is
+// every ring reversed, and a point is kept where the reversed convolution cycles wind at least
+// once (docs/machining.md derives it with a bounding box around everything). That fails only
+// where a copy of Q swallows a whole region; a region of smaller area than Q holds no copy of
+// Q, so its erosion is empty and it is left out. The cycles wind at most once anywhere.
+void add_erosion_cycles(const std::vector<Region>& regions, const DiskCycles& disk, std::vector<std::vector<Point>>& out) {
+  for (const Region& r : regions) {
+    double area = shoelace(r.outer);
+    for (const auto& h : r.holes) area += shoelace(h);
+    if (r.outer.size() < 3 || area < disk.area) continue;
+    auto add = [&](const std::vector<Point>& ring) {
+      if (ring.size() < 3) return;
+      std::vector<Point> rev(ring.rbegin(), ring.rend());
+      std::vector<Point> c = convolve(rev, disk.q, disk.offset);
+      std::reverse(c.begin(), c.end());
+      if (c.size() >= 2) out.push_back(std::move(c));
+    };
+    add(r.outer);
+    for (const auto& h : r.holes) add(h);
+  }
+}
+
+}  // namespace detail
+
+std::vector<Vec2> disk_polygon(double radius, double tolerance, DiskBound bound) {
+  const int m = disk_vertex_count(radius, tolerance);
+  const double offset = bound == DiskBound::Inside ? 0.0 : 0.5;
+  const double r = bound == DiskBound::Inside ? radius : radius / std::cos(kPi / m);
+  std::vector<Vec2> q(m);
+  for (int k = 0; k < m; ++k) {
+    const double a = 2 * kPi * (k + offset) / m;
+    q[k] = {r * std::cos(a), r * std::sin(a)};
+    if (bound == DiskBound::Inside && k % (m / 4) == 0) {  // exactly on the axes
+      const int quarter = k / (m / 4);
+      q[k] = quarter == 0 ? Vec2{r, 0} : quarter == 1 ? Vec2{0, r} : quarter == 2 ? Vec2{-r, 0} : Vec2{0, -r};
+    }
+  }
+  return q;
+}
+
+Expected<std::vector<Region>> dilate(const std::vector<Region>& regions, double radius, double tolerance, DiskBound bound) {
+  if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
+  std::vector<std::vector<Point>> cycles;
+  detail::add_dilation_cycles(regions, detail::DiskCycles(radius, tolerance, bound), false, cycles);
+  return detail::positive_regions(cycles);
+}
+
+Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double radius, double tolerance, DiskBound bound) {
+  if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
+  std::vector<std::vector<Point>> cycles;
+  detail::add_erosion_cycles(regions, detail::DiskCycles(radius, tolerance, bound), cycles);
+  return detail::positive_regions(cycles);
+}
+
+Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double radius, double tolerance) {
+  auto grown = dilate(regions, radius, tolerance, DiskBound::Outside);
+  if (!grown) return grown.error();
+  return erode(*grown, radius, tolerance, DiskBound::Inside);
+}
+
+Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double radius, double tolerance) {
+  auto shrunk = erode(regions, radius, tolerance, DiskBound::Outside);
+  if (!shrunk) return shrunk.error();
+  return dilate(*shrunk, radius, tolerance, DiskBound::Inside);
+}
+
+Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std::vector<Region>& b) {
+  std::vector<std::vector<Point>> cycles;
+  for_rings(a, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
+  for_rings(b, [&](const std::vector<Point>& ring) { cycles.emplace_back(ring.rbegin(), ring.rend()); });
+  return detail::positive_regions(cycles);
+}
+
+Expected<std::vector<Region>> intersection(const std::vector<Region>& a, const std::vector<Region>& b) {
+  std::vector<std::vector<Point>> cycles;
+  for_rings(a, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
+  for_rings(b, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
+  return detail::positive_regions(cycles, 2);
+}
+
+double distance_to_boundary(const Region& region, Point p) {
+  double d = INFINITY;
+  auto ring_distance = [&](const std::vector<Point>& ring) {
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) d = std::min(d, distance_to_segment(p, ring[i], ring[(i + 1) % n]));
+  };
+  ring_distance(region.outer);
+  for (const auto& h : region.holes) ring_distance(h);
+  return d;
+}
+
+bool contains(const Region& region, Point p) {
+  bool in = false;
+  auto crossings = [&](const std::vector<Point>& ring) {
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+      const Point a = ring[i], b = ring[(i + 1) % n];
+      if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
+    }
+  };
+  crossings(region.outer);
+  for (const auto& h : region.holes) crossings(h);
+  return in || distance_to_boundary(region, p) == 0;
+}
+
+InscribedCircle largest_inscribed_circle(const Region& region, double precision) {
+  Box box;
+  for (const Point& p : region.outer) box.add(p);
+  if (box.empty()) return {};
+  auto signed_distance = [&](Point p) {
+    const double d = distance_to_boundary(region, p);
+    return contains(region, p) ? d : -d;
+  };
+  struct Cell {
+    Point c;
+    double half, d, potential;
+  };
+  auto make = [&](Point c, double half) {
+    const double d = signed_distance(c);
+    return Cell{c, half, d, d + half * 1.4142135623730951};
+  };
+  auto less = [](const Cell& a, const Cell& b) { return a.potential < b.potential; };
+  std::priority_queue<Cell, std::vector<Cell>, decltype(less)> todo(less);
+  const double size = std::max(std::min(box.width(), box.height()), 1e-9);
+  for (double x = box.min_x; x < box.max_x + 1e-12; x += size)
+    for (double y = box.min_y; y < box.max_y + 1e-12; y += size) todo.push(make({x + size / 2, y + size / 2}, size / 2));
+  // Start from the centroid of the outer ring's vertices, and the best first-level cell.
+  Point centroid{0, 0};
+  for (const Point& p : region.outer) centroid = centroid + (1.0 / static_cast<double>(region.outer.size())) * (p - Point{0, 0});
+  Cell best = make(centroid, 0);
+  for (int budget = 200000; !todo.empty() && budget > 0; --budget) {
+    const Cell c = todo.top();
+    todo.pop();
+    if (c.d > best.d) best = c;
+    if (c.potential - best.d <= precision) break;  // nothing left can beat the best by more
+    const double h = c.half / 2;
+    for (int dx = -1; dx <= 1; dx += 2)
+      for (int dy = -1; dy <= 1; dy += 2) todo.push(make({c.c.x + dx * h, c.c.y + dy * h}, h));
+  }
+  return {best.c, std::max(best.d, 0.0)};
+}
+
+}  // namespace kerf

@@ -1,0 +1,280 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Machinability checks: hand cases with known answers, attribution to art curves, compensation.
+#include <kerf/fabricate.h>
+#include <kerf/machining.h>
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace kerf {
+namespace {
+
+constexpr double kBit = 3.175, kR = kBit / 2;
+
+FabResult fab(const std::string& body, double fit = 0, double size = 100) {
+  const std::string s = std::to_string(size);
+  FabOptions o;
+  o.snap.gap_mm = 0;
+  o.fit = fit > 0;
+  o.offset.fit_mm = fit > 0 ? fit : 0.1;
+  auto r = fabricate("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + s + "mm\" height=\"" + s + "mm\" viewBox=\"0 0 " + s + " " + s +
+                         "\" fill=\"none\" stroke=\"black\">" + body + "</svg>",
+                     o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? std::move(r).value() : FabResult{};
+}
+
+MachiningReport check(const FabResult& f, double bit = kBit, CheckOptions o = {}, Stock stock = {}) {
+  auto r = check_machinability(f.art, f.pieces, f.cuts, Tool{bit}, stock, o);
+  EXPECT_TRUE(r) << (r ? "" : r.error().describe());
+  return r ? std::move(r).value() : MachiningReport{};
+}
+
+std::vector<MachiningIssue> of_kind(const MachiningReport& rep, const std::string& kind) {
+  std::vector<MachiningIssue> v;
+  for (const auto& i : rep.issues)
+    if (i.kind == kind) v.push_back(i);
+  return v;
+}
+
+const char* kL = R"~(<path id="L" d="M0 0 H20 V10 H10 V20 H0 Z"/>)~";
+
+TEST(Machining, LCornerDepthLocationAndCurve) {
+  const FabResult f = fab(kL);
+  ASSERT_EQ(f.pieces.size(), 1u);
+  const auto rep = check(f);
+  const auto u = of_kind(rep, "unreachable");
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_EQ(u[0].severity, "error");
+  EXPECT_NEAR(u[0].measured, kR * (std::sqrt(2.0) - 1), 0.01);  // r (√2 − 1) at a right angle
+  EXPECT_NEAR(u[0].at.x, 10, 0.01);
+  EXPECT_NEAR(u[0].at.y, 10, 0.01);
+  // The corner is the vertex between segments 2 and 3 of the six-segment curve: t = 1/2; the
+  // fillet's tangent points are r from the corner along each 10 mm edge.
+  ASSERT_EQ(u[0].curves.size(), 1u);
+  EXPECT_EQ(f.art.curves[u[0].curves[0].curve].id, "L#0");
+  const double reach = kR / 10 / 6;
+  EXPECT_LT(u[0].curves[0].t0, 0.5);
+  EXPECT_GT(u[0].curves[0].t1, 0.5);
+  EXPECT_GT(u[0].curves[0].t0, 0.5 - reach - 0.002);
+  EXPECT_LT(u[0].curves[0].t1, 0.5 + reach + 0.002);
+  // Convex corners are always reachable; straight art has no curvature finding.
+  EXPECT_TRUE(of_kind(rep, "concave-curvature").empty());
+  // A bit small enough leaves less than the deviation limit: nothing to report.
+  const auto fine = check(f, 0.1);
+  EXPECT_TRUE(of_kind(fine, "unreachable").empty());
+}
+
+TEST(Machining, LCornerWithFitOffsetIsFoundOnTheCut) {
+  const FabResult f = fab(kL, 0.1);
+  ASSERT_EQ(f.cuts.size(), 1u);
+  const auto u = of_kind(check(f), "unreachable");
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_NEAR(u[0].measured, kR * (std::sqrt(2.0) - 1), 0.01);
+  // The cut's concave corner is δ inside the piece along the bisector... of a reflex corner:
+  // for the L the cut corner sits at (10.1, 10.1)... outward, i.e. (10 - 0.1, 10 - 0.1).
+  EXPECT_NEAR(distance(u[0].at, Point{10, 10}), 0.1 * std::sqrt(2.0), 0.01);
+}
+
+TEST(Machining, SlotNarrowerThanTheBit) {
+  const FabResult f = fab(R"~(<path id="slotted" d="M0 0 H14 V10 H16 V0 H30 V20 H0 Z"/>)~");
+  ASSERT_EQ(f.pieces.size(), 1u);
+  const auto u = of_kind(check(f), "unreachable");
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_NEAR(u[0].width, 2.0, 0.01);  // the drawn slot width
+  EXPECT_GT(u[0].measured, 9.0);       // the slot stays full almost to its mouth
+  EXPECT_GE(u[0].at.x, 14 - 0.01);
+  EXPECT_LE(u[0].at.x, 16 + 0.01);
+  // The slot's three walls are curve segments 1, 2, 3 of 8: t in [1/8, 4/8].
+  ASSERT_EQ(u[0].curves.size(), 1u);
+  EXPECT_NEAR(u[0].curves[0].t0, 1.0 / 8, 0.01);
+  EXPECT_NEAR(u[0].curves[0].t1, 4.0 / 8, 0.01);
+  // A 1 mm bit clears the slot; only its two bottom corners remain, each r (√2 − 1) deep.
+  const auto small = of_kind(check(f, 1.0), "unreachable");
+  ASSERT_EQ(small.size(), 2u);
+  for (const auto& i : small) {
+    EXPECT_NEAR(i.measured, 0.5 * (std::sqrt(2.0) - 1), 0.01);
+    EXPECT_NEAR(i.at.y, 10, 0.01);
+  }
+}
+
+TEST(Machining, SmallRoundHoleIsUnreachableAndTooCurved) {
+  const FabResult f = fab(R"~(<rect id="plate" x="0" y="0" width="20" height="20"/><circle id="hole" cx="10" cy="10" r="1"/>)~");
+  ASSERT_EQ(f.pieces.size(), 2u);  // the plate with its hole, and the disk
+  const auto rep = check(f);
+  const auto u = of_kind(rep, "unreachable");
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_NEAR(u[0].width, 2.0, 0.01);
+  ASSERT_FALSE(u[0].curves.empty());
+  bool hole_blamed = false;
+  for (const auto& c : u[0].curves) hole_blamed |= f.art.curves[c.curve].id == "hole#0";
+  EXPECT_TRUE(hole_blamed);
+  // Concave curvature: the hole's whole circle, radius 1 < r, on the plate's side only.
+  const auto cc = of_kind(rep, "concave-curvature");
+  ASSERT_FALSE(cc.empty());
+  double covered = 0;
+  for (const auto& i : cc) {
+    EXPECT_EQ(f.art.curves[i.curves[0].curve].id, "hole#0");
+    EXPECT_NEAR(i.measured, 1.0, 0.005);
+    EXPECT_EQ(i.limit, kR);
+    EXPECT_NEAR(distance(i.at, Point{10, 10}), 1.0, 1e-3);
+    covered += i.curves[0].t1 - i.curves[0].t0;
+    const auto& plate = f.pieces[0].holes.empty() ? f.pieces[1] : f.pieces[0];
+    EXPECT_EQ(i.piece, plate.id);
+  }
+  EXPECT_NEAR(covered, 1.0, 1e-6);
+  // A hole wider than the bit is neither.
+  const auto big = check(fab(R"~(<rect x="0" y="0" width="20" height="20"/><circle cx="10" cy="10" r="5"/>)~"));
+  EXPECT_TRUE(of_kind(big, "unreachable").empty());
+  EXPECT_TRUE(of_kind(big, "concave-curvature").empty());
+}
+
+TEST(Machining, ThinSliverIsFragileSquareIsNot) {
+  CheckOptions o;
+  o.min_feature_mm = 1.0;
+  const FabResult f = fab(R"~(<rect id="sliver" x="0" y="0" width="10" height="0.5"/><rect id="block" x="0" y="10" width="10" height="10"/>)~");
+  ASSERT_EQ(f.pieces.size(), 2u);
+  const auto fr = of_kind(check(f, kBit, o), "fragile");
+  ASSERT_EQ(fr.size(), 1u);
+  EXPECT_NEAR(fr[0].measured, 0.5, 0.01);
+  EXPECT_NEAR(fr[0].at.y, 0.25, 0.01);
+  ASSERT_EQ(fr[0].curves.size(), 1u);
+  EXPECT_EQ(f.art.curves[fr[0].curves[0].curve].id, "sliver#0");
+  // A thin tail on a block: located in the tail, attributed to the curve.
+  const FabResult g = fab(R"~(<path id="flag" d="M0 0 H10 V4.75 H16 V5.25 H10 V10 H0 Z"/>)~");
+  const auto tail = of_kind(check(g, kBit, o), "fragile");
+  ASSERT_EQ(tail.size(), 1u);
+  EXPECT_NEAR(tail[0].measured, 0.5, 0.01);
+  EXPECT_GT(tail[0].at.x, 10);
+  EXPECT_NEAR(tail[0].at.y, 5, 0.01);
+}
+
+TEST(Machining, StockFitTriesEveryRotation) {
+  const Stock stock{80, 80, 6};
+  // 100 x 10 fits an 80 x 80 sheet diagonally; 100 x 50 fits in no rotation.
+  const auto thin = check(fab(R"~(<rect x="0" y="0" width="100" height="10"/>)~", 0, 200), kBit, {}, stock);
+  EXPECT_TRUE(of_kind(thin, "oversize").empty());
+  const auto wide = check(fab(R"~(<rect id="big" x="0" y="0" width="100" height="50"/>)~", 0, 200), kBit, {}, stock);
+  const auto o = of_kind(wide, "oversize");
+  ASSERT_EQ(o.size(), 1u);
+  EXPECT_EQ(o[0].severity, "error");
+  EXPECT_GT(o[0].measured, 1.0);
+  EXPECT_NEAR(o[0].measured, 100.0 / 80, 0.01);  // best: unrotated, 100/80 along the length
+  ASSERT_FALSE(o[0].curves.empty());
+  // Undersize against a handling minimum.
+  CheckOptions co;
+  co.min_area_mm2 = 10;
+  const auto tiny = check(fab(R"~(<rect x="0" y="0" width="2" height="2"/><rect x="10" y="0" width="5" height="5"/>)~"), kBit, co);
+  const auto us = of_kind(tiny, "undersize");
+  ASSERT_EQ(us.size(), 1u);
+  EXPECT_NEAR(us[0].measured, 4, 1e-9);
+}
+
+TEST(Machining, RejectsBadOptions) {
+  const FabResult f = fab(kL);
+  CheckOptions o;
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{0}, {}, o));
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{NAN}, {}, o));
+  o.arc_tolerance_mm = 0.1;  // more than a quarter of the deviation limit
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{kBit}, {}, o));
+  o = {};
+  o.min_feature_mm = -1;
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{kBit}, {}, o));
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{kBit}, Stock{INFINITY, 1, 1}, {}));
+}
+
+// Distance between two region sets' boundaries, and whether they overlap.
+double gap_between(const std::vector<Region>& a, const std::vector<Region>& b) {
+  double d = INFINITY;
+  auto rings = [](const Region& r) {
+    std::vector<const std::vector<Point>*> v{&r.outer};
+    for (const auto& h : r.holes) v.push_back(&h);
+    return v;
+  };
+  for (const Region& ra : a)
+    for (const Region& rb : b)
+      for (const auto* p : rings(ra))
+        for (const auto* q : rings(rb))
+          for (std::size_t i = 0; i < p->size(); ++i)
+            for (std::size_t j = 0; j < q->size(); ++j) {
+              const Point a0 = (*p)[i], a1 = (*p)[(i + 1) % p->size()], b0 = (*q)[j], b1 = (*q)[(j + 1) % q->size()];
+              d = std::min({d, distance_to_segment(a0, b0, b1), distance_to_segment(a1, b0, b1), distance_to_segment(b0, a0, a1),
+                            distance_to_segment(b1, a0, a1)});
+            }
+  auto overlap = intersection(a, b);
+  EXPECT_TRUE(overlap);
+  if (overlap && !overlap->empty()) return 0;
+  return d;
+}
+
+std::vector<Region> milled(const std::vector<Cut>& cuts, std::uint32_t piece, double r, double tol) {
+  std::vector<Region> out;
+  for (const Cut& c : cuts)
+    if (c.piece == piece) {
+      auto k = closing({Region{c.outer, c.holes, c.area}}, r, tol);
+      EXPECT_TRUE(k);
+      if (k) out.insert(out.end(), k->begin(), k->end());
+    }
+  return out;
+}
+
+TEST(Machining, CompensationKeepsTheGapAfterMilling) {
+  const double fit = 0.1;
+  // An L and the square that fills its notch: the L's concave corner meets the square's convex one.
+  const FabResult f = fab(R"~(<path id="L" d="M0 0 H20 V10 H10 V20 H0 Z"/><path id="sq" d="M10 10 H20 V20 H10 Z"/>)~", fit);
+  ASSERT_EQ(f.pieces.size(), 2u);
+  CheckOptions o;
+  o.fit_mm = fit;
+  const double tol = o.arc_tolerance_mm;
+  // Without compensation the milled L comes within 2δ of the square's cut (and overlaps it).
+  const auto plain = check(f, kBit, o);
+  const double before = gap_between(milled(plain.compensated, 1, kR, tol), milled(plain.compensated, 2, kR, tol));
+  EXPECT_LT(before, 2 * fit - 0.05);
+  o.compensate = true;
+  const auto rep = check(f, kBit, o);
+  const auto comp = of_kind(rep, "compensated");
+  ASSERT_EQ(comp.size(), 1u);
+  const Piece& square = f.pieces[0].outer.size() == 4 ? f.pieces[0] : f.pieces[1];
+  EXPECT_EQ(comp[0].piece, square.id);
+  EXPECT_NEAR(comp[0].at.x, 10.1 + 0.0, 1.0);
+  ASSERT_FALSE(comp[0].curves.empty());
+  EXPECT_EQ(f.art.curves[comp[0].curves[0].curve].id.substr(0, 2), "sq");
+  const double after = gap_between(milled(rep.compensated, 1, kR, tol), milled(rep.compensated, 2, kR, tol));
+  EXPECT_GE(after, 2 * fit - 4 * tol);
+}
+
+// Boxes.py cut sheets: with a 1 mm bit no slot is unreachable — only corners, each no deeper
+// than the right-angle depth r (√2 − 1) (their corners are right angles or wider); with the
+// 3.175 mm bit the sheets' 3 mm finger slots are, and every region found is narrower than the bit.
+TEST(Machining, BoxesPyCutSheets) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "no corpus";
+  std::size_t files = 0, wide = 0;
+  for (const std::string& file : test::files_under(dir + "/fabrication-boxespy", ".svg")) {
+    FabOptions fo;
+    auto f = fabricate(test::read_file(file), fo);
+    ASSERT_TRUE(f) << file;
+    if (f->pieces.empty()) continue;
+    ++files;
+    for (double bit : {1.0, kBit}) {
+      const double r = bit / 2;
+      auto rep = check_machinability(f->art, f->pieces, {}, Tool{bit}, {}, {});
+      ASSERT_TRUE(rep) << file;
+      for (const auto& i : rep->issues) {
+        if (i.kind != "unreachable") continue;
+        EXPECT_LE(i.width, bit + 0.01) << file << " piece " << i.piece;
+        EXPECT_FALSE(i.curves.empty()) << file << " piece " << i.piece;
+        if (bit == 1.0) EXPECT_LE(i.measured, r * (std::sqrt(2.0) - 1) + 0.01) << file << " piece " << i.piece;
+        if (bit == kBit && i.width > 2.5) ++wide;
+      }
+    }
+  }
+  EXPECT_GT(files, 10u);
+  EXPECT_GT(wide, 0u);  // finger slots of about the material thickness
+}
+
+}  // namespace
+}  // namespace kerf

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Morphology by a polygonal disk, checked against distances measured directly.
+#include <kerf/morphology.h>
+#include <kerf/pieces.h>
+#include <kerf/tolerance.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace kerf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<Point> on_grid(std::vector<Point> ring) {
+  for (Point& p : ring) p = {std::round(p.x / kGridQuantumMm) * kGridQuantumMm, std::round(p.y / kGridQuantumMm) * kGridQuantumMm};
+  return ring;
+}
+
+// A random star-shaped ring (counter-clockwise) around c.
+std::vector<Point> star(std::mt19937_64& rng, Point c, double r0, double r1, int n) {
+  std::uniform_real_distribution<double> rad(r0, r1);
+  std::vector<Point> ring;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * kPi * i / n;
+    const double r = rad(rng);
+    ring.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return on_grid(ring);
+}
+
+Region region_of(std::vector<Point> outer, std::vector<std::vector<Point>> holes = {}) {
+  Region r{std::move(outer), std::move(holes), 0};
+  r.area = ring_area(r.outer);
+  for (const auto& h : r.holes) r.area += ring_area(h);
+  return r;
+}
+
+bool in_set(const std::vector<Region>& rs, Point p) {
+  for (const Region& r : rs)
+    if (contains(r, p)) return true;
+  return false;
+}
+// Distance from p to the set (0 inside).
+double set_distance(const std::vector<Region>& rs, Point p) {
+  if (in_set(rs, p)) return 0;
+  double d = INFINITY;
+  for (const Region& r : rs) d = std::min(d, distance_to_boundary(r, p));
+  return d;
+}
+// Distance from p to the complement of the set (0 outside).
+double depth_in(const std::vector<Region>& rs, Point p) {
+  if (!in_set(rs, p)) return 0;
+  double d = INFINITY;
+  for (const Region& r : rs) d = std::min(d, distance_to_boundary(r, p));
+  return d;
+}
+double total_area(const std::vector<Region>& rs) {
+  double a = 0;
+  for (const Region& r : rs) a += r.area;
+  return a;
+}
+
+// A star with a star hole, or a star alone; with `small`, also holes and islands that fit
+// inside the disk (the cases where a convolution's winding alone would be wrong).
+std::vector<Region> random_shape(std::mt19937_64& rng, bool hole, bool small = false) {
+  auto outer = star(rng, {0, 0}, 4, 10, 24);
+  if (!hole) return {region_of(outer)};
+  auto h = star(rng, {0, 0}, small ? 0.3 : 1, small ? 1.2 : 3.5, 12);
+  std::reverse(h.begin(), h.end());
+  std::vector<Region> out{region_of(outer, {h})};
+  if (small) {
+    auto h2 = star(rng, {5, 0}, 0.3, 0.9, 9);
+    std::reverse(h2.begin(), h2.end());
+    out[0].holes.push_back(h2);
+    out[0].area += ring_area(h2);
+    out.push_back(region_of(star(rng, {13, 13}, 0.2, 0.8, 7)));  // an island far off
+  }
+  return out;
+}
+
+TEST(Morphology, DiskPolygonIsWithinToleranceOnTheRightSide) {
+  for (double r : {0.05, 0.5, 1.5875, 20.0})
+    for (double tol : {1e-4, 1e-3, 1e-2}) {
+      const auto in = disk_polygon(r, tol, DiskBound::Inside), out = disk_polygon(r, tol, DiskBound::Outside);
+      ASSERT_EQ(in.size(), out.size());
+      EXPECT_EQ(in.size() % 4, 0u);
+      const double m = static_cast<double>(in.size());
+      for (const Vec2& v : in) EXPECT_NEAR(length(v), r, 1e-12 * r);
+      for (const Vec2& v : out) EXPECT_NEAR(length(v), r / std::cos(kPi / m), 1e-12 * r);
+      // Inscribed: edge midpoints within tol of the circle; circumscribed: vertices within tol.
+      EXPECT_LE(r - r * std::cos(kPi / m), tol);
+      EXPECT_LE(r / std::cos(kPi / m) - r, tol * (1 + 1e-12));
+    }
+}
+
+// The contract, measured directly: Outside dilation contains every point within r of the shape
+// and nothing farther than r + tol; Inside dilation contains nothing farther than r and
+// everything within r - tol. Erosion likewise on depth.
+TEST(Morphology, DilateAndErodeAgreeWithDistances) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> coord(-14, 14);
+  const double slack = 4 * kGridQuantumMm;
+  int checked = 0;
+  for (int trial = 0; trial < 16; ++trial) {
+    const auto shape = random_shape(rng, trial % 2 == 1, trial >= 12);
+    const double r = trial < 6 ? 0.8 : trial < 12 ? 2.5 : 1.6, tol = 0.01;
+    auto dout = dilate(shape, r, tol, DiskBound::Outside), din = dilate(shape, r, tol, DiskBound::Inside);
+    auto eout = erode(shape, r, tol, DiskBound::Outside), ein = erode(shape, r, tol, DiskBound::Inside);
+    ASSERT_TRUE(dout && din && eout && ein);
+    for (int k = 0; k < 3000; ++k) {
+      const Point p{coord(rng), coord(rng)};
+      const double d = set_distance(shape, p), e = depth_in(shape, p);
+      if (d <= r - slack) EXPECT_TRUE(in_set(*dout, p)) << "trial " << trial << " d " << d;
+      if (d > r + tol + slack) EXPECT_FALSE(in_set(*dout, p)) << "trial " << trial << " d " << d;
+      if (d > r + slack) EXPECT_FALSE(in_set(*din, p)) << "trial " << trial << " d " << d;
+      if (d <= r - tol - slack) EXPECT_TRUE(in_set(*din, p)) << "trial " << trial << " d " << d;
+      if (e >= r + slack) EXPECT_TRUE(in_set(*ein, p)) << "trial " << trial << " e " << e;
+      if (e < r - tol - slack) EXPECT_FALSE(in_set(*ein, p)) << "trial " << trial << " e " << e;
+      if (e < r - slack) EXPECT_FALSE(in_set(*eout, p)) << "trial " << trial << " e " << e;
+      if (e >= r + tol + slack) EXPECT_TRUE(in_set(*eout, p)) << "trial " << trial << " e " << e;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 48000);
+}
+
+TEST(Morphology, SquareDilationAreaAndExactAxisOffsets) {
+  const std::vector<Region> sq{region_of(on_grid({{0, 0}, {10, 0}, {10, 10}, {0, 10}}))};
+  auto d = dilate(sq, 1, 1e-4, DiskBound::Outside);
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->size(), 1u);
+  EXPECT_NEAR((*d)[0].area, 100 + 40 + kPi, 1e-3);
+  auto e = erode(sq, 1, 1e-4, DiskBound::Inside);
+  ASSERT_TRUE(e);
+  ASSERT_EQ(e->size(), 1u);
+  EXPECT_NEAR((*e)[0].area, 64, 1e-9);  // axis-parallel edges move by exactly r
+  // A convex shape is its own closing; the closing errs outward by at most 2 tol.
+  auto c = closing(sq, 1, 1e-4);
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->size(), 1u);
+  EXPECT_NEAR((*c)[0].area, 100, 1e-6);
+  // Erosion by more than half the width empties it.
+  auto gone = erode(sq, 5.01, 1e-3, DiskBound::Inside);
+  ASSERT_TRUE(gone);
+  EXPECT_TRUE(gone->empty());
+}
+
+TEST(Morphology, SmallHolesFillAndSmallRegionsVanish) {
+  std::vector<Point> hole = on_grid({{4, 4}, {4, 5}, {5, 5}, {5, 4}});
+  const std::vector<Region> plate{region_of(on_grid({{0, 0}, {10, 0}, {10, 10}, {0, 10}}), {hole})};
+  auto d = dilate(plate, 1, 1e-3, DiskBound::Inside);
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->size(), 1u);
+  EXPECT_TRUE((*d)[0].holes.empty());
+  auto c = closing(plate, 1, 1e-3);  // the closing fills a hole the bit cannot enter
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->size(), 1u);
+  EXPECT_TRUE((*c)[0].holes.empty());
+  EXPECT_NEAR((*c)[0].area, 100, 1e-6);
+  // A region the disk swallows whole has an empty erosion.
+  const std::vector<Region> dot{region_of(on_grid({{0, 0}, {1, 0}, {1, 1}, {0, 1}}))};
+  auto e = erode(dot, 2, 1e-3, DiskBound::Outside);
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(e->empty());
+  auto o = opening(dot, 2, 1e-3);
+  ASSERT_TRUE(o);
+  EXPECT_TRUE(o->empty());
+}
+
+TEST(Morphology, ClosingContainsAndOpeningIsContained) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    const auto shape = random_shape(rng, trial % 2 == 0);
+    auto c = closing(shape, 1.5, 0.005);
+    auto o = opening(shape, 1.0, 0.005);
+    ASSERT_TRUE(c && o);
+    auto missing = difference(shape, *c);  // shape \ closing must be empty
+    auto extra = difference(*o, shape);    // opening \ shape must be empty
+    ASSERT_TRUE(missing && extra);
+    EXPECT_LT(total_area(*missing), 1e-9) << trial;
+    EXPECT_LT(total_area(*extra), 1e-9) << trial;
+    EXPECT_GE(total_area(*c), total_area(shape) - 1e-9);
+    EXPECT_LE(total_area(*o), total_area(shape) + 1e-9);
+    // Set identities: |A \ B| + |A ∩ B| = |A|.
+    auto ab = difference(*c, *o), both = intersection(*c, *o);
+    ASSERT_TRUE(ab && both);
+    EXPECT_NEAR(total_area(*ab) + total_area(*both), total_area(*c), 1e-6);
+  }
+}
+
+TEST(Morphology, LargestInscribedCircle) {
+  const Region slot = region_of(on_grid({{0, 0}, {10, 0}, {10, 2}, {0, 2}}));
+  const auto ic = largest_inscribed_circle(slot, 1e-5);
+  EXPECT_NEAR(ic.radius, 1, 2e-5);
+  EXPECT_NEAR(ic.centre.y, 1, 1e-3);
+  // With a hole the circle avoids it.
+  std::vector<Point> hole = on_grid({{4, 4}, {4, 6}, {6, 6}, {6, 4}});
+  const Region ring = region_of(on_grid({{0, 0}, {10, 0}, {10, 10}, {0, 10}}), {hole});
+  const auto ic2 = largest_inscribed_circle(ring, 1e-5);
+  EXPECT_FALSE(contains(Region{hole, {}, 4}, ic2.centre));
+  EXPECT_NEAR(ic2.radius, distance_to_boundary(ring, ic2.centre), 1e-12);
+  EXPECT_GT(ic2.radius, 2.0);
+}
+
+TEST(Morphology, RejectsBadRadius) {
+  const std::vector<Region> sq{region_of({{0, 0}, {1, 0}, {1, 1}, {0, 1}})};
+  EXPECT_FALSE(dilate(sq, 0, 0.01, DiskBound::Inside));
+  EXPECT_FALSE(erode(sq, NAN, 0.01, DiskBound::Inside));
+  EXPECT_FALSE(closing(sq, 1, 0));
+  EXPECT_FALSE(opening(sq, INFINITY, 0.01));
+}
+
+}  // namespace
+}  // namespace kerf
