@@ -582,10 +582,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       auto kept = difference(C, cutter);
       if (!kept) return kept.error();
-      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
-      // Report the removals deeper than the approximation strips.
       auto removed = difference(C, *kept);
       if (!removed) return removed.error();
+      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
       // Removals shallower than half the deviation limit (the approximation strips shave a few
       // tol everywhere along shared boundaries) are applied but not reported one by one.
       auto inner = erode(C, 0.5 * options.max_deviation_mm, tol, DiskBound::Outside);

@@ -239,6 +239,13 @@ TEST(Machining, CompensationKeepsTheGapAfterMilling) {
   ASSERT_EQ(comp.size(), 1u);
   const Piece& square = f.pieces[0].outer.size() == 4 ? f.pieces[0] : f.pieces[1];
   EXPECT_EQ(comp[0].piece, square.id);
+  EXPECT_GT(comp[0].measured, 0.1);  // the rounded corner, not approximation noise
+  // The square loses only its corner: well under a square millimetre.
+  double before_area = 0, after_area = 0;
+  for (const Cut& c : f.cuts) before_area += c.piece == square.id ? c.area : 0;
+  for (const Cut& c : rep.compensated) after_area += c.piece == square.id ? c.area : 0;
+  EXPECT_GT(after_area, before_area - 1.0);
+  EXPECT_LT(after_area, before_area - 0.05);
   EXPECT_NEAR(comp[0].at.x, 10.1 + 0.0, 1.0);
   ASSERT_FALSE(comp[0].curves.empty());
   EXPECT_EQ(f.art.curves[comp[0].curves[0].curve].id.substr(0, 2), "sq");
