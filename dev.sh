@@ -59,9 +59,10 @@ fuzz_runs() {
   cmake --build build-fuzz
   local scratch t
   scratch=$(mktemp -d)
-  for t in svg path_data flatten planar_map; do
+  for t in svg path_data flatten planar_map offset_checks; do
     mkdir -p "$scratch/$t"
     local seeds=(fuzz/seeds tests/data)
+    [ "$t" = offset_checks ] && seeds=(fuzz/seeds tests/data/regressions)
     [ "$t" = svg ] && [ -d ../shared/corpus/parser-resvg ] && seeds+=(../shared/corpus/parser-resvg)
     echo "dev.sh: fuzzing $t for ${seconds}s"
     (cd "$scratch" && "$OLDPWD/build-fuzz/fuzz/${t}_fuzz" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \

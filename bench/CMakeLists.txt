@@ -30,6 +30,13 @@ if(KERF_BUILD_TESTS)
   add_test(NAME bench.planar_map.smoke COMMAND planar_map_bench --benchmark_min_time=0.01 --benchmark_filter=Synthetic/10000)
 endif()
 
+add_executable(stages_bench stages_bench.cpp)
+target_link_libraries(stages_bench PRIVATE kerf::kerf benchmark::benchmark)
+target_compile_definitions(stages_bench PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")
+if(EXISTS "${KERF_CORPUS_DIR}/lineart-jigsaw")
+  add_test(NAME bench.stages.smoke COMMAND stages_bench --benchmark_min_time=0.01 --benchmark_filter=/0$)
+endif()
+
 add_executable(offset_bench offset_bench.cpp)
 target_link_libraries(offset_bench PRIVATE kerf::kerf benchmark::benchmark)
 target_compile_definitions(offset_bench PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")

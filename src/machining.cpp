@@ -469,7 +469,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       });
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
-      is.width = 2 * (largest_inscribed_circle(d, 0.1 * tol).radius + band);
+      is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
       is.curves = attribute(pc, blame);
       is.region = {d};
       rep.issues.push_back(std::move(is));
@@ -504,7 +504,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           blame.push_back(p);
         }
         if (!(depth > rf)) continue;
-        const InscribedCircle ic = largest_inscribed_circle(t, 0.1 * tol);
+        const InscribedCircle ic = largest_inscribed_circle(t, 0.5 * tol);
         const double width = 2 * (ic.radius + band);
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);

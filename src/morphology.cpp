@@ -251,7 +251,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
   Point centroid{0, 0};
   for (const Point& p : region.outer) centroid = centroid + (1.0 / static_cast<double>(region.outer.size())) * (p - Point{0, 0});
   Cell best = make(centroid, 0);
-  for (int budget = 200000; !todo.empty() && budget > 0; --budget) {
+  for (int budget = 20000; !todo.empty() && budget > 0; --budget) {
     const Cell c = todo.top();
     todo.pop();
     if (c.d > best.d) best = c;
