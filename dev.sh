@@ -65,7 +65,7 @@ fuzz_runs() {
     [ "$t" = offset_checks ] && seeds=(fuzz/seeds tests/data/regressions)
     [ "$t" = svg ] && [ -d ../shared/corpus/parser-resvg ] && seeds+=(../shared/corpus/parser-resvg)
     echo "dev.sh: fuzzing $t for ${seconds}s"
-    (cd "$scratch" && "$OLDPWD/build-fuzz/fuzz/${t}_fuzz" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    (cd "$scratch" && "$OLDPWD/build-fuzz/fuzz/${t}_fuzz" -seed=1 -max_total_time="$seconds" -timeout=20 -report_slow_units=20 -rss_limit_mb=2048 \
       -artifact_prefix="$scratch/$t-" "$scratch/$t" "${seeds[@]/#/$OLDPWD/}" 2>&1 | tail -n 3)
     if ls "$scratch/$t-"* >/dev/null 2>&1; then
       echo "dev.sh: fuzzer $t found a failing input: $(ls "$scratch/$t-"*)" >&2

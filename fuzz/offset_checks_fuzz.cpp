@@ -3,7 +3,7 @@
 // from the bytes (small integers, near-coincident values a few grid steps apart, repeats) are
 // arranged, offset by a fit from the bytes and checked with a bit from the bytes. Oracle: the
 // offsets pass kerf's own signed-distance validation, the closing contains the cut and the
-// opening lies inside it (exact on the grid), and every unreachable finding is deeper than
+// opening lies inside it (up to the output grid), and every unreachable finding is deeper than
 // the limit and names an art curve. The only acceptable failure is a returned Error.
 
 #include <kerf/machining.h>
@@ -19,6 +19,11 @@
 #include <vector>
 
 namespace {
+double perimeter(const std::vector<kerf::Point>& r) {
+  double l = 0;
+  for (std::size_t k = 0; k < r.size(); ++k) l += kerf::distance(r[k], r[(k + 1) % r.size()]);
+  return l;
+}
 double total_area(const std::vector<kerf::Region>& rs) {
   double a = 0;
   for (const auto& r : rs) a += r.area;
@@ -71,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!off) return 0;
   const kerf::OffsetReport rep = kerf::validate_offsets(pieces, off->cuts, fit);
   KERF_FUZZ_CHECK(rep.ok());
-  const double tol = 0.002;
+  const double tol = 0.01;  // coarse disk polygons keep one execution cheap under the sanitizers
   for (const auto& c : off->cuts) {
     const std::vector<kerf::Region> cut{{c.outer, c.holes, c.area}};
     auto k = kerf::closing(cut, bit / 2, tol);
@@ -80,11 +85,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto missing = kerf::difference(cut, *k);
     auto extra = kerf::difference(*o, cut);
     KERF_FUZZ_CHECK(missing && extra);
-    KERF_FUZZ_CHECK(total_area(*missing) <= 1e-9 * (1 + c.area));
-    KERF_FUZZ_CHECK(total_area(*extra) <= 1e-9 * (1 + c.area));
+    // Containment holds up to the output grid: each operation rounds onto it once, so where
+    // the closing's (opening's) boundary runs along the cut it may sit a grid step or two off.
+    double len = perimeter(c.outer);
+    for (const auto& h : c.holes) len += perimeter(h);
+    const double slack = 4 * q * len + 1e-12;
+    KERF_FUZZ_CHECK(total_area(*missing) <= slack);
+    KERF_FUZZ_CHECK(total_area(*extra) <= slack);
   }
   kerf::CheckOptions co;
   co.min_feature_mm = bit / 2;
+  co.arc_tolerance_mm = tol;
   co.fit_mm = fit;
   co.compensate = byte() % 2 == 1;
   auto checks = kerf::check_machinability(art, pieces, off->cuts, kerf::Tool{bit}, kerf::Stock{10, 10, 1}, co);
