@@ -222,22 +222,10 @@ struct Coords {
 };
 Coords power_basis(const Segment& s) {
   Coords c;
-  const Point* p = s.p.data();
-  switch (s.degree()) {
-    case 1:
-      c.x[0] = p[0].x, c.x[1] = p[1].x - p[0].x;
-      c.y[0] = p[0].y, c.y[1] = p[1].y - p[0].y;
-      break;
-    case 2:
-      c.x[0] = p[0].x, c.x[1] = 2 * (p[1].x - p[0].x), c.x[2] = p[0].x - 2 * p[1].x + p[2].x;
-      c.y[0] = p[0].y, c.y[1] = 2 * (p[1].y - p[0].y), c.y[2] = p[0].y - 2 * p[1].y + p[2].y;
-      break;
-    default:
-      c.x[0] = p[0].x, c.x[1] = 3 * (p[1].x - p[0].x), c.x[2] = 3 * (p[0].x - 2 * p[1].x + p[2].x);
-      c.x[3] = -p[0].x + 3 * p[1].x - 3 * p[2].x + p[3].x;
-      c.y[0] = p[0].y, c.y[1] = 3 * (p[1].y - p[0].y), c.y[2] = 3 * (p[0].y - 2 * p[1].y + p[2].y);
-      c.y[3] = -p[0].y + 3 * p[1].y - 3 * p[2].y + p[3].y;
-  }
+  double x[4] = {}, y[4] = {};
+  detail::power_basis(s, x, y);
+  std::copy(x, x + 4, c.x.begin());
+  std::copy(y, y + 4, c.y.begin());
   return c;
 }
 

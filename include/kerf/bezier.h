@@ -174,6 +174,29 @@ inline Box control_bounds(const Segment& s) {
   return b;
 }
 
+namespace detail {
+/// Power-basis coefficients of x(t) and y(t): x(t) = x[0] + x[1] t + ... up to the degree
+/// (the rest left untouched).
+inline void power_basis(const Segment& s, double x[4], double y[4]) {
+  const Point* p = s.p.data();
+  switch (s.degree()) {
+    case 1:
+      x[0] = p[0].x, x[1] = p[1].x - p[0].x;
+      y[0] = p[0].y, y[1] = p[1].y - p[0].y;
+      break;
+    case 2:
+      x[0] = p[0].x, x[1] = 2 * (p[1].x - p[0].x), x[2] = p[0].x - 2 * p[1].x + p[2].x;
+      y[0] = p[0].y, y[1] = 2 * (p[1].y - p[0].y), y[2] = p[0].y - 2 * p[1].y + p[2].y;
+      break;
+    default:
+      x[0] = p[0].x, x[1] = 3 * (p[1].x - p[0].x), x[2] = 3 * (p[0].x - 2 * p[1].x + p[2].x);
+      x[3] = -p[0].x + 3 * p[1].x - 3 * p[2].x + p[3].x;
+      y[0] = p[0].y, y[1] = 3 * (p[1].y - p[0].y), y[2] = 3 * (p[0].y - 2 * p[1].y + p[2].y);
+      y[3] = -p[0].y + 3 * p[1].y - 3 * p[2].y + p[3].y;
+  }
+}
+}  // namespace detail
+
 /// Result of `nearest`.
 struct Nearest {
   double t = 0;         ///< parameter of the closest point
@@ -190,19 +213,7 @@ inline Nearest nearest(const Segment& s, Point q) {
   // Power-basis coefficients of x(t) - qx, y(t) - qy.
   const int n = s.degree();
   double px[4] = {}, py[4] = {};
-  const Point* p = s.p.data();
-  if (n == 1) {
-    px[0] = p[0].x, px[1] = p[1].x - p[0].x;
-    py[0] = p[0].y, py[1] = p[1].y - p[0].y;
-  } else if (n == 2) {
-    px[0] = p[0].x, px[1] = 2 * (p[1].x - p[0].x), px[2] = p[0].x - 2 * p[1].x + p[2].x;
-    py[0] = p[0].y, py[1] = 2 * (p[1].y - p[0].y), py[2] = p[0].y - 2 * p[1].y + p[2].y;
-  } else {
-    px[0] = p[0].x, px[1] = 3 * (p[1].x - p[0].x), px[2] = 3 * (p[0].x - 2 * p[1].x + p[2].x);
-    px[3] = -p[0].x + 3 * p[1].x - 3 * p[2].x + p[3].x;
-    py[0] = p[0].y, py[1] = 3 * (p[1].y - p[0].y), py[2] = 3 * (p[0].y - 2 * p[1].y + p[2].y);
-    py[3] = -p[0].y + 3 * p[1].y - 3 * p[2].y + p[3].y;
-  }
+  detail::power_basis(s, px, py);
   px[0] -= q.x;
   py[0] -= q.y;
   // f'(t)/2 = x x' + y y', degree 2n - 1.
