@@ -46,21 +46,16 @@ bool overlaps(const Box& a, const Box& b) {
 }
 
 template <class F>
-void for_edges(const std::vector<Region>& rs, F&& f) {
-  for (const Region& r : rs) {
-    auto ring = [&](const std::vector<Point>& pts, std::uint32_t ri) {
-      for (std::uint32_t i = 0, n = static_cast<std::uint32_t>(pts.size()); i < n; ++i) f(pts[i], pts[(i + 1) % n], ri, i);
-    };
-    ring(r.outer, 0);
-    for (std::size_t h = 0; h < r.holes.size(); ++h) ring(r.holes[h], static_cast<std::uint32_t>(h + 1));
-  }
+void for_edges(const Region& r, F&& f) {
+  auto ring = [&](const std::vector<Point>& pts, std::uint32_t ri) {
+    for (std::uint32_t i = 0, n = static_cast<std::uint32_t>(pts.size()); i < n; ++i) f(pts[i], pts[(i + 1) % n], ri, i);
+  };
+  ring(r.outer, 0);
+  for (std::size_t h = 0; h < r.holes.size(); ++h) ring(r.holes[h], static_cast<std::uint32_t>(h + 1));
 }
-
-void for_rings_reversed(const std::vector<Region>& rs, std::vector<std::vector<Point>>& out) {
-  for (const Region& r : rs) {
-    out.emplace_back(r.outer.rbegin(), r.outer.rend());
-    for (const auto& h : r.holes) out.emplace_back(h.rbegin(), h.rend());
-  }
+template <class F>
+void for_edges(const std::vector<Region>& rs, F&& f) {
+  for (const Region& r : rs) for_edges(r, f);
 }
 
 Grid boundary_grid(const std::vector<Region>& rs, double cell) {
@@ -86,10 +81,10 @@ double nearest_distance(const Grid& g, Point p, double start, const BSeg** which
   }
 }
 
-// Vertices of the regions plus points along their edges no farther apart than `step`.
-std::vector<Point> boundary_samples(const std::vector<Region>& rs, double step) {
+// Vertices of the region plus points along its edges no farther apart than `step`.
+std::vector<Point> boundary_samples(const Region& r, double step) {
   std::vector<Point> out;
-  for_edges(rs, [&](Point a, Point b, std::uint32_t, std::uint32_t) {
+  for_edges(r, [&](Point a, Point b, std::uint32_t, std::uint32_t) {
     out.push_back(a);
     const int k = std::min(1024, static_cast<int>(std::ceil(distance(a, b) / step)));
     for (int i = 1; i < k; ++i) out.push_back(lerp(a, b, static_cast<double>(i) / k));
@@ -103,7 +98,15 @@ class Attributor {
  public:
   Attributor(const Art& art, const Piece& piece) : art_(art), piece_(piece), grid_(boundary_grid({Region{piece.outer, piece.holes, 0}}, 1.0)) {}
 
-  /// Records the art parameter of the piece boundary point nearest to p.
+  /// The art curve stretches along the piece boundary nearest to the points.
+  std::vector<CurveSpan> spans(const std::vector<Point>& pts) {
+    acc_.clear();
+    for (const Point& p : pts) add(p);
+    return merged();
+  }
+
+ private:
+  // Records the art parameter of the piece boundary point nearest to p.
   void add(Point p) {
     const BSeg* s = nullptr;
     if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) return;
@@ -118,10 +121,8 @@ class Attributor {
       return;
     }
   }
-  bool empty() const { return acc_.empty(); }
-
-  /// The recorded stretches, merged per curve (closed curves may wrap through their start).
-  std::vector<CurveSpan> spans() const {
+  // The recorded stretches, merged per curve (closed curves may wrap through their start).
+  std::vector<CurveSpan> merged() const {
     std::map<std::uint32_t, std::vector<std::pair<double, double>>> per;
     for (const auto& [r, lh] : acc_) per[piece_.runs[r].curve].push_back(lh);
     std::vector<CurveSpan> out;
@@ -141,7 +142,6 @@ class Attributor {
     return out;
   }
 
- private:
   // The normalised parameter of the closest point to p on the run's stretch of its curve.
   double parameter(const Run& run, Point p) const {
     const double lo = std::min(run.t0, run.t1), hi = std::max(run.t0, run.t1);
@@ -313,7 +313,6 @@ std::vector<Point> convex_hull(std::vector<Point> p) {
 
 struct Fit {
   bool fits = false;
-  double angle = 0;       // radians, where it fits (or the best found)
   double best_scale = INFINITY;  // smallest max(w / W, h / H) seen
 };
 
@@ -345,16 +344,14 @@ Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
     double w, h;
     extents(th, w, h);
     const double sc = std::max(w / W, h / H);
-    if (sc < fit.best_scale) fit.best_scale = sc, fit.angle = th;
+    fit.best_scale = std::min(fit.best_scale, sc);
     if (w <= W && h <= H) {
       fit.fits = true;
-      fit.angle = th;
       return fit;
     }
     if (w - 2 * rho * e > W || h - 2 * rho * e > H) continue;
     if (e < 1e-9) {  // undecidable at double precision: within 2e-9 rho mm of fitting
       fit.fits = true;
-      fit.angle = th;
       return fit;
     }
     todo.push_back({th - e / 2, e / 2});
@@ -395,9 +392,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   if (!(stock.width_mm >= 0) || !(stock.height_mm >= 0) || !std::isfinite(stock.width_mm) || !std::isfinite(stock.height_mm))
     return Error{ErrorKind::InvalidArgument, "the stock size must be finite and not negative", {}};
 
-  std::vector<Cut> cuts = cuts_in;
-  if (cuts.empty())
-    for (const Piece& p : pieces) cuts.push_back({p.id, p.outer, p.holes, p.area});
+  std::vector<Cut> outlines;  // the pieces themselves, when no cuts are given
+  if (cuts_in.empty())
+    for (const Piece& p : pieces) outlines.push_back({p.id, p.outer, p.holes, p.area});
+  const std::vector<Cut>& cuts = cuts_in.empty() ? outlines : cuts_in;
   std::map<std::uint32_t, const Piece*> by_id;
   for (const Piece& p : pieces) by_id[p.id] = &p;
 
@@ -412,18 +410,21 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   // sampled exactly, except on ridges between two far walls).
   const double step = std::max(options.max_deviation_mm / 2, 2 * tol);
 
-  auto attribute = [&](const Piece* pc, const std::vector<Point>& pts) {
-    std::vector<CurveSpan> out;
-    if (!pc) return out;
-    Attributor at(art, *pc);
-    for (const Point& p : pts) at.add(p);
-    return at.spans();
+  // One attributor per piece (it indexes the piece's boundary), built on first use.
+  std::map<std::uint32_t, Attributor> attributors;
+  auto attribute = [&](std::uint32_t piece, const std::vector<Point>& pts) {
+    auto it = attributors.find(piece);
+    if (it == attributors.end()) {
+      auto pc = by_id.find(piece);
+      if (pc == by_id.end()) return std::vector<CurveSpan>{};
+      it = attributors.emplace(piece, Attributor(art, *pc->second)).first;
+    }
+    return it->second.spans(pts);
   };
 
   std::vector<std::vector<Region>> unreachable(cuts.size());  // full closing \ cut, per cut
   for (std::size_t ci = 0; ci < cuts.size(); ++ci) {
     const Cut& cut = cuts[ci];
-    const Piece* pc = by_id.count(cut.piece) ? by_id[cut.piece] : nullptr;
     const std::vector<Region> C{to_region(cut)};
 
     // Unreachable material: closing \ cut, where it stands farther than `band` from the cut (the
@@ -451,21 +452,21 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         if (dk > band) blame.push_back(p);
         if (dk > depth) depth = dk, where = p;
       };
-      for (const Point& p : boundary_samples({d}, step)) consider(p);
+      for (const Point& p : boundary_samples(d, step)) consider(p);
       for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {  // the cut's own corners
         if (db.contains(p) && (contains(d, p) || distance_to_boundary(d, p) <= 8 * band)) consider(p);
       });
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
       is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
-      is.curves = attribute(pc, blame);
+      is.curves = attribute(cut.piece, blame);
       is.region = {d};
       rep.issues.push_back(std::move(is));
     }
     if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included
       std::vector<std::vector<Point>> ucycles;
       detail::add_erosion_cycles(*D, q_in, ucycles);
-      for_rings_reversed(C, ucycles);
+      detail::add_ring_cycles(C, true, ucycles);
       auto U = detail::positive_regions(ucycles);
       if (!U) return U.error();
       unreachable[ci] = std::move(*U);
@@ -487,7 +488,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       for (const Region& t : *thin) {
         double depth = E->empty() ? INFINITY : 0;
         std::vector<Point> blame;
-        for (const Point& p : boundary_samples({t}, step)) {
+        for (const Point& p : boundary_samples(t, step)) {
           if (!E->empty()) depth = std::max(depth, nearest_distance(egrid, p, 2 * rf) - rf);
           blame.push_back(p);
         }
@@ -497,7 +498,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
         is.width = width;
-        is.curves = attribute(pc, blame);
+        is.curves = attribute(cut.piece, blame);
         is.region = {t};
         rep.issues.push_back(std::move(is));
       }
@@ -508,14 +509,14 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       const Fit f = fits_stock(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
       if (!f.fits) {
         MachiningIssue is = make_issue("oversize", "error", cut.piece, region_anchor(C[0]), f.best_scale, 1.0);
-        is.curves = attribute(pc, cut.outer);
+        is.curves = attribute(cut.piece, cut.outer);
         is.region = C;
         rep.issues.push_back(std::move(is));
       }
     }
     if (options.min_area_mm2 > 0 && cut.area < options.min_area_mm2) {
       MachiningIssue is = make_issue("undersize", "warning", cut.piece, region_anchor(C[0]), cut.area, options.min_area_mm2);
-      is.curves = attribute(pc, cut.outer);
+      is.curves = attribute(cut.piece, cut.outer);
       is.region = C;
       rep.issues.push_back(std::move(is));
     }
@@ -570,27 +571,25 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       auto kept = difference(C, cutter);
       if (!kept) return kept.error();
-      auto removed = difference(C, *kept);
-      if (!removed) return removed.error();
-      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
       // Removals shallower than half the deviation limit (the approximation strips shave a few
-      // tol everywhere along shared boundaries) are applied but not reported one by one.
+      // tol everywhere along shared boundaries) are applied but not reported one by one: the
+      // reported part is (C \ kept) ∩ inner = inner \ kept, inner lying inside C.
       auto inner = erode(C, 0.5 * options.max_deviation_mm, tol, DiskBound::Outside);
       if (!inner) return inner.error();
-      auto deep = intersection(*removed, *inner);
+      auto deep = difference(*inner, *kept);
       if (!deep) return deep.error();
+      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
       const Grid cgrid = boundary_grid(C, 0.5);
-      const Piece* pc = by_id.count(cut.piece) ? by_id[cut.piece] : nullptr;
       for (const Region& d : *deep) {
         double depth = 0;
         Point where = d.outer.front();
-        std::vector<Point> pts = boundary_samples({d}, step);
+        std::vector<Point> pts = boundary_samples(d, step);
         for (const Point& p : pts) {
           const double dc = nearest_distance(cgrid, p, 0.5);
           if (dc > depth) depth = dc, where = p;
         }
         MachiningIssue is = make_issue("compensated", "info", cut.piece, where, depth, gap);
-        is.curves = attribute(pc, pts);
+        is.curves = attribute(cut.piece, pts);
         is.region = {d};
         rep.issues.push_back(std::move(is));
       }

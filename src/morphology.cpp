@@ -3,6 +3,7 @@
 // winding kept (see morphology.h and docs/machining.md).
 
 #include <kerf/morphology.h>
+#include <kerf/pieces.h>
 
 #include "morphology_cycles.h"
 #include "winding.h"
@@ -73,19 +74,6 @@ std::vector<Point> convolve(const std::vector<Point>& in, const std::vector<Vec2
   return out;
 }
 
-template <class F>
-void for_rings(const std::vector<Region>& regions, F&& f) {
-  for (const Region& r : regions) {
-    f(r.outer);
-    for (const auto& h : r.holes) f(h);
-  }
-}
-
-double shoelace(const std::vector<Point>& ring) {
-  double a = 0;
-  for (std::size_t i = 0, n = ring.size(); i < n; ++i) a += cross(ring[i] - Point{0, 0}, ring[(i + 1) % n] - Point{0, 0});
-  return 0.5 * a;
-}
 double polygon_area(const std::vector<Vec2>& q) {
   double a = 0;
   for (std::size_t i = 0, n = q.size(); i < n; ++i) a += cross(q[i], q[(i + 1) % n]);
@@ -101,6 +89,17 @@ Status check_disk(double radius, double tolerance) {
 }  // namespace
 
 namespace detail {
+
+void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out) {
+  auto add = [&](const std::vector<Point>& ring) {
+    if (reversed) out.emplace_back(ring.rbegin(), ring.rend());
+    else out.push_back(ring);
+  };
+  for (const Region& r : regions) {
+    add(r.outer);
+    for (const auto& h : r.holes) add(h);
+  }
+}
 
 DiskCycles::DiskCycles(double radius, double tolerance, DiskBound bound)
     : q(disk_polygon(radius, tolerance, bound)), offset(bound == DiskBound::Inside ? 0.0 : 0.5), area(polygon_area(q)) {}
@@ -119,7 +118,7 @@ void add_dilation_cycles(const std::vector<Region>& regions, const DiskCycles& d
   for (const Region& r : regions) {
     if (r.outer.size() >= 3) add(r.outer);
     for (const auto& h : r.holes)
-      if (h.size() >= 3 && -shoelace(h) >= disk.area) add(h);
+      if (h.size() >= 3 && -ring_area(h) >= disk.area) add(h);
   }
 }
 
@@ -130,8 +129,8 @@ void add_dilation_cycles(const std::vector<Region>& regions, const DiskCycles& d
 // Q, so its erosion is empty and it is left out. The cycles wind at most once anywhere.
 void add_erosion_cycles(const std::vector<Region>& regions, const DiskCycles& disk, std::vector<std::vector<Point>>& out) {
   for (const Region& r : regions) {
-    double area = shoelace(r.outer);
-    for (const auto& h : r.holes) area += shoelace(h);
+    double area = ring_area(r.outer);
+    for (const auto& h : r.holes) area += ring_area(h);
     if (r.outer.size() < 3 || area < disk.area) continue;
     auto add = [&](const std::vector<Point>& ring) {
       if (ring.size() < 3) return;
@@ -191,15 +190,15 @@ Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double
 
 Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std::vector<Region>& b) {
   std::vector<std::vector<Point>> cycles;
-  for_rings(a, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
-  for_rings(b, [&](const std::vector<Point>& ring) { cycles.emplace_back(ring.rbegin(), ring.rend()); });
+  detail::add_ring_cycles(a, false, cycles);
+  detail::add_ring_cycles(b, true, cycles);
   return detail::positive_regions(cycles);
 }
 
 Expected<std::vector<Region>> intersection(const std::vector<Region>& a, const std::vector<Region>& b) {
   std::vector<std::vector<Point>> cycles;
-  for_rings(a, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
-  for_rings(b, [&](const std::vector<Point>& ring) { cycles.push_back(ring); });
+  detail::add_ring_cycles(a, false, cycles);
+  detail::add_ring_cycles(b, false, cycles);
   return detail::positive_regions(cycles, 2);
 }
 
@@ -213,26 +212,24 @@ double distance_to_boundary(const Region& region, Point p) {
   return d;
 }
 
-bool contains(const Region& region, Point p) {
-  bool in = false;
-  auto crossings = [&](const std::vector<Point>& ring) {
-    for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
-      const Point a = ring[i], b = ring[(i + 1) % n];
-      if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
-    }
-  };
-  crossings(region.outer);
-  for (const auto& h : region.holes) crossings(h);
-  return in || distance_to_boundary(region, p) == 0;
+namespace {
+// Crossing parity over all rings (true strictly inside; the boundary may go either way).
+bool parity(const Region& region, Point p) {
+  bool in = detail::inside_ring(region.outer, p);
+  for (const auto& h : region.holes) in ^= detail::inside_ring(h, p);
+  return in;
 }
+}  // namespace
+
+bool contains(const Region& region, Point p) { return parity(region, p) || distance_to_boundary(region, p) == 0; }
 
 InscribedCircle largest_inscribed_circle(const Region& region, double precision) {
   Box box;
   for (const Point& p : region.outer) box.add(p);
   if (box.empty()) return {};
-  auto signed_distance = [&](Point p) {
+  auto signed_distance = [&](Point p) {  // contains(), without measuring the distance twice
     const double d = distance_to_boundary(region, p);
-    return contains(region, p) ? d : -d;
+    return parity(region, p) || d == 0 ? d : -d;
   };
   struct Cell {
     Point c;

@@ -17,6 +17,9 @@ struct DiskCycles {
   double area;
 };
 
+/// The regions' own rings as cycles (winding 1 inside each region), or reversed (-1).
+void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out);
+
 /// Cycles whose winding number is >= 1 exactly on regions ⊕ q (and >= 0 everywhere); with
 /// `reversed`, <= -1 there and <= 0 everywhere.
 void add_dilation_cycles(const std::vector<Region>& regions, const DiskCycles& disk, bool reversed, std::vector<std::vector<Point>>& out);

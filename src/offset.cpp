@@ -98,15 +98,6 @@ void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uin
   for (std::uint32_t i = 0; i < n; ++i) out.push_back({ring[i], ring[(i + 1) % n], owner, r, i, n});
 }
 
-bool in_polygon(const std::vector<Point>& ring, Point p) {
-  bool in = false;
-  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
-    const Point a = ring[i], b = ring[(i + 1) % n];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
-  }
-  return in;
-}
-
 detail::IPoint grid_point(Point p) {
   return {std::llround(p.x / kGridQuantumMm), std::llround(p.y / kGridQuantumMm)};
 }
@@ -178,8 +169,8 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     }
     const Piece& pc = *it->second;
     // Inside the piece: the vertex is inside the outer ring and outside every hole.
-    bool inside = in_polygon(pc.outer, s.a);
-    for (const auto& h : pc.holes) inside = inside && !in_polygon(h, s.a);
+    bool inside = detail::inside_ring(pc.outer, s.a);
+    for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, s.a);
     if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
     // Distance to its own piece's boundary (only segments within 2 delta can be too close).
     double dmin = INFINITY;

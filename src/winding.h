@@ -14,6 +14,17 @@ namespace kerf::detail {
 /// point not repeated; any orientation, self-crossings allowed) is at least `min_winding` (>= 1), as regions on the
 /// grid. Exact: the winding number of every face of the planar map of the chains is counted from
 /// the direction in which each chain passes each edge.
+/// Crossing-number test: true when `p` lies inside the closed ring (its first point not
+/// repeated); points on the ring may come out either way.
+inline bool inside_ring(const std::vector<Point>& ring, Point p) {
+  bool in = false;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Point a = ring[i], b = ring[(i + 1) % n];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
+  }
+  return in;
+}
+
 Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Point>>& rings, int min_winding = 1);
 
 }  // namespace kerf::detail
