@@ -63,6 +63,27 @@ const char* severity_colour(const std::string& severity) {
   return severity == "error" ? "#d62728" : severity == "warning" ? "#ff7f0e" : "#1f77b4";
 }
 
+// XML declaration and the opening <svg> element showing the box (x0, y0, w, h) in mm.
+std::string svg_open(double x0, double y0, double w, double h) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
+         detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(x0) + " " +
+         detail::number(y0) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
+}
+
+// A white page over the whole drawing (its control bounds, the origin and the viewport), and
+// in `line` a hairline width relative to it.
+std::string art_page(const Art& art, double& line) {
+  Box b = art.control_bounds();
+  if (b.empty()) b.add(Point{0, 0});
+  b.add(Point{0, 0});
+  b.add(Point{art.width_mm, art.height_mm});
+  const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
+  line = std::max(w, h) / 1500;
+  return svg_open(b.min_x, b.min_y, w, h) + "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) +
+         "\" width=\"" + detail::number(w) + "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
+}
+
 std::string escape(const std::string& s) {
   std::string r;
   for (char ch : s) {
@@ -80,20 +101,8 @@ std::string escape(const std::string& s) {
 }  // namespace
 
 std::string flatten_preview_svg(const Art& art, const Linework& lines) {
-  Box b = art.control_bounds();
-  if (b.empty()) b.add(Point{0, 0});
-  b.add(Point{0, 0});
-  b.add(Point{art.width_mm, art.height_mm});
-  const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
-  const double line = std::max(w, h) / 1500;  // hairline relative to the drawing
-  std::string o;
-  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" "
-       "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
-       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(b.min_x) + " " +
-       detail::number(b.min_y) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
-  o += "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) + "\" width=\"" + detail::number(w) +
-       "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
+  double line = 0;
+  std::string o = art_page(art, line);
   o += "<g id=\"art\" inkscape:groupmode=\"layer\" inkscape:label=\"art (Béziers)\" fill=\"none\" stroke-width=\"" +
        detail::number(3 * line) + "\" stroke-opacity=\"0.35\">\n";
   for (const ArtCurve& c : art.curves) {
@@ -134,11 +143,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
   const double pad = 0.02 * std::max(b.width(), b.height()) + 1e-3;
   const double x0 = b.min_x - pad, y0 = b.min_y - pad, w = b.width() + 2 * pad, h = b.height() + 2 * pad;
   const double line = std::max(w, h) / 1500;
-  std::string o;
-  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
-       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(x0) + " " +
-       detail::number(y0) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
+  std::string o = svg_open(x0, y0, w, h);
   o += "<g id=\"pieces\" inkscape:groupmode=\"layer\" inkscape:label=\"pieces\" stroke=\"#222\" stroke-width=\"" +
        detail::number(line) + "\" fill-rule=\"evenodd\">\n";
   for (const Piece& p : fab.pieces) {
@@ -189,7 +194,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
       std::string d;
       for (const Region& r : is.region) {
         append_points_d(d, r.outer, true);
-        for (const auto& h : r.holes) append_points_d(d, h, true);
+        for (const auto& hole : r.holes) append_points_d(d, hole, true);
       }
       if (is.kind == "concave-curvature")
         for (const CurveSpan& c : is.curves) append_segments_d(d, span_segments(fab.art.curves[c.curve], c.t0, c.t1), false);
@@ -214,19 +219,8 @@ std::string fab_svg(const FabResult& fab, bool curves) {
 
 std::string art_issues_svg(const FabResult& fab) {
   const Art& art = fab.art;
-  Box b = art.control_bounds();
-  if (b.empty()) b.add(Point{0, 0});
-  b.add(Point{0, 0});
-  b.add(Point{art.width_mm, art.height_mm});
-  const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
-  const double line = std::max(w, h) / 1500;
-  std::string o;
-  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
-       detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"" + detail::number(b.min_x) + " " +
-       detail::number(b.min_y) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
-  o += "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) + "\" width=\"" + detail::number(w) +
-       "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
+  double line = 0;
+  std::string o = art_page(art, line);
   o += "<g id=\"art\" inkscape:groupmode=\"layer\" inkscape:label=\"art\" fill=\"none\" stroke=\"#555\" stroke-width=\"" +
        detail::number(line) + "\">\n";
   for (const ArtCurve& c : art.curves) {

@@ -112,6 +112,11 @@ std::string fab_report_json(const FabResult& fab) {
     for (const Point& p : r) a.push_back(point_json(p));
     return a;
   };
+  auto cut_json = [&](const Cut& c) {
+    Json hs = Json::array();
+    for (const auto& h : c.holes) hs.push_back(ring_json(h));
+    return Json{{"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}};
+  };
   for (const Piece& p : fab.pieces) {
     Json jp;
     jp["id"] = p.id;
@@ -128,11 +133,7 @@ std::string fab_report_json(const FabResult& fab) {
     jp["runs"] = std::move(runs);
     if (!fab.cuts.empty() || !fab.issues.empty()) {
       Json cuts = Json::array();
-      for (const Cut* c : cuts_of[p.id]) {
-        Json hs = Json::array();
-        for (const auto& h : c->holes) hs.push_back(ring_json(h));
-        cuts.push_back(Json{{"outer", ring_json(c->outer)}, {"holes", std::move(hs)}, {"area", c->area}});
-      }
+      for (const Cut* c : cuts_of[p.id]) cuts.push_back(cut_json(*c));
       jp["cuts"] = std::move(cuts);
     }
     pieces.push_back(std::move(jp));
@@ -192,9 +193,9 @@ std::string fab_report_json(const FabResult& fab) {
     Json comp = Json::array();
     if (std::any_of(fab.machining.issues.begin(), fab.machining.issues.end(), [](const MachiningIssue& i) { return i.kind == "compensated"; }))
       for (const Cut& c : fab.machining.compensated) {
-        Json hs = Json::array();
-        for (const auto& h : c.holes) hs.push_back(ring_json(h));
-        comp.push_back(Json{{"piece", c.piece}, {"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}});
+        Json jc = cut_json(c);
+        jc["piece"] = c.piece;
+        comp.push_back(std::move(jc));
       }
     m["compensated_cuts"] = std::move(comp);
     j["machining"] = std::move(m);

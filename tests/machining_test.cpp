@@ -274,7 +274,9 @@ TEST(Machining, BoxesPyCutSheets) {
         if (i.kind != "unreachable") continue;
         EXPECT_LE(i.width, bit + 0.01) << file << " piece " << i.piece;
         EXPECT_FALSE(i.curves.empty()) << file << " piece " << i.piece;
-        if (bit == 1.0) EXPECT_LE(i.measured, r * (std::sqrt(2.0) - 1) + 0.01) << file << " piece " << i.piece;
+        if (bit == 1.0) {
+          EXPECT_LE(i.measured, r * (std::sqrt(2.0) - 1) + 0.01) << file << " piece " << i.piece;
+        }
         if (bit == kBit && i.width > 2.5) ++wide;
       }
     }

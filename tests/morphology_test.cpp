@@ -113,14 +113,30 @@ TEST(Morphology, DilateAndErodeAgreeWithDistances) {
     for (int k = 0; k < 3000; ++k) {
       const Point p{coord(rng), coord(rng)};
       const double d = set_distance(shape, p), e = depth_in(shape, p);
-      if (d <= r - slack) EXPECT_TRUE(in_set(*dout, p)) << "trial " << trial << " d " << d;
-      if (d > r + tol + slack) EXPECT_FALSE(in_set(*dout, p)) << "trial " << trial << " d " << d;
-      if (d > r + slack) EXPECT_FALSE(in_set(*din, p)) << "trial " << trial << " d " << d;
-      if (d <= r - tol - slack) EXPECT_TRUE(in_set(*din, p)) << "trial " << trial << " d " << d;
-      if (e >= r + slack) EXPECT_TRUE(in_set(*ein, p)) << "trial " << trial << " e " << e;
-      if (e < r - tol - slack) EXPECT_FALSE(in_set(*ein, p)) << "trial " << trial << " e " << e;
-      if (e < r - slack) EXPECT_FALSE(in_set(*eout, p)) << "trial " << trial << " e " << e;
-      if (e >= r + tol + slack) EXPECT_TRUE(in_set(*eout, p)) << "trial " << trial << " e " << e;
+      if (d <= r - slack) {
+        EXPECT_TRUE(in_set(*dout, p)) << "trial " << trial << " d " << d;
+      }
+      if (d > r + tol + slack) {
+        EXPECT_FALSE(in_set(*dout, p)) << "trial " << trial << " d " << d;
+      }
+      if (d > r + slack) {
+        EXPECT_FALSE(in_set(*din, p)) << "trial " << trial << " d " << d;
+      }
+      if (d <= r - tol - slack) {
+        EXPECT_TRUE(in_set(*din, p)) << "trial " << trial << " d " << d;
+      }
+      if (e >= r + slack) {
+        EXPECT_TRUE(in_set(*ein, p)) << "trial " << trial << " e " << e;
+      }
+      if (e < r - tol - slack) {
+        EXPECT_FALSE(in_set(*ein, p)) << "trial " << trial << " e " << e;
+      }
+      if (e < r - slack) {
+        EXPECT_FALSE(in_set(*eout, p)) << "trial " << trial << " e " << e;
+      }
+      if (e >= r + tol + slack) {
+        EXPECT_TRUE(in_set(*eout, p)) << "trial " << trial << " e " << e;
+      }
       ++checked;
     }
   }
