@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace kerf {
 namespace {
@@ -402,9 +403,13 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   MachiningReport rep;
   rep.tool_radius_mm = r;
   rep.arc_tolerance_mm = tol;
-  // Approximation artefacts (strips between the cut and the approximate closing) are at most
-  // 2 tol thick plus a grid step per operation; `band` is comfortably above that.
-  const double band = 2 * tol + 8 * kGridQuantumMm;
+  // The matched disk polygons of the bit and of half the minimum feature (morphology_cycles.h).
+  const detail::MatchedDisks tool_disks(r, tol);
+  std::optional<detail::MatchedDisks> feature_disks;
+  if (options.min_feature_mm > 0) feature_disks.emplace(0.5 * options.min_feature_mm, tol);
+  // Approximation artefacts (strips between the cut and the approximate closing or opening)
+  // are the grow polygon thick plus a grid step per operation; `band` is above that.
+  const double band = std::max(tool_disks.grow_radius, feature_disks ? feature_disks->grow_radius : 0.0) + 8 * kGridQuantumMm;
   // Sampling step along region boundaries: the distance function is 1-Lipschitz, so a maximum
   // between samples exceeds the sampled one by at most step / 2 (deepest points are vertices,
   // sampled exactly, except on ridges between two far walls).
@@ -427,16 +432,21 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     const Cut& cut = cuts[ci];
     const std::vector<Region> C{to_region(cut)};
 
-    // Unreachable material: closing \ cut, where it stands farther than `band` from the cut (the
-    // approximation strips along the cut are thinner). The closing is erode(dilate(C)); the
-    // erosion and the difference share one planar map: the erosion's cycles wind once exactly
-    // on the closing, the reversed cycles of C ⊕ band at least once (negatively) on C ⊕ band.
-    auto D = dilate(C, r, tol, DiskBound::Outside);
+    // Unreachable material: closing \ cut, where it stands out of the strip the approximation
+    // leaves along the cut. The closing is erode(dilate(C)) by the matched pair of disk
+    // polygons; the erosion and the difference share one planar map: the erosion's cycles
+    // wind once exactly on the closing, the reversed cycles of C ⊕ grow at least once
+    // (negatively) on C ⊕ grow, and along reachable boundary the two coincide edge for edge.
+    auto D = [&]() -> Expected<std::vector<Region>> {
+      std::vector<std::vector<Point>> dc;
+      detail::add_dilation_cycles(C, tool_disks.outer, false, dc);
+      return detail::positive_regions(dc);
+    }();
     if (!D) return D.error();
-    const detail::DiskCycles q_in(r, tol, DiskBound::Inside);
+    detail::drop_slivers(*D, false, true);
     std::vector<std::vector<Point>> cycles;
-    detail::add_erosion_cycles(*D, q_in, cycles);
-    detail::add_dilation_cycles(C, detail::DiskCycles(band, tol, DiskBound::Outside), true, cycles);
+    detail::add_erosion_cycles(*D, tool_disks.inner, cycles);
+    detail::add_dilation_cycles(C, tool_disks.grow, true, cycles);
     auto deep = detail::positive_regions(cycles);
     if (!deep) return deep.error();
     // Depth: the distance to the milled area M = (complement of D) ⊕ Q_in, which is the
@@ -465,7 +475,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     }
     if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included
       std::vector<std::vector<Point>> ucycles;
-      detail::add_erosion_cycles(*D, q_in, ucycles);
+      detail::add_erosion_cycles(*D, tool_disks.inner, ucycles);
       detail::add_ring_cycles(C, true, ucycles);
       auto U = detail::positive_regions(ucycles);
       if (!U) return U.error();
@@ -477,11 +487,16 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // "fragile"). The opening is dilate(erode(C)); the dilation and the difference share a map.
     if (options.min_feature_mm > 0) {
       const double rf = 0.5 * options.min_feature_mm;
-      auto E = erode(C, rf, tol, DiskBound::Outside);
+      auto E = [&]() -> Expected<std::vector<Region>> {
+        std::vector<std::vector<Point>> ec;
+        detail::add_erosion_cycles(C, feature_disks->outer, ec);
+        return detail::positive_regions(ec);
+      }();
       if (!E) return E.error();
+      detail::drop_slivers(*E, true, false);
       std::vector<std::vector<Point>> fcycles;
-      detail::add_erosion_cycles(C, detail::DiskCycles(band, tol, DiskBound::Outside), fcycles);
-      detail::add_dilation_cycles(*E, detail::DiskCycles(rf, tol, DiskBound::Inside), true, fcycles);
+      detail::add_erosion_cycles(C, feature_disks->grow, fcycles);
+      detail::add_dilation_cycles(*E, feature_disks->inner, true, fcycles);
       auto thin = detail::positive_regions(fcycles);
       if (!thin) return thin.error();
       const Grid egrid = boundary_grid(*E, std::max(rf, 0.5));
@@ -548,11 +563,15 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   rep.compensated = cuts;
   if (options.compensate && options.fit_mm > 0) {
     const double gap = 2 * options.fit_mm;
+    // The neighbour's compensated cut is milled in turn: its closing adds the grow strip and
+    // fills the shallow concave corners where the removal meets its old boundary, so the
+    // removal reaches a few arc tolerances beyond 2δ (docs/machining.md).
+    const double reach = gap + 4 * tol;
     std::vector<std::vector<Region>> grown_u(cuts.size());
     std::vector<Box> grown_box(cuts.size());
     for (std::size_t a = 0; a < cuts.size(); ++a) {
       if (unreachable[a].empty()) continue;
-      auto g = dilate(unreachable[a], gap, tol, DiskBound::Outside);
+      auto g = dilate(unreachable[a], reach, tol, DiskBound::Outside);
       if (!g) return g.error();
       grown_u[a] = std::move(*g);
       grown_box[a] = bounds_of(grown_u[a]);

@@ -42,10 +42,17 @@ std::vector<Point> convolve(const std::vector<Point>& in, const std::vector<Vec2
   const auto m = static_cast<long long>(q.size());
   std::vector<Vec2> dir(n);
   std::vector<long long> sup(n);
+  // Near a tie (an edge parallel to one of q's, such as the arcs a dilation by q leaves) the
+  // lower vertex, always, so that a dilation's arcs meet the same choice in the erosion that
+  // follows and fan out instead of crossing each other. The window is small enough that the
+  // vertex chosen lies within two grid steps of the extreme one along the edge's normal.
+  const double step = 2 * kPi / static_cast<double>(m), side = length(q[1] - q[0]);
+  const double window = std::min(0.25, 2 * kGridQuantumMm / (step * side));
   for (std::size_t i = 0; i < n; ++i) {
     dir[i] = ring[(i + 1) % n] - ring[i];
     const double phi = std::atan2(-dir[i].x, dir[i].y);  // the right normal (d.y, -d.x)
-    const long long k = std::llround(phi * static_cast<double>(m) / (2 * kPi) - offset);
+    const double x = phi / step - offset;                 // the nearest vertex direction, lower near a tie
+    const long long k = std::abs(x - std::floor(x) - 0.5) < window ? static_cast<long long>(std::floor(x)) : std::llround(x);
     sup[i] = ((k % m) + m) % m;
   }
   std::vector<Point> out;
@@ -90,6 +97,23 @@ Status check_disk(double radius, double tolerance) {
 
 namespace detail {
 
+void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes) {
+  auto perimeter = [](const std::vector<Point>& ring) {
+    double p = 0;
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
+    return p;
+  };
+  auto sliver = [&](const std::vector<Point>& ring) { return 2 * std::abs(ring_area(ring)) < 4 * kGridQuantumMm * perimeter(ring); };
+  if (drop_regions) std::erase_if(regions, [&](const Region& r) { return sliver(r.outer); });
+  if (fill_holes)
+    for (Region& r : regions)
+      std::erase_if(r.holes, [&](const std::vector<Point>& h) {
+        if (!sliver(h)) return false;
+        r.area -= ring_area(h);  // holes are clockwise: their area is negative
+        return true;
+      });
+}
+
 void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out) {
   auto add = [&](const std::vector<Point>& ring) {
     if (reversed) out.emplace_back(ring.rbegin(), ring.rend());
@@ -103,6 +127,79 @@ void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vec
 
 DiskCycles::DiskCycles(double radius, double tolerance, DiskBound bound)
     : q(disk_polygon(radius, tolerance, bound)), offset(bound == DiskBound::Inside ? 0.0 : 0.5), area(polygon_area(q)) {}
+DiskCycles::DiskCycles(std::vector<Vec2> polygon) : q(std::move(polygon)), offset(0), area(polygon_area(q)) {}
+
+namespace {
+// A centrally symmetric m-gon with vertex k at angle 2πk/m and radius `radius`, its vertices
+// rounded to the output grid (half of them mirrored, so rounding keeps the symmetry).
+std::vector<Vec2> grid_polygon(int m, double radius) {
+  std::vector<Vec2> q(m);
+  auto g = [](double v) { return std::round(v / kGridQuantumMm) * kGridQuantumMm; };
+  for (int k = 0; k < m / 2; ++k) {
+    const double a = 2 * kPi * k / m;
+    q[k] = {g(radius * std::cos(a)), g(radius * std::sin(a))};
+    q[k + m / 2] = {-q[k].x, -q[k].y};
+  }
+  return q;
+}
+// For every k, the vertex of q's convex hull extreme in the direction of angle 2πk/m (the
+// first one counter-clockwise among equals).
+std::vector<Vec2> hull_supports(const std::vector<Vec2>& q) {
+  const std::size_t m = q.size();
+  std::vector<Vec2> out(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double a = 2 * kPi * static_cast<double>(k) / static_cast<double>(m);
+    const Vec2 u{std::cos(a), std::sin(a)};
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < m; ++i)
+      if (dot(q[i], u) > dot(q[best], u)) best = i;
+    out[k] = q[best];
+  }
+  return out;
+}
+// Radius of the largest disk about the origin inside the convex polygon.
+double inradius(const std::vector<Vec2>& q) {
+  double d = INFINITY;
+  for (std::size_t i = 0, n = q.size(); i < n; ++i) {
+    const Vec2 e = q[(i + 1) % n] - q[i];
+    if (length(e) > 0) d = std::min(d, cross(e, Vec2{0, 0} - q[i]) / length(e));
+  }
+  return d;
+}
+double circumradius(const std::vector<Vec2>& q) {
+  double d = 0;
+  for (const Vec2& v : q) d = std::max(d, length(v));
+  return d;
+}
+std::vector<Vec2> sum(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  std::vector<Vec2> s(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) s[k] = a[k] + b[k];
+  return s;
+}
+}  // namespace
+
+MatchedDisks::MatchedDisks(double radius, double tolerance) {
+  const int m = disk_vertex_count(radius, tolerance);
+  // Inscribed, shrunk by two grid steps so rounding keeps it inside the disk.
+  std::vector<Vec2> in = grid_polygon(m, radius - 2 * kGridQuantumMm), g, out;
+  // The growth that makes inner + grow contain the disk: a vertex-centred m-gon contains the
+  // disk once its inradius reaches the radius. On the grid a small m-gon turns digital (not
+  // convex), so grow[k] is the point of the rounded polygon's convex hull extreme in the
+  // direction of vertex k: consecutive points may repeat, every edge keeps its normal between
+  // its ends' directions, and the vertexwise sum is the Minkowski sum. Grown further only if
+  // the rounded sum does not verifiably contain the disk (with two grid steps for the tie
+  // window in the convolution).
+  double size = (radius + 4 * kGridQuantumMm) / std::cos(kPi / m) - (radius - 2 * kGridQuantumMm);
+  for (int i = 0; i < 16; ++i, size *= 1.5) {
+    g = hull_supports(grid_polygon(m, size));
+    out = sum(in, g);
+    if (inradius(out) >= radius + 2 * kGridQuantumMm) break;
+  }
+  grow_radius = circumradius(g);
+  inner = DiskCycles(std::move(in));
+  grow = DiskCycles(std::move(g));
+  outer = DiskCycles(std::move(out));
+}
 
 // P ⊕ Q = (outer ⊕ Q) minus, for every hole H, the points whose Q lies inside H. The
 // convolution cycle of the outer ring winds positively exactly on outer ⊕ Q; that of a hole
@@ -176,16 +273,34 @@ Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double r
   return detail::positive_regions(cycles);
 }
 
+// Both by the matched pair: the outer polygon first (containing the disk), the inner one second
+// (inside it), so the closing contains the true closing and the opening lies inside the true
+// opening; the pair shares vertex angles, so the second step cancels the first exactly along
+// the boundary the tool reaches (morphology_cycles.h).
 Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double radius, double tolerance) {
-  auto grown = dilate(regions, radius, tolerance, DiskBound::Outside);
+  if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
+  const detail::MatchedDisks disks(radius, tolerance);
+  std::vector<std::vector<Point>> cycles;
+  detail::add_dilation_cycles(regions, disks.outer, false, cycles);
+  auto grown = detail::positive_regions(cycles);
   if (!grown) return grown.error();
-  return erode(*grown, radius, tolerance, DiskBound::Inside);
+  detail::drop_slivers(*grown, false, true);
+  cycles.clear();
+  detail::add_erosion_cycles(*grown, disks.inner, cycles);
+  return detail::positive_regions(cycles);
 }
 
 Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double radius, double tolerance) {
-  auto shrunk = erode(regions, radius, tolerance, DiskBound::Outside);
+  if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
+  const detail::MatchedDisks disks(radius, tolerance);
+  std::vector<std::vector<Point>> cycles;
+  detail::add_erosion_cycles(regions, disks.outer, cycles);
+  auto shrunk = detail::positive_regions(cycles);
   if (!shrunk) return shrunk.error();
-  return dilate(*shrunk, radius, tolerance, DiskBound::Inside);
+  detail::drop_slivers(*shrunk, true, false);
+  cycles.clear();
+  detail::add_dilation_cycles(*shrunk, disks.inner, false, cycles);
+  return detail::positive_regions(cycles);
 }
 
 Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std::vector<Region>& b) {

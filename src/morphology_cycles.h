@@ -12,10 +12,31 @@ namespace kerf::detail {
 /// The polygon standing in for a disk, with what the cycle builders need.
 struct DiskCycles {
   DiskCycles(double radius, double tolerance, DiskBound bound);
+  explicit DiskCycles(std::vector<Vec2> polygon);  ///< vertex k at angle 2πk/|polygon|
+  DiskCycles() = default;
   std::vector<Vec2> q;  ///< counter-clockwise
-  double offset;        ///< vertex k of q is at angle 2π (k + offset) / |q|
-  double area;
+  double offset = 0;    ///< vertex k of q is at angle 2π (k + offset) / |q|
+  double area = 0;
 };
+
+/// Three polygons on the output grid with the same vertex angles (vertex k at 2πk/m), for
+/// closings and openings whose two steps cancel exactly along the boundary: `inner` lies
+/// inside the disk, `outer = inner + grow` (vertexwise, hence a Minkowski sum) contains it,
+/// and `grow` is the small polygon left over. Translating an edge by outer[k] and back by
+/// inner[k] moves it by grow[k] exactly, so where the boundary is reachable the second map
+/// only sees its own edges again instead of folds around every convex corner.
+struct MatchedDisks {
+  MatchedDisks(double radius, double tolerance);
+  DiskCycles inner, grow, outer;
+  double grow_radius = 0;  ///< circumradius of `grow`: the strip the pair leaves along the boundary
+};
+
+/// Snap rounding can leave slivers thinner than a few grid steps where exactly collinear
+/// cycle edges overlap (twice the area over the perimeter below 4 grid steps). Harmless in a
+/// result, they are not between two steps: the next dilation would blow a sliver up to the
+/// disk's size. Dropping sliver regions (before a dilation) only shrinks the result and filling
+/// sliver holes (before an erosion) only grows it: each is safe on one side.
+void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes);
 
 /// The regions' own rings as cycles (winding 1 inside each region), or reversed (-1).
 void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out);

@@ -250,7 +250,7 @@ TEST(Machining, CompensationKeepsTheGapAfterMilling) {
   ASSERT_FALSE(comp[0].curves.empty());
   EXPECT_EQ(f.art.curves[comp[0].curves[0].curve].id.substr(0, 2), "sq");
   const double after = gap_between(milled(rep.compensated, 1, kR, tol), milled(rep.compensated, 2, kR, tol));
-  EXPECT_GE(after, 2 * fit - 4 * tol);
+  EXPECT_GE(after, 2 * fit);  // the as-milled pair seats with the full 2δ gap
 }
 
 // Boxes.py cut sheets: with a 1 mm bit no slot is unreachable — only corners, each no deeper

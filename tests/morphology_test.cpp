@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <queue>
 #include <random>
 
 namespace kerf {
@@ -153,11 +154,12 @@ TEST(Morphology, SquareDilationAreaAndExactAxisOffsets) {
   ASSERT_TRUE(e);
   ASSERT_EQ(e->size(), 1u);
   EXPECT_NEAR((*e)[0].area, 64, 1e-9);  // axis-parallel edges move by exactly r
-  // A convex shape is its own closing; the closing errs outward by at most 2 tol.
+  // A convex shape is its own closing; the closing errs outward, by at most 2 tol.
   auto c = closing(sq, 1, 1e-4);
   ASSERT_TRUE(c);
   ASSERT_EQ(c->size(), 1u);
-  EXPECT_NEAR((*c)[0].area, 100, 1e-6);
+  EXPECT_GE((*c)[0].area, 100 - 1e-9);
+  EXPECT_LE((*c)[0].area, 100 + 40 * 2e-4 + kPi * 4e-8);
   // Erosion by more than half the width empties it.
   auto gone = erode(sq, 5.01, 1e-3, DiskBound::Inside);
   ASSERT_TRUE(gone);
@@ -175,7 +177,8 @@ TEST(Morphology, SmallHolesFillAndSmallRegionsVanish) {
   ASSERT_TRUE(c);
   ASSERT_EQ(c->size(), 1u);
   EXPECT_TRUE((*c)[0].holes.empty());
-  EXPECT_NEAR((*c)[0].area, 100, 1e-6);
+  EXPECT_GE((*c)[0].area, 100 - 1e-9);
+  EXPECT_LE((*c)[0].area, 100 + 40 * 2e-3 + kPi * 4e-6);
   // A region the disk swallows whole has an empty erosion.
   const std::vector<Region> dot{region_of(on_grid({{0, 0}, {1, 0}, {1, 1}, {0, 1}}))};
   auto e = erode(dot, 2, 1e-3, DiskBound::Outside);
@@ -206,6 +209,77 @@ TEST(Morphology, ClosingContainsAndOpeningIsContained) {
     ASSERT_TRUE(ab && both);
     EXPECT_NEAR(total_area(*ab) + total_area(*both), total_area(*c), 1e-6);
   }
+}
+
+// The best disk of radius r about x: max over centres c of min(clearance(c) - r, r - |c - x|),
+// by branch and bound (both terms are 1-Lipschitz in c), to `precision`. For the closing the
+// clearance is the distance to the shape (a disk there is free and covers x: x is milled);
+// for the opening it is the depth inside (a disk there lies inside and covers x).
+template <class F>
+double best_disk(Point x, double r, double precision, F&& clearance) {
+  struct Cell {
+    Point c;
+    double h, v, bound;
+  };
+  auto make = [&](Point c, double h) {
+    const double v = std::min(clearance(c) - r, r - distance(c, x));
+    return Cell{c, h, v, v + h * 1.4142135623730951};
+  };
+  auto less = [](const Cell& a, const Cell& b) { return a.bound < b.bound; };
+  std::priority_queue<Cell, std::vector<Cell>, decltype(less)> todo(less);
+  todo.push(make(x, r));
+  double best = -INFINITY;
+  for (int budget = 200000; !todo.empty() && budget > 0; --budget) {
+    const Cell c = todo.top();
+    todo.pop();
+    best = std::max(best, c.v);
+    if (c.bound - best <= precision) break;
+    for (int dx = -1; dx <= 1; dx += 2)
+      for (int dy = -1; dy <= 1; dy += 2) todo.push(make({c.c.x + dx * c.h / 2, c.c.y + dy * c.h / 2}, c.h / 2));
+  }
+  return best;
+}
+
+// The closing and opening measured against the round tool itself, point by point: a point the
+// closing leaves out is milled by some free disk of radius r (the closing contains the true
+// closing), and a point it keeps is milled by no disk that clears the shape by more than 2 tol;
+// dually for the opening. 6 shapes x 400 points, both operations.
+TEST(Morphology, ClosingAndOpeningAgreeWithTheRoundTool) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> coord(-13, 13);
+  const double r = 1.5, tol = 0.01, slack = 1e-4;
+  int outside = 0, inside = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const auto shape = random_shape(rng, trial % 2 == 1);
+    auto c = closing(shape, r, tol);
+    auto o = opening(shape, r, tol);
+    ASSERT_TRUE(c && o);
+    for (int k = 0; k < 400; ++k) {
+      const Point p{coord(rng), coord(rng)};
+      const double d = set_distance(shape, p);
+      if (d > 0 && d < r) {  // outside the shape, within reach of the closing
+        const double b = best_disk(p, r, 1e-5, [&](Point q) { return set_distance(shape, q); });
+        if (in_set(*c, p)) {
+          EXPECT_LE(b, 2 * tol + slack) << "trial " << trial;
+        } else {
+          EXPECT_GE(b, -slack) << "trial " << trial;
+        }
+        ++outside;
+      }
+      const double e = depth_in(shape, p);
+      if (e > 0 && e < r) {  // inside, where the opening can differ
+        const double b = best_disk(p, r, 1e-5, [&](Point q) { return depth_in(shape, q); });
+        if (in_set(*o, p)) {
+          EXPECT_GE(b, -slack) << "trial " << trial;
+        } else {
+          EXPECT_LE(b, 2 * tol + slack) << "trial " << trial;
+        }
+        ++inside;
+      }
+    }
+  }
+  EXPECT_GT(outside, 100);
+  EXPECT_GT(inside, 100);
 }
 
 TEST(Morphology, LargestInscribedCircle) {
