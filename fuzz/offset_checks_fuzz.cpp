@@ -91,16 +91,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& h : c.holes) len += perimeter(h);
     const double slack = 4 * q * len + 1e-12;
     KERF_FUZZ_CHECK(total_area(*missing) <= slack);
-    if (!(total_area(*extra) <= slack)) {
-      fprintf(stderr, "extra %g slack %g regions %zu bit %g\n", total_area(*extra), slack, extra->size(), bit);
-      FILE* f = fopen("/tmp/exp/bad.txt", "w");
-      fprintf(f, "%zu\n", c.outer.size());
-      for (auto& p : c.outer) fprintf(f, "%.17g %.17g\n", p.x, p.y);
-      fprintf(f, "%zu\n", c.holes.size());
-      for (auto& h : c.holes) { fprintf(f, "%zu\n", h.size()); for (auto& p : h) fprintf(f, "%.17g %.17g\n", p.x, p.y); }
-      fclose(f);
-      for (auto& e : *extra) { kerf::Box b; for (auto& p : e.outer) b.add(p); fprintf(stderr, " extra box %g,%g %g,%g\n", b.min_x, b.min_y, b.max_x, b.max_y); }
-    }
     KERF_FUZZ_CHECK(total_area(*extra) <= slack);
   }
   kerf::CheckOptions co;
