@@ -68,17 +68,17 @@ Grid boundary_grid(const std::vector<Region>& rs, double cell) {
 // Distance from p to the nearest segment of the grid, searching outwards; INFINITY when empty.
 double nearest_distance(const Grid& g, Point p, double start, const BSeg** which = nullptr) {
   if (g.segs().empty()) return INFINITY;
-  double best = INFINITY;
+  double best2 = INFINITY;  // squared: one square root per query, not per segment
   for (double r = start;; r *= 2) {
     g.near(p, p, r, [&](std::uint32_t k) {
       const BSeg& s = g.segs()[k];
-      const double d = distance_to_segment(p, s.a, s.b);
-      if (d < best) {
-        best = d;
+      const double d2 = squared_distance_to_segment(p, s.a, s.b);
+      if (d2 < best2) {
+        best2 = d2;
         if (which) *which = &s;
       }
     });
-    if (best <= r || r > 1e7) return best;
+    if (best2 <= r * r || r > 1e7) return std::sqrt(best2);
   }
 }
 
@@ -101,27 +101,41 @@ class Attributor {
 
   /// The art curve stretches along the piece boundary nearest to the points.
   std::vector<CurveSpan> spans(const std::vector<Point>& pts) {
+    // Each point goes to its nearest boundary edge; along a run the position (edge index plus
+    // the fraction along the edge) orders the curve parameter, so only the first and last point
+    // per run need the exact parameter on the curve.
+    struct Ends {
+      double lo = INFINITY, hi = -INFINITY;
+      Point at_lo, at_hi;
+    };
+    std::map<std::size_t, Ends> ends;
+    for (const Point& p : pts) {
+      const BSeg* s = nullptr;
+      if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) continue;
+      const std::vector<Point>& ring = s->ring == 0 ? piece_.outer : piece_.holes[s->ring - 1];
+      const auto n = static_cast<std::uint32_t>(ring.size());
+      for (std::size_t r = 0; r < piece_.runs.size(); ++r) {
+        const Run& run = piece_.runs[r];
+        const std::uint32_t k = (s->index + n - run.first_vertex) % n;
+        if (run.ring != s->ring || run.vertex_count < 2 || k >= run.vertex_count - 1) continue;
+        const Vec2 d = s->b - s->a;
+        const double len2 = dot(d, d);
+        const double pos = k + (len2 > 0 ? std::clamp(dot(p - s->a, d) / len2, 0.0, 1.0) : 0.0);
+        Ends& e = ends[r];
+        if (pos < e.lo) e.lo = pos, e.at_lo = p;
+        if (pos > e.hi) e.hi = pos, e.at_hi = p;
+        break;
+      }
+    }
     acc_.clear();
-    for (const Point& p : pts) add(p);
+    for (const auto& [r, e] : ends) {
+      const double a = parameter(piece_.runs[r], e.at_lo), b = parameter(piece_.runs[r], e.at_hi);
+      acc_[r] = {std::min(a, b), std::max(a, b)};
+    }
     return merged();
   }
 
  private:
-  // Records the art parameter of the piece boundary point nearest to p.
-  void add(Point p) {
-    const BSeg* s = nullptr;
-    if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) return;
-    const std::vector<Point>& ring = s->ring == 0 ? piece_.outer : piece_.holes[s->ring - 1];
-    const auto n = static_cast<std::uint32_t>(ring.size());
-    for (std::size_t r = 0; r < piece_.runs.size(); ++r) {
-      const Run& run = piece_.runs[r];
-      if (run.ring != s->ring || run.vertex_count < 2 || (s->index + n - run.first_vertex) % n >= run.vertex_count - 1) continue;
-      const double t = parameter(run, p);
-      auto [it, fresh] = acc_.try_emplace(r, std::pair{t, t});
-      if (!fresh) it->second = {std::min(it->second.first, t), std::max(it->second.second, t)};
-      return;
-    }
-  }
   // The recorded stretches, merged per curve (closed curves may wrap through their start).
   std::vector<CurveSpan> merged() const {
     std::map<std::uint32_t, std::vector<std::pair<double, double>>> per;

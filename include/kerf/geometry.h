@@ -54,6 +54,15 @@ constexpr Point midpoint(Point a, Point b) { return {0.5 * (a.x + b.x), 0.5 * (a
 /// True when both coordinates are finite.
 inline bool is_finite(Point p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
+/// Squared distance from `q` to the closed segment `a`–`b`, for nearest searches.
+inline double squared_distance_to_segment(Point q, Point a, Point b) {
+  const Vec2 d = b - a;
+  const double len2 = dot(d, d);
+  const double t = len2 > 0 ? std::clamp(dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
+  const Vec2 e = q - (a + t * d);
+  return dot(e, e);
+}
+
 /// Distance from `q` to the closed segment `a`–`b` (a point when a == b).
 inline double distance_to_segment(Point q, Point a, Point b) {
   const Vec2 d = b - a;
