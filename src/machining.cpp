@@ -468,6 +468,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     const Grid dgrid = boundary_grid(*D, std::max(r, 0.5));
     for (const Region& d : *deep) {
       const Box db = grown(bounds_of(d), 8 * band);
+      // Every point considered below lies in db, and the depth is 1-Lipschitz: one distance
+      // from db's centre bounds them all, which settles the many shallow strips at once.
+      const Point mid{0.5 * (db.min_x + db.max_x), 0.5 * (db.min_y + db.max_y)};
+      if (nearest_distance(dgrid, mid, 2 * r) - r + 0.5 * std::hypot(db.width(), db.height()) <= options.max_deviation_mm) continue;
       double depth = 0;
       Point where = d.outer.front();
       std::vector<Point> blame;

@@ -97,21 +97,48 @@ Status check_disk(double radius, double tolerance) {
 
 namespace detail {
 
+namespace {
+// Removes the tips of spikes narrower than `width`: a vertex where the ring turns back on
+// itself and the next (previous) vertex lies within `width` of the edge that came in (goes
+// out). Such a spike encloses almost no area, but a dilation would grow it to the disk's size.
+void cut_spikes(std::vector<Point>& ring, double width) {
+  for (bool again = true; again && ring.size() > 3;) {
+    again = false;
+    for (std::size_t i = 0; i < ring.size() && ring.size() > 3;) {
+      const std::size_t n = ring.size();
+      const Point a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
+      const bool back = dot(b - a, c - b) < 0;
+      if (back && (distance_to_segment(c, a, b) < width || distance_to_segment(a, b, c) < width)) {
+        ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
+        again = true;
+      } else {
+        ++i;
+      }
+    }
+  }
+}
+}  // namespace
+
 void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes) {
   auto perimeter = [](const std::vector<Point>& ring) {
     double p = 0;
     for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
     return p;
   };
-  auto sliver = [&](const std::vector<Point>& ring) { return 2 * std::abs(ring_area(ring)) < 4 * kGridQuantumMm * perimeter(ring); };
+  const double width = 4 * kGridQuantumMm;
+  auto sliver = [&](const std::vector<Point>& ring) { return 2 * std::abs(ring_area(ring)) < width * perimeter(ring); };
+  for (Region& r : regions) {
+    cut_spikes(r.outer, width);
+    for (auto& h : r.holes) cut_spikes(h, width);
+  }
   if (drop_regions) std::erase_if(regions, [&](const Region& r) { return sliver(r.outer); });
   if (fill_holes)
     for (Region& r : regions)
-      std::erase_if(r.holes, [&](const std::vector<Point>& h) {
-        if (!sliver(h)) return false;
-        r.area -= ring_area(h);  // holes are clockwise: their area is negative
-        return true;
-      });
+      std::erase_if(r.holes, [&](const std::vector<Point>& h) { return sliver(h); });
+  for (Region& r : regions) {  // the areas after the cuts
+    r.area = ring_area(r.outer);
+    for (const auto& h : r.holes) r.area += ring_area(h);
+  }
 }
 
 void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out) {
