@@ -114,7 +114,7 @@ case "${1:-example}" in
   peers)
     ensure_packages
     build
-    cmake -DBENCH=build/bench/planar_map_bench -DOUT=docs/benchmarks.md -P bench/peers.cmake
+    cmake -DBENCH=build/bench/planar_map_bench -DBEZIER=build/bench/bezier_peer_bench -DOUT=docs/benchmarks.md -P bench/peers.cmake
     ;;
   *)
     echo "usage: $0 [example|test|build|bench|peers]" >&2

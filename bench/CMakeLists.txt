@@ -30,6 +30,18 @@ if(KERF_BUILD_TESTS)
   add_test(NAME bench.planar_map.smoke COMMAND planar_map_bench --benchmark_min_time=0.01 --benchmark_filter=Synthetic/10000)
 endif()
 
+# The exact Bézier arrangement peer (CGAL's Arr_Bezier_curve_traits_2, CORE numbers): its own
+# executable, so the slow CGAL instantiation stays out of the others.
+if(CGAL_FOUND)
+  add_executable(bezier_peer_bench bezier_peer_bench.cpp)
+  target_link_libraries(bezier_peer_bench PRIVATE kerf::kerf benchmark::benchmark CGAL::CGAL)
+  target_compile_definitions(bezier_peer_bench PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")
+  if(KERF_BUILD_TESTS)
+    add_test(NAME bench.bezier_peer.smoke COMMAND bezier_peer_bench "--benchmark_filter=Curves/10(/|$)")
+    set_tests_properties(bench.bezier_peer.smoke PROPERTIES ENVIRONMENT KERF_BEZIER_CAP_S=20)
+  endif()
+endif()
+
 add_executable(stages_bench stages_bench.cpp)
 target_link_libraries(stages_bench PRIVATE kerf::kerf benchmark::benchmark)
 target_compile_definitions(stages_bench PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")
