@@ -345,13 +345,13 @@ Expected<std::vector<Region>> intersection(const std::vector<Region>& a, const s
 }
 
 double distance_to_boundary(const Region& region, Point p) {
-  double d = INFINITY;
+  double d2 = INFINITY;  // squared: one square root, not one per edge
   auto ring_distance = [&](const std::vector<Point>& ring) {
-    for (std::size_t i = 0, n = ring.size(); i < n; ++i) d = std::min(d, distance_to_segment(p, ring[i], ring[(i + 1) % n]));
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) d2 = std::min(d2, squared_distance_to_segment(p, ring[i], ring[(i + 1) % n]));
   };
   ring_distance(region.outer);
   for (const auto& h : region.holes) ring_distance(h);
-  return d;
+  return std::sqrt(d2);
 }
 
 namespace {

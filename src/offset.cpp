@@ -168,10 +168,14 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
       continue;
     }
     const Piece& pc = *it->second;
-    // Inside the piece: the vertex is inside the outer ring and outside every hole.
-    bool inside = detail::inside_ring(pc.outer, s.a);
-    for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, s.a);
-    if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
+    // Inside the piece: the ring's first vertex is inside the outer ring and outside every hole.
+    // One vertex per ring suffices: a ring with a vertex outside crosses or touches the piece's
+    // boundary, which the distance check below reports as outside too (distance 0).
+    if (s.index == 0) {
+      bool inside = detail::inside_ring(pc.outer, s.a);
+      for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, s.a);
+      if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
+    }
     // Distance to its own piece's boundary (only segments within 2 delta can be too close).
     double dmin = INFINITY;
     pidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
@@ -179,6 +183,7 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
       if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
     });
     if (dmin < rep.min_boundary_distance) rep.min_boundary_distance = dmin;
+    if (dmin == 0) issue("outside-piece", "error", pc.id, s.a, 0, 0);
     if (dmin < delta - slack) issue("too-close", "error", pc.id, s.a, dmin, delta);
     // Other cuts: at least 2 delta away, never crossing; own ring: simple.
     cidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
