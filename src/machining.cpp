@@ -375,6 +375,52 @@ Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
   return fit;
 }
 
+// A straight split of an oversize cut into two sides that each fit W x H: lines in 32
+// directions, 31 offsets each across the cut's extent; each side is judged by the convex hull
+// of its vertices and the line's crossings (the hull of a polygon cut by a half-plane), the
+// cut length is the part of the line inside the cut (crossings paired by parity). The shortest
+// line whose sides both fit wins; returns its first and last crossing, or nothing.
+std::vector<Point> suggest_split(const Region& cut, double W, double H) {
+  std::vector<const std::vector<Point>*> rings{&cut.outer};
+  for (const auto& h : cut.holes) rings.push_back(&h);
+  Box b = bounds_of(cut);
+  const Point c{0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
+  double best = INFINITY;
+  std::vector<Point> out;
+  const int dirs = 32, offsets = 31;
+  for (int i = 0; i < dirs; ++i) {
+    const double th = kPi * i / dirs;
+    const Vec2 n{std::cos(th), std::sin(th)}, u{-n.y, n.x};  // line: dot(p - c, n) = s
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Point& p : cut.outer) lo = std::min(lo, dot(p - c, n)), hi = std::max(hi, dot(p - c, n));
+    for (int k = 1; k <= offsets; ++k) {
+      const double sv = lo + (hi - lo) * k / (offsets + 1);
+      std::vector<Point> left, right;
+      std::vector<double> along;
+      for (const auto* ring : rings)
+        for (std::size_t e = 0, m = ring->size(); e < m; ++e) {
+          const Point p = (*ring)[e], q = (*ring)[(e + 1) % m];
+          const double dp = dot(p - c, n) - sv, dq = dot(q - c, n) - sv;
+          (dp < 0 ? left : right).push_back(p);
+          if ((dp < 0) != (dq < 0)) {
+            const Point x = lerp(p, q, dp / (dp - dq));
+            left.push_back(x), right.push_back(x);
+            along.push_back(dot(x - c, u));
+          }
+        }
+      if (along.size() < 2 || left.size() < 3 || right.size() < 3) continue;
+      std::sort(along.begin(), along.end());
+      double len = 0;
+      for (std::size_t j = 0; j + 1 < along.size(); j += 2) len += along[j + 1] - along[j];
+      if (!(len < best) || !fits_stock(convex_hull(left), W, H).fits || !fits_stock(convex_hull(right), W, H).fits) continue;
+      best = len;
+      const Point base = c + sv * n;
+      out = {base + along.front() * u, base + along.back() * u};
+    }
+  }
+  return out;
+}
+
 MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t piece, Point at, double measured, double limit) {
   MachiningIssue is;
   is.kind = kind, is.severity = severity, is.piece = piece, is.at = at, is.measured = measured, is.limit = limit;
@@ -544,6 +590,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         MachiningIssue is = make_issue("oversize", "error", cut.piece, region_anchor(C[0]), f.best_scale, 1.0);
         is.curves = attribute(cut.piece, cut.outer);
         is.region = C;
+        is.split = suggest_split(C[0], stock.width_mm, stock.height_mm);
         rep.issues.push_back(std::move(is));
       }
     }

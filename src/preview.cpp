@@ -201,6 +201,12 @@ std::string fab_svg(const FabResult& fab, bool curves) {
       if (!d.empty())
         o += "<path " + attrs + " fill=\"" + (is.kind == "concave-curvature" ? std::string("none") : colour) + "\" fill-opacity=\"0.5\" stroke=\"" +
              colour + "\" d=\"" + d + "\"/>\n";
+      if (is.split.size() == 2) {  // the suggested split of an oversize piece, dashed
+        std::string sd;
+        append_points_d(sd, is.split, false);
+        o += "<path " + attrs + " data-split=\"true\" fill=\"none\" stroke=\"#1f4fd1\" stroke-dasharray=\"" + detail::number(12 * line) +
+             "\" stroke-width=\"" + detail::number(4 * line) + "\" d=\"" + sd + "\"/>\n";
+      }
       o += "<circle " + attrs + " fill=\"none\" stroke=\"" + colour + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
            detail::number(is.at.y) + "\" r=\"" + detail::number(8 * line) + "\"/>\n";
     }

@@ -173,6 +173,11 @@ std::string fab_report_json(const FabResult& fab) {
     Json ji{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
             {"measured", is.measured}, {"limit", is.limit}};
     if (is.kind == "unreachable" || is.kind == "fragile") ji["width"] = is.width;
+    if (is.kind == "oversize") {
+      Json split = Json::array();
+      for (const Point& p : is.split) split.push_back(point_json(p));
+      ji["split"] = std::move(split);  // [] when no single straight split makes both sides fit
+    }
     if (!is.curves.empty()) {  // the first (most) responsible curve inline, all of them in "curves"
       ji["curve"] = art.curves[is.curves[0].curve].id;
       ji["t0"] = is.curves[0].t0;

@@ -164,6 +164,21 @@ TEST(Machining, StockFitTriesEveryRotation) {
   EXPECT_GT(o[0].measured, 1.0);
   EXPECT_NEAR(o[0].measured, 100.0 / 80, 0.01);  // best: unrotated, 100/80 along the length
   ASSERT_FALSE(o[0].curves.empty());
+  // The suggested split: a line across the 50 mm side (the shortest cut), both sides within the
+  // 80 mm sheet — its x between 20 and 80 — running from one long edge to the other.
+  ASSERT_EQ(o[0].split.size(), 2u);
+  EXPECT_NEAR(distance(o[0].split[0], o[0].split[1]), 50, 1.0);
+  for (const Point& p : o[0].split) {
+    EXPECT_GE(p.x, 20 - 1e-6);
+    EXPECT_LE(p.x, 80 + 1e-6);
+  }
+  EXPECT_NEAR(std::min(o[0].split[0].y, o[0].split[1].y), 0, 1e-6);
+  EXPECT_NEAR(std::max(o[0].split[0].y, o[0].split[1].y), 50, 1e-6);
+  // No single straight cut can make a 200 x 200 piece fit: no split is suggested.
+  const auto huge = check(fab(R"~(<rect x="0" y="0" width="200" height="200"/>)~", 0, 300), kBit, {}, stock);
+  const auto oh = of_kind(huge, "oversize");
+  ASSERT_EQ(oh.size(), 1u);
+  EXPECT_TRUE(oh[0].split.empty());
   // Undersize against a handling minimum.
   CheckOptions co;
   co.min_area_mm2 = 10;

@@ -68,6 +68,10 @@ struct MachiningIssue {
   double width = 0;       ///< unreachable and fragile: width of the region (2 × inscribed radius)
   std::vector<CurveSpan> curves;  ///< the art curves responsible
   std::vector<Region> region;     ///< the affected area on the piece, for display
+  /// oversize: a suggested straight split, the line's first and last point on the cut, such
+  /// that both sides fit the stock (the shortest such cut among those tried); empty when no
+  /// single straight split makes both sides fit (docs/machining.md).
+  std::vector<Point> split;
 };
 
 /// What `check_machinability` found.
