@@ -5,7 +5,8 @@
 // way kerf fab builds its map). CGAL runs in a child process under a time cap (seconds in
 // KERF_BEZIER_CAP_S, default 60): a case that exceeds it, crashes or throws counts as a failure
 // instead of hanging the run (CGAL issue 9176 reports crashes on ordinary curves).
-// Counters: faces = bounded faces found; failed = 1 on time-out (timeout = 1) or crash.
+// Counters: faces = bounded faces found; failed = 1 on time-out (timeout = 1) or crash (an
+// exception: exception = 1, its message on stderr; or a signal: its number in signal).
 
 #include <kerf/flatten.h>
 #include <kerf/planar_map.h>
@@ -85,6 +86,8 @@ void BM_KerfCurves(benchmark::State& st) {
 
 struct ChildResult {
   bool timeout = false, crash = false;
+  bool exception = false;  // the child threw (a precondition or assertion of CGAL's, say)
+  int signal = 0;          // the signal that ended the child, if one did
   double seconds = 0;
   long faces = -1;
 };
@@ -114,7 +117,11 @@ ChildResult run_cgal_child(const kerf::Art& art, double cap) {
       const int n = std::snprintf(buf, sizeof buf, "%ld %.9f\n", static_cast<long>(arr.number_of_faces()) - 1, secs);
       if (write(fd[1], buf, static_cast<std::size_t>(n)) != n) _exit(3);
       _exit(0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "CGAL Bézier arrangement threw: %s\n", e.what());
+      _exit(2);
     } catch (...) {
+      std::fprintf(stderr, "CGAL Bézier arrangement threw a non-standard exception\n");
       _exit(2);
     }
   }
@@ -132,7 +139,11 @@ ChildResult run_cgal_child(const kerf::Art& art, double cap) {
   }
   int status = 0;
   waitpid(pid, &status, 0);
-  if (!res.timeout && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) res.crash = true;
+  if (!res.timeout && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+    res.crash = true;
+    res.exception = WIFEXITED(status) && WEXITSTATUS(status) == 2;
+    res.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  }
   close(fd[0]);
   return res;
 }
@@ -149,6 +160,8 @@ void BM_CgalBezierCurves(benchmark::State& st) {
   st.counters["faces"] = static_cast<double>(res.faces);
   st.counters["failed"] = res.timeout || res.crash ? 1 : 0;
   st.counters["timeout"] = res.timeout ? 1 : 0;
+  st.counters["exception"] = res.exception ? 1 : 0;
+  st.counters["signal"] = res.signal;
   st.counters["curves"] = static_cast<double>(art.segment_count());
 }
 
