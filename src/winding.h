@@ -10,10 +10,6 @@
 
 namespace kerf::detail {
 
-/// The set of points whose winding number with respect to `rings` (closed chains, the first
-/// point not repeated; any orientation, self-crossings allowed) is at least `min_winding` (>= 1), as regions on the
-/// grid. Exact: the winding number of every face of the planar map of the chains is counted from
-/// the direction in which each chain passes each edge.
 /// Crossing-number test: true when `p` lies inside the closed ring (its first point not
 /// repeated); points on the ring may come out either way.
 inline bool inside_ring(const std::vector<Point>& ring, Point p) {
@@ -25,6 +21,10 @@ inline bool inside_ring(const std::vector<Point>& ring, Point p) {
   return in;
 }
 
+/// The set of points whose winding number with respect to `rings` (closed chains, the first
+/// point not repeated; any orientation, self-crossings allowed) is at least `min_winding` (>= 1), as regions on the
+/// grid. Exact: the winding number of every face of the planar map of the chains is counted from
+/// the direction in which each chain passes each edge.
 Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Point>>& rings, int min_winding = 1);
 
 }  // namespace kerf::detail
