@@ -86,8 +86,8 @@ double seg_seg_distance(Point a, Point b, Point c, Point d) {
   auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
   const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
   if (((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0) return 0;
-  return std::min({distance_to_segment(a, c, d), distance_to_segment(b, c, d), distance_to_segment(c, a, b),
-                   distance_to_segment(d, a, b)});
+  return std::sqrt(std::min({squared_distance_to_segment(a, c, d), squared_distance_to_segment(b, c, d),
+                             squared_distance_to_segment(c, a, b), squared_distance_to_segment(d, a, b)}));
 }
 
 using SegIndex = detail::SegmentGrid<Seg>;
