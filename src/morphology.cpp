@@ -46,7 +46,9 @@ std::vector<Point> convolve(const std::vector<Point>& in, const std::vector<Vec2
   // lower vertex, always, so that a dilation's arcs meet the same choice in the erosion that
   // follows and fan out instead of crossing each other. The window is small enough that the
   // vertex chosen lies within two grid steps of the extreme one along the edge's normal.
-  const double step = 2 * kPi / static_cast<double>(m), side = length(q[1] - q[0]);
+  double side = 0;  // the longest edge (a grid-rounded small polygon may repeat vertices)
+  for (long long k = 0; k < m; ++k) side = std::max(side, length(q[(k + 1) % m] - q[k]));
+  const double step = 2 * kPi / static_cast<double>(m);
   const double window = std::min(0.25, 2 * kGridQuantumMm / (step * side));
   for (std::size_t i = 0; i < n; ++i) {
     dir[i] = ring[(i + 1) % n] - ring[i];
