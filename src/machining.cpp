@@ -337,7 +337,7 @@ struct Fit {
 Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
   Box b;
   for (const Point& p : hull) b.add(p);
-  const Point c{0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
+  const Point c = b.centre();
   double rho = 0;
   for (const Point& p : hull) rho = std::max(rho, distance(p, c));
   Fit fit;
@@ -383,8 +383,7 @@ Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
 std::vector<Point> suggest_split(const Region& cut, double W, double H) {
   std::vector<const std::vector<Point>*> rings{&cut.outer};
   for (const auto& h : cut.holes) rings.push_back(&h);
-  Box b = bounds_of(cut);
-  const Point c{0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
+  const Point c = bounds_of(cut).centre();
   double best = INFINITY;
   std::vector<Point> out;
   const int dirs = 32, offsets = 31;
@@ -425,11 +424,6 @@ MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t 
   MachiningIssue is;
   is.kind = kind, is.severity = severity, is.piece = piece, is.at = at, is.measured = measured, is.limit = limit;
   return is;
-}
-
-Point region_anchor(const Region& r) {
-  Box b = bounds_of(r);
-  return {0.5 * (b.min_x + b.max_x), 0.5 * (b.min_y + b.max_y)};
 }
 
 }  // namespace
@@ -497,13 +491,8 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // polygons; the erosion and the difference share one planar map: the erosion's cycles
     // wind once exactly on the closing, the reversed cycles of C ⊕ grow at least once
     // (negatively) on C ⊕ grow, and along reachable boundary the two coincide edge for edge.
-    auto D = [&]() -> Expected<std::vector<Region>> {
-      std::vector<std::vector<Point>> dc;
-      detail::add_dilation_cycles(C, tool_disks.outer, false, dc);
-      return detail::positive_regions(dc);
-    }();
+    auto D = detail::closing_first_step(C, tool_disks);
     if (!D) return D.error();
-    detail::drop_slivers(*D, false, true);
     std::vector<std::vector<Point>> cycles;
     detail::add_erosion_cycles(*D, tool_disks.inner, cycles);
     detail::add_dilation_cycles(C, tool_disks.grow, true, cycles);
@@ -516,8 +505,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       const Box db = grown(bounds_of(d), 8 * band);
       // Every point considered below lies in db, and the depth is 1-Lipschitz: one distance
       // from db's centre bounds them all, which settles the many shallow strips at once.
-      const Point mid{0.5 * (db.min_x + db.max_x), 0.5 * (db.min_y + db.max_y)};
-      if (nearest_distance(dgrid, mid, 2 * r) - r + 0.5 * std::hypot(db.width(), db.height()) <= options.max_deviation_mm) continue;
+      if (nearest_distance(dgrid, db.centre(), 2 * r) - r + 0.5 * std::hypot(db.width(), db.height()) <= options.max_deviation_mm) continue;
       double depth = 0;
       Point where = d.outer.front();
       std::vector<Point> blame;
@@ -551,13 +539,8 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // "fragile"). The opening is dilate(erode(C)); the dilation and the difference share a map.
     if (options.min_feature_mm > 0) {
       const double rf = 0.5 * options.min_feature_mm;
-      auto E = [&]() -> Expected<std::vector<Region>> {
-        std::vector<std::vector<Point>> ec;
-        detail::add_erosion_cycles(C, feature_disks->outer, ec);
-        return detail::positive_regions(ec);
-      }();
+      auto E = detail::opening_first_step(C, *feature_disks);
       if (!E) return E.error();
-      detail::drop_slivers(*E, true, false);
       std::vector<std::vector<Point>> fcycles;
       detail::add_erosion_cycles(C, feature_disks->grow, fcycles);
       detail::add_dilation_cycles(*E, feature_disks->inner, true, fcycles);
@@ -587,7 +570,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     if (stock.width_mm > 0 && stock.height_mm > 0 && cut.outer.size() >= 3) {
       const Fit f = fits_stock(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
       if (!f.fits) {
-        MachiningIssue is = make_issue("oversize", "error", cut.piece, region_anchor(C[0]), f.best_scale, 1.0);
+        MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.best_scale, 1.0);
         is.curves = attribute(cut.piece, cut.outer);
         is.region = C;
         is.split = suggest_split(C[0], stock.width_mm, stock.height_mm);
@@ -595,7 +578,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
     }
     if (options.min_area_mm2 > 0 && cut.area < options.min_area_mm2) {
-      MachiningIssue is = make_issue("undersize", "warning", cut.piece, region_anchor(C[0]), cut.area, options.min_area_mm2);
+      MachiningIssue is = make_issue("undersize", "warning", cut.piece, bounds_of(C[0]).centre(), cut.area, options.min_area_mm2);
       is.curves = attribute(cut.piece, cut.outer);
       is.region = C;
       rep.issues.push_back(std::move(is));

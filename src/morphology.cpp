@@ -119,8 +119,16 @@ void cut_spikes(std::vector<Point>& ring, double width) {
     }
   }
 }
-}  // namespace
 
+// Snap rounding can leave slivers thinner than a few grid steps where nearly parallel cycle
+// edges meet (a convolution folds an edge back along a parallel edge of the disk polygon):
+// whole regions or holes (twice the area over the perimeter below 4 grid steps), and spikes or
+// cracks on a ring (a vertex where the ring turns back within 4 grid steps of itself). Harmless
+// in a result, they are not between two steps: the next dilation would blow a spike or sliver
+// up to the disk's size, the next erosion would bite the disk out around a crack or sliver
+// hole. Cutting spikes and cracks, dropping sliver regions (before a dilation) and filling
+// sliver holes (before an erosion) each move the set by less than the grid on the safe side
+// or not at all for the step that follows.
 void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes) {
   auto perimeter = [](const std::vector<Point>& ring) {
     double p = 0;
@@ -141,6 +149,23 @@ void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_hol
     r.area = ring_area(r.outer);
     for (const auto& h : r.holes) r.area += ring_area(h);
   }
+}
+}  // namespace
+
+Expected<std::vector<Region>> closing_first_step(const std::vector<Region>& regions, const MatchedDisks& disks) {
+  std::vector<std::vector<Point>> cycles;
+  add_dilation_cycles(regions, disks.outer, false, cycles);
+  auto grown = positive_regions(cycles);
+  if (grown) drop_slivers(*grown, false, true);
+  return grown;
+}
+
+Expected<std::vector<Region>> opening_first_step(const std::vector<Region>& regions, const MatchedDisks& disks) {
+  std::vector<std::vector<Point>> cycles;
+  add_erosion_cycles(regions, disks.outer, cycles);
+  auto shrunk = positive_regions(cycles);
+  if (shrunk) drop_slivers(*shrunk, true, false);
+  return shrunk;
 }
 
 void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out) {
@@ -309,12 +334,9 @@ Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double r
 Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double radius, double tolerance) {
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   const detail::MatchedDisks disks(radius, tolerance);
-  std::vector<std::vector<Point>> cycles;
-  detail::add_dilation_cycles(regions, disks.outer, false, cycles);
-  auto grown = detail::positive_regions(cycles);
+  auto grown = detail::closing_first_step(regions, disks);
   if (!grown) return grown.error();
-  detail::drop_slivers(*grown, false, true);
-  cycles.clear();
+  std::vector<std::vector<Point>> cycles;
   detail::add_erosion_cycles(*grown, disks.inner, cycles);
   return detail::positive_regions(cycles);
 }
@@ -322,12 +344,9 @@ Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double
 Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double radius, double tolerance) {
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   const detail::MatchedDisks disks(radius, tolerance);
-  std::vector<std::vector<Point>> cycles;
-  detail::add_erosion_cycles(regions, disks.outer, cycles);
-  auto shrunk = detail::positive_regions(cycles);
+  auto shrunk = detail::opening_first_step(regions, disks);
   if (!shrunk) return shrunk.error();
-  detail::drop_slivers(*shrunk, true, false);
-  cycles.clear();
+  std::vector<std::vector<Point>> cycles;
   detail::add_dilation_cycles(*shrunk, disks.inner, false, cycles);
   return detail::positive_regions(cycles);
 }

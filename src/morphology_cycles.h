@@ -31,16 +31,11 @@ struct MatchedDisks {
   double grow_radius = 0;  ///< circumradius of `grow`: the strip the pair leaves along the boundary
 };
 
-/// Snap rounding can leave slivers thinner than a few grid steps where nearly parallel cycle
-/// edges meet (a convolution folds an edge back along a parallel edge of the disk polygon):
-/// whole regions or holes (twice the area over the perimeter below 4 grid steps), and spikes or
-/// cracks on a ring (a vertex where the ring turns back within 4 grid steps of itself). Harmless
-/// in a result, they are not between two steps: the next dilation would blow a spike or sliver
-/// up to the disk's size, the next erosion would bite the disk out around a crack or sliver
-/// hole. Cutting spikes and cracks, dropping sliver regions (before a dilation) and filling
-/// sliver holes (before an erosion) each move the set by less than the grid on the safe side
-/// or not at all for the step that follows.
-void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes);
+/// The first step of a matched closing (dilation by `outer`) or opening (erosion by `outer`),
+/// cleaned for the second step (slivers and spikes thinner than the grid, morphology.cpp): the one place the closing, the
+/// opening and the checks that combine the second step with another map take it from.
+Expected<std::vector<Region>> closing_first_step(const std::vector<Region>& regions, const MatchedDisks& disks);
+Expected<std::vector<Region>> opening_first_step(const std::vector<Region>& regions, const MatchedDisks& disks);
 
 /// The regions' own rings as cycles (winding 1 inside each region), or reversed (-1).
 void add_ring_cycles(const std::vector<Region>& regions, bool reversed, std::vector<std::vector<Point>>& out);

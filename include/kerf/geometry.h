@@ -82,6 +82,7 @@ struct Box {
   constexpr bool empty() const { return min_x > max_x || min_y > max_y; }
   constexpr double width() const { return empty() ? 0 : max_x - min_x; }
   constexpr double height() const { return empty() ? 0 : max_y - min_y; }
+  constexpr Point centre() const { return {0.5 * (min_x + max_x), 0.5 * (min_y + max_y)}; }
   constexpr void add(Point p) {
     min_x = std::min(min_x, p.x);
     min_y = std::min(min_y, p.y);
