@@ -178,35 +178,100 @@ class HotIndex {
   std::uint32_t query_ = 0;
 };
 
-// Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j): a pair is
-// visited only in the cell holding the lower-left corner of the boxes' intersection.
+struct IBox {
+  std::int64_t x0, y0, x1, y1;
+  bool overlaps(const IBox& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
+  bool contains(IPoint p) const { return x0 <= p.x && p.x <= x1 && y0 <= p.y && p.y <= y1; }
+};
+
+// The bounding boxes of n segments, each grown by `pad` grid steps, in a uniform cell grid: the
+// broad phase for pair enumeration and for point and box queries.
+class BoxGrid {
+ public:
+  template <class GetSeg>
+  BoxGrid(std::size_t n, std::int64_t cell, std::int64_t pad, GetSeg&& seg) : grid_(cell), box_(n) {
+    grid_.reserve(2 * n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const auto [a, b] = seg(i);
+      const IBox bx{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad};
+      box_[i] = bx;
+      grid_.add(i, bx.x0, bx.y0, bx.x1, bx.y1);
+    }
+  }
+  const IBox& box(std::uint32_t i) const { return box_[i]; }
+
+  // Calls f(i, j) (i < j) once for every pair of overlapping boxes: a pair is visited only in
+  // the cell holding the lower-left corner of the boxes' intersection.
+  template <class F>
+  void pairs(F&& f) const {
+    std::vector<std::uint32_t> members;
+    grid_.cells([&](std::uint64_t key, std::uint32_t head) {
+      members.clear();
+      for (std::uint32_t e = head; e != 0; e = grid_.next_entry(e)) members.push_back(grid_.entry_item(e));
+      for (std::size_t p = 0; p < members.size(); ++p)
+        for (std::size_t q = p + 1; q < members.size(); ++q) {
+          const std::uint32_t i = members[p], j = members[q];
+          const IBox &u = box_[i], &v = box_[j];
+          if (!u.overlaps(v)) continue;
+          const std::int64_t x0 = std::max(u.x0, v.x0), y0 = std::max(u.y0, v.y0);
+          if (CellGrid::key(grid_.cell_of(x0), grid_.cell_of(y0)) != key) continue;  // visited in another cell
+          f(std::min(i, j), std::max(i, j));
+        }
+    });
+  }
+  // Calls f(i) for every box containing p.
+  template <class F>
+  void containing(IPoint p, F&& f) const {
+    grid_.items(CellGrid::key(grid_.cell_of(p.x), grid_.cell_of(p.y)), [&](std::uint32_t i) {
+      if (box_[i].contains(p)) f(i);
+    });
+  }
+  // Calls f(i) for every box overlapping b; a box spanning several cells may be reported more
+  // than once.
+  template <class F>
+  void overlapping(const IBox& b, F&& f) const {
+    grid_.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t k) {
+      grid_.items(k, [&](std::uint32_t i) {
+        if (box_[i].overlaps(b)) f(i);
+      });
+    });
+  }
+
+ private:
+  CellGrid grid_;
+  std::vector<IBox> box_;
+};
+
+// Grid points to their index in a sorted vector of distinct points (open addressing).
+class PointIndex {
+ public:
+  explicit PointIndex(const std::vector<IPoint>& pts) : pts_(pts) {
+    std::size_t cap = 64;
+    while (cap < 2 * pts.size()) cap *= 2;
+    slot_.assign(cap, 0);
+    mask_ = cap - 1;
+    for (std::uint32_t i = 0; i < pts.size(); ++i) {
+      std::size_t h = std::hash<IPoint>{}(pts[i]) & mask_;
+      while (slot_[h] != 0) h = (h + 1) & mask_;
+      slot_[h] = i + 1;
+    }
+  }
+  // Precondition: p is one of the points.
+  std::uint32_t operator()(IPoint p) const {
+    for (std::size_t h = std::hash<IPoint>{}(p) & mask_;; h = (h + 1) & mask_)
+      if (pts_[slot_[h] - 1] == p) return slot_[h] - 1;
+  }
+
+ private:
+  const std::vector<IPoint>& pts_;
+  std::vector<std::uint32_t> slot_;
+  std::size_t mask_ = 0;
+};
+
+// Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
 template <class GetSeg, class F>
 void for_overlapping_pairs(std::size_t n, std::int64_t cell, GetSeg&& seg, F&& f) {
-  CellGrid grid(cell);
-  struct B {
-    std::int64_t x0, y0, x1, y1;
-  };
-  std::vector<B> box(n);
-  grid.reserve(2 * n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const auto [a, b] = seg(i);
-    box[i] = {std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
-    grid.add(i, box[i].x0, box[i].y0, box[i].x1, box[i].y1);
-  }
-  std::vector<std::uint32_t> members;
-  grid.cells([&](std::uint64_t key, std::uint32_t head) {
-    members.clear();
-    for (std::uint32_t e = head; e != 0; e = grid.next_entry(e)) members.push_back(grid.entry_item(e));
-    for (std::size_t p = 0; p < members.size(); ++p)
-      for (std::size_t q = p + 1; q < members.size(); ++q) {
-        const std::uint32_t i = members[p], j = members[q];
-        const B &u = box[i], &v = box[j];
-        const std::int64_t x0 = std::max(u.x0, v.x0), y0 = std::max(u.y0, v.y0);
-        if (x0 > std::min(u.x1, v.x1) || y0 > std::min(u.y1, v.y1)) continue;  // boxes apart
-        if (CellGrid::key(grid.cell_of(x0), grid.cell_of(y0)) != key) continue;  // visited in another cell
-        f(std::min(i, j), std::max(i, j));
-      }
-  });
+  BoxGrid(n, cell, 0, seg).pairs(f);
 }
 
 // Cell size for a set of segments: twice the mean extent, so a segment touches few cells.
@@ -401,8 +466,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   if (!(q > 0) || std::frexp(q, &exp2) != 0.5 || exp2 - 1 < -30 || exp2 - 1 > -4)
     return Error{ErrorKind::InvalidArgument, "the planar-map quantum must be a power of two in [2^-30, 2^-4] mm", {}};
   PlanarMapStats st;
-  // 1. Chords on the grid, with curve parameters at their ends.
+  // 1. Chords on the grid, with curve parameters at their ends, in input order.
   std::vector<Frag> chords;
+  {
+    std::size_t total = 0;
+    for (const Polyline& pl : lines.polylines) total += pl.points.size();
+    chords.reserve(total);
+  }
+  const double inv_q = 1.0 / q;  // exact: q is a power of two
   for (const Polyline& pl : lines.polylines) {
     if (pl.points.size() < 2) continue;
     const double nseg = static_cast<double>(pl.provenance.back().segment + 1);
@@ -412,7 +483,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       const Point p = pl.points[i];
       if (!is_finite(p) || std::abs(p.x) > kMaxCoordinateMm || std::abs(p.y) > kMaxCoordinateMm)
         return Error{ErrorKind::InvalidInput, "polyline vertex beyond the accepted coordinate range", {}};
-      const IPoint g{std::llround(p.x / q), std::llround(p.y / q)};
+      const IPoint g{std::llround(p.x * inv_q), std::llround(p.y * inv_q)};
       const double t = (pl.provenance[i].segment + pl.provenance[i].t) / nseg;
       if (i > 0) {
         ++st.input_segments;
@@ -423,33 +494,34 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     }
   }
   // Exact duplicates (the same grid segment, in either direction) are set aside: they produce
-  // the same fragments as their representative and only add sources to its edges.
+  // the same fragments as their representative (its first occurrence) and only add sources to
+  // its edges. A hash table keeps the input order.
   std::vector<Frag> dups;
   {
-    struct Key {
-      IPoint a, b;
-      std::uint32_t index;
-    };
-    std::vector<Key> keys(chords.size());
-    for (std::uint32_t i = 0; i < chords.size(); ++i) {
-      const Frag& c = chords[i];
-      keys[i] = c.b < c.a ? Key{c.b, c.a, i} : Key{c.a, c.b, i};
-    }
-    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-      if (!(x.a == y.a)) return x.a < y.a;
-      if (!(x.b == y.b)) return x.b < y.b;
-      return x.index < y.index;
-    });
+    auto lo = [](const Frag& c) { return c.b < c.a ? c.b : c.a; };
+    auto hi = [](const Frag& c) { return c.b < c.a ? c.a : c.b; };
+    std::size_t cap = 64;
+    while (cap < 2 * chords.size()) cap *= 2;
+    std::vector<std::uint32_t> slot(cap, 0);  // 1-based index into `unique`
     std::vector<Frag> unique;
-    unique.reserve(keys.size());
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      Frag c = chords[keys[k].index];
-      if (k > 0 && keys[k].a == keys[k - 1].a && keys[k].b == keys[k - 1].b) {
-        c.chord = static_cast<std::uint32_t>(unique.size() - 1);
-        dups.push_back(c);
-      } else {
-        c.chord = static_cast<std::uint32_t>(unique.size());
-        unique.push_back(c);
+    unique.reserve(chords.size());
+    const std::hash<IPoint> hp;
+    for (Frag c : chords) {
+      const IPoint l = lo(c), h = hi(c);
+      std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);
+      for (;; k = (k + 1) & (cap - 1)) {
+        if (slot[k] == 0) {
+          c.chord = static_cast<std::uint32_t>(unique.size());
+          unique.push_back(c);
+          slot[k] = c.chord + 1;
+          break;
+        }
+        const Frag& u = unique[slot[k] - 1];
+        if (lo(u) == l && hi(u) == h) {
+          c.chord = slot[k] - 1;
+          dups.push_back(c);
+          break;
+        }
       }
     }
     chords = std::move(unique);
@@ -457,19 +529,65 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
   const std::int64_t cell = pick_cell(chords.size(), chord_seg);
 
-  // 2. Hot pixels: chord end points and the pixels of proper crossings.
+  // 2. Hot pixels: chord end points and the pixels of proper crossings. The same pass finds the
+  //    chords that may meet a hot pixel other than their own end pixels ("near"): a chord meets
+  //    a pixel only within half a step of its box, so boxes grown by one step find every chord
+  //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
+  //    crossing pixel it may meet. The other chords need no hot-pixel query.
   std::vector<IPoint> hot;
   hot.reserve(chords.size() + 16);
-  for (const Frag& c : chords) hot.push_back(c.a), hot.push_back(c.b);
-  for_overlapping_pairs(chords.size(), cell, chord_seg, [&](std::uint32_t i, std::uint32_t j) {
-    const Frag &x = chords[i], &y = chords[j];
-    if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-      hot.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-      ++st.crossings;
+  for (std::size_t i = 0; i < chords.size(); ++i) {
+    if (i == 0 || !(chords[i - 1].b == chords[i].a)) hot.push_back(chords[i].a);
+    hot.push_back(chords[i].b);
+  }
+  const BoxGrid chord_grid(chords.size(), cell, 1, chord_seg);
+  std::vector<std::uint8_t> near(chords.size(), 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords with overlapping grown boxes
+  {
+    std::vector<IPoint> crossings;
+    chord_grid.pairs([&](std::uint32_t i, std::uint32_t j) {
+      grown_pairs.emplace_back(i, j);
+      const Frag &x = chords[i], &y = chords[j];
+      IPoint xf, yf;  // far end points of two chords sharing one
+      if (x.a == y.a) xf = x.b, yf = y.b;
+      else if (x.a == y.b) xf = x.b, yf = y.a;
+      else if (x.b == y.a) xf = x.a, yf = y.b;
+      else if (x.b == y.b) xf = x.a, yf = y.a;
+      else {
+        near[i] = near[j] = 1;
+        if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
+          crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
+          ++st.crossings;
+        }
+        return;
+      }
+      if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
+      if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
+    });
+    // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
+    // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
+    // through one point), look up those chords' boxes among the crossings instead.
+    std::vector<std::uint32_t> undecided;
+    for (std::uint32_t i = 0; i < chords.size(); ++i)
+      if (!near[i]) undecided.push_back(i);
+    if (crossings.size() <= undecided.size()) {
+      for (const IPoint& h : crossings) chord_grid.containing(h, [&](std::uint32_t i) { near[i] = 1; });
+    } else if (!undecided.empty()) {
+      CellGrid xg(cell);
+      xg.reserve(crossings.size());
+      for (std::uint32_t k = 0; k < crossings.size(); ++k) xg.add(k, crossings[k].x, crossings[k].y, crossings[k].x, crossings[k].y);
+      for (std::uint32_t i : undecided) {
+        const IBox& b = chord_grid.box(i);
+        xg.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t key) {
+          xg.items(key, [&](std::uint32_t k) { near[i] |= b.contains(crossings[k]) ? 1 : 0; });
+        });
+      }
     }
-  });
+    hot.insert(hot.end(), crossings.begin(), crossings.end());
+  }
 
   std::vector<Frag> frags;
+  std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
   for (int round = 0;; ++round) {
     std::sort(hot.begin(), hot.end());
     hot.erase(std::unique(hot.begin(), hot.end()), hot.end());
@@ -487,20 +605,28 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     HotIndex index(hot, hot_cell);
     std::vector<IPoint> chain;
     // 3. Snap rounding: every chord becomes the path through the centres of the hot pixels it
-    //    meets, in order along it.
+    //    meets, in order along it. In the first round a chord that is not near meets only its
+    //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
     std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
-    for (const Frag& c : chords) {
+    for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
+      const Frag& c = chords[ci];
+      rerouted_chord[ci] = 0;
+      if (round == 0 && !near[ci]) {
+        frags.push_back(c);
+        continue;
+      }
       index.along(c.a, c.b, chain);
       if (chain.size() <= 2) {
         frags.push_back(c);  // meets only its own end pixels: final as it is
         continue;
       }
+      rerouted_chord[ci] = 1;
       for (std::size_t k = 1; k < chain.size(); ++k)
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
-    const bool rerouted = !pending.empty();
+    const std::size_t plain = frags.size();  // frags[0, plain) are unrerouted chords
     // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
@@ -519,19 +645,48 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       pending = std::move(next);
     }
     // 5. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
-    //    becomes one more hot pixel and the rounding is redone. When no chord was rerouted the
-    //    fragments are the chords, which step 2 found crossing-free. Otherwise the distinct grid
-    //    segments are tested (overlapping art repeats the same fragment many times), with cells
-    //    sized to them rather than to the chords.
+    //    becomes one more hot pixel and the rounding is redone. Two unrerouted chords cannot
+    //    cross (step 2 tested every pair, and a crossing pixel reroutes both chords unless it is
+    //    an end pixel of both, i.e. they share an end point). So the distinct rerouted fragments
+    //    are tested against each other and against every unrerouted chord whose grown box
+    //    overlaps one of them, with cells sized to these segments.
     std::size_t added = 0;
-    if (rerouted) {
+    if (frags.size() > plain) {
       std::vector<std::pair<IPoint, IPoint>> uniq;
-      uniq.reserve(frags.size());
-      for (const Frag& f : frags) uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
+      for (std::size_t i = plain; i < frags.size(); ++i) {
+        const Frag& f = frags[i];
+        uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
+      }
       std::sort(uniq.begin(), uniq.end(), [](const auto& x, const auto& y) {
         return x.first < y.first || (x.first == y.first && x.second < y.second);
       });
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
+      // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
+      // the chord's own box).
+      std::vector<IBox> reach(chords.size(), IBox{INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN});
+      for (std::size_t i = plain; i < frags.size(); ++i) {
+        IBox& r = reach[frags[i].chord];
+        for (const IPoint& p : {frags[i].a, frags[i].b})
+          r = {std::min(r.x0, p.x), std::min(r.y0, p.y), std::max(r.x1, p.x), std::max(r.y1, p.y)};
+      }
+      // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
+      // chord's fragments stay within its grown box, those chords are among its pairs from
+      // step 2; otherwise the grid is asked.
+      std::vector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
+      for (std::uint32_t c = 0; c < chords.size(); ++c) {
+        if (!rerouted_chord[c]) continue;
+        const IBox& g = chord_grid.box(c);
+        const IBox& r = reach[c];
+        if (g.x0 <= r.x0 && r.x1 <= g.x1 && g.y0 <= r.y0 && r.y1 <= g.y1) continue;
+        drifted[c] = 1;
+        chord_grid.overlapping(r, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
+      }
+      for (const auto& [i, j] : grown_pairs) {
+        if (rerouted_chord[i] && !drifted[i] && !rerouted_chord[j]) involved[j] = 1;
+        if (rerouted_chord[j] && !drifted[j] && !rerouted_chord[i]) involved[i] = 1;
+      }
+      for (std::uint32_t i = 0; i < chords.size(); ++i)
+        if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
       auto useg = [&](std::uint32_t i) { return uniq[i]; };
       for_overlapping_pairs(uniq.size(), pick_cell(uniq.size(), useg), useg, [&](std::uint32_t i, std::uint32_t j) {
         const auto &x = uniq[i], &y = uniq[j];
@@ -563,37 +718,44 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
     }
   }
-  // 7. Merge coincident fragments; each undirected grid segment becomes one edge.
-  for (Frag& f : frags)
-    if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
-  std::sort(frags.begin(), frags.end(), [](const Frag& x, const Frag& y) {
-    if (!(x.a == y.a)) return x.a < y.a;
-    if (!(x.b == y.b)) return x.b < y.b;
-    if (x.curve != y.curve) return x.curve < y.curve;
-    return x.ta < y.ta;
-  });
+  // 7. Merge coincident fragments; each undirected grid segment becomes one edge. Fragment end
+  //    points are hot pixels and `hot` is sorted and unique, so vertex indices follow the point
+  //    order: edges sort by (lower vertex, upper vertex), their sources by (curve, t).
   PlanarMap map;
   map.quantum_mm = q;
-  // Fragment end points are hot pixels; `hot` is sorted and unique (unused ones are dropped by
-  // rebuild_topology).
-  const std::vector<IPoint>& vpts = hot;
-  map.vertices.reserve(vpts.size());
-  for (const IPoint& p : vpts) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
-  auto vertex = [&](IPoint p) {
-    return static_cast<std::uint32_t>(std::lower_bound(vpts.begin(), vpts.end(), p) - vpts.begin());
-  };
-  for (std::size_t i = 0; i < frags.size();) {
-    std::size_t j = i;
-    MapEdge e;
-    e.v0 = vertex(frags[i].a);
-    e.v1 = vertex(frags[i].b);
-    while (j < frags.size() && frags[j].a == frags[i].a && frags[j].b == frags[i].b) {
-      const EdgeSource s{frags[j].curve, frags[j].ta, frags[j].tb, frags[j].connector};
-      if (e.sources.empty() || !(e.sources.back() == s)) e.sources.push_back(s);
-      ++j;
+  map.vertices.reserve(hot.size());
+  for (const IPoint& p : hot) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
+  {
+    const PointIndex vertex(hot);
+    struct Key {
+      std::uint64_t vv;
+      double ta;
+      std::uint32_t curve, frag;
+    };
+    std::vector<Key> keys(frags.size());
+    for (std::uint32_t i = 0; i < frags.size(); ++i) {
+      Frag& f = frags[i];
+      if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
+      keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.curve, i};
     }
-    map.edges.push_back(std::move(e));
-    i = j;
+    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
+      if (x.vv != y.vv) return x.vv < y.vv;
+      if (x.curve != y.curve) return x.curve < y.curve;
+      return x.ta < y.ta;
+    });
+    for (std::size_t i = 0; i < keys.size();) {
+      MapEdge e;
+      e.v0 = static_cast<std::uint32_t>(keys[i].vv >> 32);
+      e.v1 = static_cast<std::uint32_t>(keys[i].vv & 0xffffffffu);
+      std::size_t j = i;
+      for (; j < keys.size() && keys[j].vv == keys[i].vv; ++j) {
+        const Frag& f = frags[keys[j].frag];
+        const EdgeSource s{f.curve, f.ta, f.tb, f.connector};
+        if (e.sources.empty() || !(e.sources.back() == s)) e.sources.push_back(s);
+      }
+      map.edges.push_back(std::move(e));
+      i = j;
+    }
   }
   rebuild_topology(map);
   if (stats) *stats = st;
