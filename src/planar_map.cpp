@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <string>
 
 namespace kerf {
@@ -124,60 +125,6 @@ class CellGrid {
   std::vector<std::uint32_t> item_, next_;
 };
 
-// Hot pixels indexed by the cells their squares overlap.
-class HotIndex {
- public:
-  HotIndex(const std::vector<IPoint>& hot, std::int64_t cell) : grid_(cell), cell_(std::max<std::int64_t>(cell, 1)), hot_(hot), stamp_(hot.size(), 0) {
-    grid_.reserve(2 * hot.size());
-    for (std::uint32_t i = 0; i < hot.size(); ++i) grid_.add(i, hot[i].x - 1, hot[i].y - 1, hot[i].x + 1, hot[i].y + 1);
-  }
-
-  // Hot pixels met by segment ab (including those of a and b), sorted along a -> b. The cells
-  // visited are those along the segment (per column of cells, the rows its y-range spans there,
-  // padded by a pixel), not its whole box: long diagonal chords over a fine grid stay linear.
-  void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
-    out.clear();
-    ++query_;
-    auto visit = [&](std::uint64_t k) {
-      grid_.items(k, [&](std::uint32_t i) {
-        if (stamp_[i] == query_) return;
-        stamp_[i] = query_;
-        if (detail::segment_meets_pixel(a, b, hot_[i])) out.push_back(hot_[i]);
-      });
-    };
-    IPoint l = a, r = b;
-    if (r.x < l.x) std::swap(l, r);
-    const std::int64_t c0 = grid_.cell_of(l.x - 1), c1 = grid_.cell_of(r.x + 1);
-    const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
-    const double cell = static_cast<double>(cell_);
-    for (std::int64_t cx = c0; cx <= c1; ++cx) {
-      double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
-      if (dx > 0) {
-        const double xl = std::max(static_cast<double>(cx) * cell, static_cast<double>(l.x));
-        const double xr = std::min(static_cast<double>(cx + 1) * cell, static_cast<double>(r.x));
-        y0 = static_cast<double>(l.y) + dy * std::clamp((xl - static_cast<double>(l.x)) / dx, 0.0, 1.0);
-        y1 = static_cast<double>(l.y) + dy * std::clamp((xr - static_cast<double>(l.x)) / dx, 0.0, 1.0);
-      }
-      if (y1 < y0) std::swap(y0, y1);
-      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2);
-      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2);
-      for (std::int64_t cy = r0; cy <= r1; ++cy) visit(CellGrid::key(cx, cy));
-    }
-    std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
-      const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
-      return dp < dq || (dp == dq && p < q);
-    });
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  }
-
- private:
-  CellGrid grid_;
-  std::int64_t cell_;
-  const std::vector<IPoint>& hot_;
-  std::vector<std::uint32_t> stamp_;
-  std::uint32_t query_ = 0;
-};
-
 struct IBox {
   std::int64_t x0, y0, x1, y1;
   bool overlaps(const IBox& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
@@ -266,6 +213,169 @@ class PointIndex {
   const std::vector<IPoint>& pts_;
   std::vector<std::uint32_t> slot_;
   std::size_t mask_ = 0;
+};
+
+// Chords split into monotone chains: maximal runs of consecutive chords (in input order), each
+// starting where the previous one ends, that never turn back in x or in y. Within a chain no
+// two chords cross, and no chord meets the pixel of a chain vertex other than its own two end
+// points (the chain moves away from it by at least one grid step in some coordinate), so pairs
+// are only sought between chains. The box of a run of a chain is the box of its two ends; runs
+// are bisected to find chord pairs (as in GEOS's monotone chains). Boxes are grown by one grid
+// step: a chord meets a pixel only within half a step of its box.
+class Chains {
+ public:
+  explicit Chains(const std::vector<Frag>& chords) : chords_(chords), chain_of_(chords.size()) {
+    int sx = 0, sy = 0;
+    for (std::uint32_t i = 0; i < chords.size(); ++i) {
+      const Frag& c = chords[i];
+      const int dx = (c.b.x > c.a.x) - (c.b.x < c.a.x), dy = (c.b.y > c.a.y) - (c.b.y < c.a.y);
+      const bool extends = i > 0 && chords[i - 1].b == c.a && (dx == 0 || sx == 0 || dx == sx) && (dy == 0 || sy == 0 || dy == sy);
+      if (!extends) start_.push_back(i), sx = 0, sy = 0;
+      if (dx != 0) sx = dx;
+      if (dy != 0) sy = dy;
+      chain_of_[i] = static_cast<std::uint32_t>(start_.size() - 1);
+    }
+    start_.push_back(static_cast<std::uint32_t>(chords.size()));
+    const std::size_t n = start_.size() - 1;
+    std::int64_t cell = 16;
+    if (n > 0) {
+      double sum = 0;
+      for (std::uint32_t k = 0; k < n; ++k) {
+        const IBox b = run_box(start_[k], start_[k + 1]);
+        sum += static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0));
+      }
+      cell = std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
+    }
+    grid_.emplace(n, cell, 0, [&](std::uint32_t k) {
+      const IBox b = run_box(start_[k], start_[k + 1]);
+      return std::pair{IPoint{b.x0, b.y0}, IPoint{b.x1, b.y1}};
+    });
+  }
+
+  IBox grown(std::uint32_t chord) const { return run_box(chord, chord + 1); }
+
+  // f(i, j), i < j, once for every two chords of different chains whose grown boxes overlap.
+  template <class F>
+  void pairs(F&& f) const {
+    grid_->pairs([&](std::uint32_t k, std::uint32_t l) { bisect(start_[k], start_[k + 1], start_[l], start_[l + 1], f); });
+  }
+  // f(i) for every chord whose grown box overlaps q (a chord may be reported more than once).
+  template <class F>
+  void overlapping(const IBox& q, F&& f) const {
+    grid_->overlapping(q, [&](std::uint32_t k) { descend(start_[k], start_[k + 1], q, f); });
+  }
+  // f(j) for every other chord of i's chain whose grown box overlaps i's: they are consecutive
+  // around i (the chain moves monotonically away).
+  template <class F>
+  void chain_neighbours(std::uint32_t i, F&& f) const {
+    const std::uint32_t k = chain_of_[i];
+    const IBox g = grown(i);
+    for (std::uint32_t j = i + 1; j < start_[k + 1] && grown(j).overlaps(g); ++j) f(j);
+    for (std::uint32_t j = i; j > start_[k] && grown(j - 1).overlaps(g); --j) f(j - 1);
+  }
+
+ private:
+  IBox run_box(std::uint32_t s, std::uint32_t e) const {  // chords [s, e) of one chain, grown
+    const IPoint p = chords_[s].a, r = chords_[e - 1].b;
+    return {std::min(p.x, r.x) - 1, std::min(p.y, r.y) - 1, std::max(p.x, r.x) + 1, std::max(p.y, r.y) + 1};
+  }
+  template <class F>
+  void bisect(std::uint32_t s0, std::uint32_t e0, std::uint32_t s1, std::uint32_t e1, F& f) const {
+    if (!run_box(s0, e0).overlaps(run_box(s1, e1))) return;
+    if (e0 - s0 == 1 && e1 - s1 == 1) {
+      f(std::min(s0, s1), std::max(s0, s1));
+    } else if (e0 - s0 >= e1 - s1) {
+      const std::uint32_t m = s0 + (e0 - s0) / 2;
+      bisect(s0, m, s1, e1, f);
+      bisect(m, e0, s1, e1, f);
+    } else {
+      const std::uint32_t m = s1 + (e1 - s1) / 2;
+      bisect(s0, e0, s1, m, f);
+      bisect(s0, e0, m, e1, f);
+    }
+  }
+  template <class F>
+  void descend(std::uint32_t s, std::uint32_t e, const IBox& q, F& f) const {
+    if (!run_box(s, e).overlaps(q)) return;
+    if (e - s == 1) return f(s);
+    const std::uint32_t m = s + (e - s) / 2;
+    descend(s, m, q, f);
+    descend(m, e, q, f);
+  }
+
+  const std::vector<Frag>& chords_;
+  std::vector<std::uint32_t> start_;  // chain k is chords [start_[k], start_[k + 1])
+  std::vector<std::uint32_t> chain_of_;
+  std::optional<BoxGrid> grid_;
+};
+
+// Hot pixels met by a segment. The pixels given are indexed by the cells their squares overlap.
+// With `chains`, chord end points are hot too and are found through the chains (cheap to set up
+// when few chords need queries); without, the pixels given must include them.
+class HotIndex {
+ public:
+  HotIndex(const Chains* chains, const std::vector<Frag>& chords, const std::vector<IPoint>& extra, std::int64_t cell)
+      : chains_(chains), chords_(chords), grid_(cell), cell_(std::max<std::int64_t>(cell, 1)), extra_(extra), stamp_(extra.size(), 0) {
+    grid_.reserve(2 * extra.size());
+    for (std::uint32_t i = 0; i < extra.size(); ++i) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
+  }
+
+  // Hot pixels met by segment ab (including those of a and b), sorted along a -> b. For the
+  // extra pixels the cells visited are those along the segment (per column of cells, the rows
+  // its y-range spans there, padded by a pixel), not its whole box: long diagonal chords over a
+  // fine grid stay linear. An end point's pixel can only meet ab if the chord's grown box meets
+  // ab's box.
+  void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
+    out.clear();
+    if (chains_) chains_->overlapping({std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)}, [&](std::uint32_t i) {
+      if (detail::segment_meets_pixel(a, b, chords_[i].a)) out.push_back(chords_[i].a);
+      if (detail::segment_meets_pixel(a, b, chords_[i].b)) out.push_back(chords_[i].b);
+    });
+    if (!extra_.empty()) walk_extra(a, b, out);
+    std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
+      const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
+      return dp < dq || (dp == dq && p < q);
+    });
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  void walk_extra(IPoint a, IPoint b, std::vector<IPoint>& out) {
+    ++query_;
+    auto visit = [&](std::uint64_t k) {
+      grid_.items(k, [&](std::uint32_t i) {
+        if (stamp_[i] == query_) return;
+        stamp_[i] = query_;
+        if (detail::segment_meets_pixel(a, b, extra_[i])) out.push_back(extra_[i]);
+      });
+    };
+    IPoint l = a, r = b;
+    if (r.x < l.x) std::swap(l, r);
+    const std::int64_t c0 = grid_.cell_of(l.x - 1), c1 = grid_.cell_of(r.x + 1);
+    const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
+    const double cell = static_cast<double>(cell_);
+    for (std::int64_t cx = c0; cx <= c1; ++cx) {
+      double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
+      if (dx > 0) {
+        const double xl = std::max(static_cast<double>(cx) * cell, static_cast<double>(l.x));
+        const double xr = std::min(static_cast<double>(cx + 1) * cell, static_cast<double>(r.x));
+        y0 = static_cast<double>(l.y) + dy * std::clamp((xl - static_cast<double>(l.x)) / dx, 0.0, 1.0);
+        y1 = static_cast<double>(l.y) + dy * std::clamp((xr - static_cast<double>(l.x)) / dx, 0.0, 1.0);
+      }
+      if (y1 < y0) std::swap(y0, y1);
+      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2);
+      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2);
+      for (std::int64_t cy = r0; cy <= r1; ++cy) visit(CellGrid::key(cx, cy));
+    }
+  }
+
+  const Chains* chains_;
+  const std::vector<Frag>& chords_;
+  CellGrid grid_;
+  std::int64_t cell_;
+  const std::vector<IPoint>& extra_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t query_ = 0;
 };
 
 // Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
@@ -396,26 +506,24 @@ void rebuild_topology(PlanarMap& map) {
   std::vector<std::uint32_t> face_of_cycle(cycles.size(), 0);
   struct Pos {
     std::uint32_t cycle;
+    HalfEdge first;  // smallest half-edge
     i128 area2;
-    std::int64_t minx, miny, maxx, maxy;
+    IBox box;
     std::uint32_t comp;
   };
   std::vector<Pos> positives;
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] <= 0) continue;
-    Pos p{c, area2[c], INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN, find(map.from(cycles[c][0]))};
+    Pos p{c, *std::min_element(cycles[c].begin(), cycles[c].end()), area2[c], {INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN},
+          find(map.from(cycles[c][0]))};
     for (HalfEdge h : cycles[c]) {
       const IPoint v = ip[map.from(h)];
-      p.minx = std::min(p.minx, v.x), p.maxx = std::max(p.maxx, v.x);
-      p.miny = std::min(p.miny, v.y), p.maxy = std::max(p.maxy, v.y);
+      p.box = {std::min(p.box.x0, v.x), std::min(p.box.y0, v.y), std::max(p.box.x1, v.x), std::max(p.box.y1, v.y)};
     }
     positives.push_back(p);
   }
   // Deterministic face order: by the cycle's smallest half-edge.
-  std::sort(positives.begin(), positives.end(), [&](const Pos& x, const Pos& y) {
-    return *std::min_element(cycles[x.cycle].begin(), cycles[x.cycle].end()) <
-           *std::min_element(cycles[y.cycle].begin(), cycles[y.cycle].end());
-  });
+  std::sort(positives.begin(), positives.end(), [](const Pos& x, const Pos& y) { return x.first < y.first; });
   for (const Pos& p : positives) {
     face_of_cycle[p.cycle] = static_cast<std::uint32_t>(map.faces.size());
     MapFace f;
@@ -423,11 +531,17 @@ void rebuild_topology(PlanarMap& map) {
     f.cycles.push_back(cycles[p.cycle]);
     map.faces.push_back(std::move(f));
   }
-  std::vector<std::uint32_t> by_area(positives.size());
-  std::iota(by_area.begin(), by_area.end(), 0u);
-  std::sort(by_area.begin(), by_area.end(), [&](std::uint32_t x, std::uint32_t y) {
-    return positives[x].area2 < positives[y].area2 || (positives[x].area2 == positives[y].area2 && x < y);
+  // Positive cycles by box, for the hole queries below.
+  std::int64_t pos_cell = 16;
+  if (!positives.empty()) {
+    double sum = 0;
+    for (const Pos& p : positives) sum += static_cast<double>(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
+    pos_cell = std::max<std::int64_t>(16, static_cast<std::int64_t>(sum / static_cast<double>(positives.size())));
+  }
+  const BoxGrid pos_grid(positives.size(), pos_cell, 0, [&](std::uint32_t k) {
+    return std::pair{IPoint{positives[k].box.x0, positives[k].box.y0}, IPoint{positives[k].box.x1, positives[k].box.y1}};
   });
+  std::vector<std::uint32_t> candidates;
   auto inside = [&](const std::vector<HalfEdge>& cyc, IPoint pt) {  // crossing number, exact
     bool in = false;
     for (HalfEdge h : cyc) {
@@ -444,15 +558,21 @@ void rebuild_topology(PlanarMap& map) {
     const std::uint32_t comp = find(map.from(cycles[c][0]));
     IPoint v = ip[map.from(cycles[c][0])];
     for (HalfEdge h : cycles[c]) v = std::min(v, ip[map.from(h)]);
+    // The smallest positive cycle of another component containing v: candidates by box, by
+    // increasing area.
+    candidates.clear();
+    pos_grid.containing(v, [&](std::uint32_t k) {
+      if (positives[k].comp != comp) candidates.push_back(k);
+    });
+    std::sort(candidates.begin(), candidates.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return positives[x].area2 < positives[y].area2 || (positives[x].area2 == positives[y].area2 && x < y);
+    });
     std::uint32_t face = 0;
-    for (std::uint32_t k : by_area) {
-      const Pos& p = positives[k];
-      if (p.comp == comp || v.x < p.minx || v.x > p.maxx || v.y < p.miny || v.y > p.maxy) continue;
-      if (inside(cycles[p.cycle], v)) {
-        face = face_of_cycle[p.cycle];
+    for (std::uint32_t k : candidates)
+      if (inside(cycles[positives[k].cycle], v)) {
+        face = face_of_cycle[positives[k].cycle];
         break;
       }
-    }
     face_of_cycle[c] = face;
     map.faces[face].cycles.push_back(cycles[c]);
   }
@@ -534,18 +654,13 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   //    a pixel only within half a step of its box, so boxes grown by one step find every chord
   //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
   //    crossing pixel it may meet. The other chords need no hot-pixel query.
-  std::vector<IPoint> hot;
-  hot.reserve(chords.size() + 16);
-  for (std::size_t i = 0; i < chords.size(); ++i) {
-    if (i == 0 || !(chords[i - 1].b == chords[i].a)) hot.push_back(chords[i].a);
-    hot.push_back(chords[i].b);
-  }
-  const BoxGrid chord_grid(chords.size(), cell, 1, chord_seg);
+  std::vector<IPoint> extra;  // hot pixels of crossings (some may also be end points)
+  const Chains chains(chords);
   std::vector<std::uint8_t> near(chords.size(), 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords with overlapping grown boxes
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords of different chains, grown boxes overlapping
   {
     std::vector<IPoint> crossings;
-    chord_grid.pairs([&](std::uint32_t i, std::uint32_t j) {
+    chains.pairs([&](std::uint32_t i, std::uint32_t j) {
       grown_pairs.emplace_back(i, j);
       const Frag &x = chords[i], &y = chords[j];
       IPoint xf, yf;  // far end points of two chords sharing one
@@ -571,38 +686,56 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     for (std::uint32_t i = 0; i < chords.size(); ++i)
       if (!near[i]) undecided.push_back(i);
     if (crossings.size() <= undecided.size()) {
-      for (const IPoint& h : crossings) chord_grid.containing(h, [&](std::uint32_t i) { near[i] = 1; });
+      for (const IPoint& h : crossings) chains.overlapping({h.x, h.y, h.x, h.y}, [&](std::uint32_t i) { near[i] = 1; });
     } else if (!undecided.empty()) {
       CellGrid xg(cell);
       xg.reserve(crossings.size());
       for (std::uint32_t k = 0; k < crossings.size(); ++k) xg.add(k, crossings[k].x, crossings[k].y, crossings[k].x, crossings[k].y);
       for (std::uint32_t i : undecided) {
-        const IBox& b = chord_grid.box(i);
+        const IBox b = chains.grown(i);
         xg.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t key) {
           xg.items(key, [&](std::uint32_t k) { near[i] |= b.contains(crossings[k]) ? 1 : 0; });
         });
       }
     }
-    hot.insert(hot.end(), crossings.begin(), crossings.end());
+    extra = std::move(crossings);
   }
 
   std::vector<Frag> frags;
   std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
+  std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
+  bool pixels_current = false;
   for (int round = 0;; ++round) {
-    std::sort(hot.begin(), hot.end());
-    hot.erase(std::unique(hot.begin(), hot.end()), hot.end());
-    // Cells for the hot-pixel index: a few pixels each where pixels spread evenly; queries walk
+    std::sort(extra.begin(), extra.end());
+    extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
+    // Few queries (the first round with few near chords): end points through the chains, no
+    // index of them. Otherwise every hot pixel goes into the index.
+    const bool few = round == 0 && 20 * std::count(near.begin(), near.end(), 1) <= static_cast<std::ptrdiff_t>(chords.size());
+    pixels.clear();
+    pixels_current = !few;
+    if (!few) {
+      pixels.reserve(chords.size() + extra.size() + 1);
+      for (std::size_t i = 0; i < chords.size(); ++i) {
+        if (i == 0 || !(chords[i - 1].b == chords[i].a)) pixels.push_back(chords[i].a);
+        pixels.push_back(chords[i].b);
+      }
+      pixels.insert(pixels.end(), extra.begin(), extra.end());
+      std::sort(pixels.begin(), pixels.end());
+      pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+    }
+    const std::vector<IPoint>& indexed = few ? extra : pixels;
+    // Cells for the indexed pixels: a few pixels each where pixels spread evenly; queries walk
     // along segments, so a fine grid costs nothing for long chords.
     std::int64_t hot_cell = cell;
     {
       std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-      for (const IPoint& g : hot) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
-      if (!hot.empty()) {
+      for (const IPoint& g : indexed) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
+      if (!indexed.empty()) {
         const double area = (static_cast<double>(maxx - minx) + 1) * (static_cast<double>(maxy - miny) + 1);
-        hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(hot.size()))), 16, cell);
+        hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(indexed.size()))), 16, cell);
       }
     }
-    HotIndex index(hot, hot_cell);
+    HotIndex index(few ? &chains : nullptr, chords, indexed, hot_cell);
     std::vector<IPoint> chain;
     // 3. Snap rounding: every chord becomes the path through the centres of the hot pixels it
     //    meets, in order along it. In the first round a chord that is not near meets only its
@@ -675,11 +808,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::vector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
       for (std::uint32_t c = 0; c < chords.size(); ++c) {
         if (!rerouted_chord[c]) continue;
-        const IBox& g = chord_grid.box(c);
+        const IBox g = chains.grown(c);
         const IBox& r = reach[c];
-        if (g.x0 <= r.x0 && r.x1 <= g.x1 && g.y0 <= r.y0 && r.y1 <= g.y1) continue;
+        if (g.x0 <= r.x0 && r.x1 <= g.x1 && g.y0 <= r.y0 && r.y1 <= g.y1) {
+          chains.chain_neighbours(c, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
+          continue;
+        }
         drifted[c] = 1;
-        chord_grid.overlapping(r, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
+        chains.overlapping(r, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
       }
       for (const auto& [i, j] : grown_pairs) {
         if (rerouted_chord[i] && !drifted[i] && !rerouted_chord[j]) involved[j] = 1;
@@ -691,7 +827,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for_overlapping_pairs(uniq.size(), pick_cell(uniq.size(), useg), useg, [&](std::uint32_t i, std::uint32_t j) {
         const auto &x = uniq[i], &y = uniq[j];
         if (detail::properly_cross(x.first, x.second, y.first, y.second)) {
-          hot.push_back(detail::crossing_pixel(x.first, x.second, y.first, y.second));
+          extra.push_back(detail::crossing_pixel(x.first, x.second, y.first, y.second));
           ++added;
         }
       });
@@ -699,6 +835,19 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     if (added == 0) break;
     if (round >= 8)
       return Error{ErrorKind::InvalidInput, "snap rounding did not converge (please report this input)", {}};
+  }
+  std::vector<IPoint> hot;  // every hot pixel: chord end points and crossing pixels, sorted
+  if (pixels_current) {
+    hot = std::move(pixels);
+  } else {
+    hot.reserve(chords.size() + extra.size() + 1);
+    for (std::size_t i = 0; i < chords.size(); ++i) {
+      if (i == 0 || !(chords[i - 1].b == chords[i].a)) hot.push_back(chords[i].a);
+      hot.push_back(chords[i].b);
+    }
+    hot.insert(hot.end(), extra.begin(), extra.end());
+    std::sort(hot.begin(), hot.end());
+    hot.erase(std::unique(hot.begin(), hot.end()), hot.end());
   }
   st.hot_pixels = hot.size();
 
@@ -743,6 +892,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       if (x.curve != y.curve) return x.curve < y.curve;
       return x.ta < y.ta;
     });
+    map.edges.reserve(keys.size());
     for (std::size_t i = 0; i < keys.size();) {
       MapEdge e;
       e.v0 = static_cast<std::uint32_t>(keys[i].vv >> 32);
