@@ -19,6 +19,16 @@ struct IPoint {
 
 inline int sign(i128 v) { return (v > 0) - (v < 0); }
 
+/// std::llround (halves away from zero) for finite |x| < 2^52, inline: the truncation is exact
+/// there and so is the fraction x - trunc(x).
+inline std::int64_t round_to_int(double x) {
+  auto r = static_cast<std::int64_t>(x);
+  const double f = x - static_cast<double>(r);
+  if (f >= 0.5) ++r;
+  else if (f <= -0.5) --r;
+  return r;
+}
+
 /// Twice the signed area of triangle abc: > 0 when c is left of a->b.
 inline i128 orient(IPoint a, IPoint b, IPoint c) {
   return static_cast<i128>(b.x - a.x) * (c.y - a.y) - static_cast<i128>(b.y - a.y) * (c.x - a.x);

@@ -194,13 +194,14 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       // preferred, so a piece drawn as its own closed path gets that path as its run.
       std::unordered_map<std::uint32_t, std::uint32_t> share;
       for (HalfEdge h : rings[ri])
-        for (const EdgeSource& s : map.edges[h >> 1].sources) {
+        for (const EdgeSource& s : map.sources_of(h >> 1)) {
           ++share[s.curve];
           pc.curves.push_back(s.curve);
         }
-      auto pick = [&](const MapEdge& e) -> const EdgeSource& {
-        const EdgeSource* best = &e.sources.front();
-        for (const EdgeSource& s : e.sources)
+      auto pick = [&](std::uint32_t e) -> const EdgeSource& {
+        const auto sources = map.sources_of(e);
+        const EdgeSource* best = &sources.front();
+        for (const EdgeSource& s : sources)
           if (share[s.curve] > share[best->curve]) best = &s;
         return *best;
       };
@@ -208,7 +209,7 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       const auto n = static_cast<std::uint32_t>(rings[ri].size());
       for (std::uint32_t k = 0; k < n; ++k) {
         const HalfEdge h = rings[ri][k];
-        const EdgeSource& s = pick(map.edges[h >> 1]);
+        const EdgeSource& s = pick(h >> 1);
         const double a = h & 1 ? s.t1 : s.t0, b = h & 1 ? s.t0 : s.t1;
         if (!runs.empty() && runs.back().curve == s.curve && std::abs(runs.back().t1 - a) <= 1e-9 &&
             (runs.back().t1 - runs.back().t0 >= 0) == (b - a >= 0)) {

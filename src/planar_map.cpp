@@ -411,10 +411,10 @@ long long PlanarMap::euler_defect() const {
 
 double cycle_area(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
   i128 twice = 0;
-  const double q = map.quantum_mm;
+  const double q = map.quantum_mm, inv_q = 1.0 / q;  // exact: q is a power of two
   for (HalfEdge h : cycle) {
     const Point a = map.vertices[map.from(h)], b = map.vertices[map.to(h)];
-    const IPoint ia{std::llround(a.x / q), std::llround(a.y / q)}, ib{std::llround(b.x / q), std::llround(b.y / q)};
+    const IPoint ia{detail::round_to_int(a.x * inv_q), detail::round_to_int(a.y * inv_q)}, ib{detail::round_to_int(b.x * inv_q), detail::round_to_int(b.y * inv_q)};
     twice += static_cast<i128>(ia.x) * ib.y - static_cast<i128>(ia.y) * ib.x;
   }
   return static_cast<double>(twice) * 0.5 * q * q;
@@ -433,7 +433,8 @@ void rebuild_topology(PlanarMap& map) {
   map.vertices = std::move(verts);
   const std::size_t nv = map.vertices.size(), ne = map.edges.size();
   std::vector<IPoint> ip(nv);
-  for (std::size_t i = 0; i < nv; ++i) ip[i] = {std::llround(map.vertices[i].x / q), std::llround(map.vertices[i].y / q)};
+  const double inv_q = 1.0 / q;  // exact: q is a power of two
+  for (std::size_t i = 0; i < nv; ++i) ip[i] = {detail::round_to_int(map.vertices[i].x * inv_q), detail::round_to_int(map.vertices[i].y * inv_q)};
 
   // Outgoing half-edges per vertex, sorted counter-clockwise by direction (exact).
   std::vector<std::uint32_t> start(nv + 1, 0);
@@ -454,7 +455,9 @@ void rebuild_topology(PlanarMap& map) {
   auto half = [](IPoint d) { return d.y > 0 || (d.y == 0 && d.x > 0) ? 0 : 1; };  // angle in [0, pi) or [pi, 2pi)
   std::vector<std::uint32_t> pos(2 * ne);
   for (std::size_t v = 0; v < nv; ++v) {
-    std::sort(out.begin() + start[v], out.begin() + start[v + 1], [&](HalfEdge x, HalfEdge y) {
+    // Two half-edges have one cyclic order: only higher degrees need sorting.
+    if (start[v + 1] - start[v] > 2)
+      std::sort(out.begin() + start[v], out.begin() + start[v + 1], [&](HalfEdge x, HalfEdge y) {
       const IPoint dx = dir(x), dy = dir(y);
       const int hx = half(dx), hy = half(dy);
       if (hx != hy) return hx < hy;
@@ -528,7 +531,7 @@ void rebuild_topology(PlanarMap& map) {
     face_of_cycle[p.cycle] = static_cast<std::uint32_t>(map.faces.size());
     MapFace f;
     f.bounded = true;
-    f.cycles.push_back(cycles[p.cycle]);
+    f.cycles.push_back(std::move(cycles[p.cycle]));
     map.faces.push_back(std::move(f));
   }
   // Positive cycles by box, for the hole queries below.
@@ -569,12 +572,12 @@ void rebuild_topology(PlanarMap& map) {
     });
     std::uint32_t face = 0;
     for (std::uint32_t k : candidates)
-      if (inside(cycles[positives[k].cycle], v)) {
+      if (inside(map.faces[face_of_cycle[positives[k].cycle]].cycles[0], v)) {
         face = face_of_cycle[positives[k].cycle];
         break;
       }
     face_of_cycle[c] = face;
-    map.faces[face].cycles.push_back(cycles[c]);
+    map.faces[face].cycles.push_back(std::move(cycles[c]));
   }
   map.half_face.assign(2 * ne, 0);
   for (HalfEdge h = 0; h < 2 * ne; ++h) map.half_face[h] = face_of_cycle[cycle_of[h]];
@@ -603,7 +606,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       const Point p = pl.points[i];
       if (!is_finite(p) || std::abs(p.x) > kMaxCoordinateMm || std::abs(p.y) > kMaxCoordinateMm)
         return Error{ErrorKind::InvalidInput, "polyline vertex beyond the accepted coordinate range", {}};
-      const IPoint g{std::llround(p.x * inv_q), std::llround(p.y * inv_q)};
+      const IPoint g{detail::round_to_int(p.x * inv_q), detail::round_to_int(p.y * inv_q)};
       const double t = (pl.provenance[i].segment + pl.provenance[i].t) / nseg;
       if (i > 0) {
         ++st.input_segments;
@@ -893,17 +896,20 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       return x.ta < y.ta;
     });
     map.edges.reserve(keys.size());
+    map.sources.reserve(keys.size());
     for (std::size_t i = 0; i < keys.size();) {
       MapEdge e;
       e.v0 = static_cast<std::uint32_t>(keys[i].vv >> 32);
       e.v1 = static_cast<std::uint32_t>(keys[i].vv & 0xffffffffu);
+      e.source_begin = static_cast<std::uint32_t>(map.sources.size());
       std::size_t j = i;
       for (; j < keys.size() && keys[j].vv == keys[i].vv; ++j) {
         const Frag& f = frags[keys[j].frag];
         const EdgeSource s{f.curve, f.ta, f.tb, f.connector};
-        if (e.sources.empty() || !(e.sources.back() == s)) e.sources.push_back(s);
+        if (map.sources.size() == e.source_begin || !(map.sources.back() == s)) map.sources.push_back(s);
       }
-      map.edges.push_back(std::move(e));
+      e.source_count = static_cast<std::uint32_t>(map.sources.size() - e.source_begin);
+      map.edges.push_back(e);
       i = j;
     }
   }

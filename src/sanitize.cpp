@@ -13,8 +13,8 @@ double edge_length(const PlanarMap& m, std::uint32_t e) {
   return distance(m.vertices[m.edges[e].v0], m.vertices[m.edges[e].v1]);
 }
 
-void collect_curves(const MapEdge& e, std::vector<std::uint32_t>& out) {
-  for (const auto& s : e.sources) out.push_back(s.curve);
+void collect_curves(const PlanarMap& m, std::uint32_t e, std::vector<std::uint32_t>& out) {
+  for (const auto& s : m.sources_of(e)) out.push_back(s.curve);
 }
 
 void sort_unique(std::vector<std::uint32_t>& v) {
@@ -44,7 +44,7 @@ bool remove_dangling(PlanarMap& m, std::vector<Removal>& removed) {
       r.at = m.vertices[std::min(m.edges[e].v0, m.edges[e].v1)];
     }
     r.size += edge_length(m, e);
-    collect_curves(m.edges[e], r.curves);
+    collect_curves(m, e, r.curves);
     r.paths.push_back({m.vertices[m.edges[e].v0], m.vertices[m.edges[e].v1]});
   }
   for (auto& [k, r] : groups) {
@@ -81,7 +81,7 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     double coverage = 0;
     for (const auto& c : m.faces[f].cycles)
       for (HalfEdge h : c)
-        for (const auto& s : m.edges[h >> 1].sources) {
+        for (const auto& s : m.sources_of(h >> 1)) {
           if (s.connector) return true;
           cs.push_back(s.curve);
           coverage += std::abs(s.t1 - s.t0);
@@ -125,7 +125,7 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     r.width = width(f);
     r.merged = best != 0;
     for (const auto& c : m.faces[f].cycles)
-      for (HalfEdge h : c) collect_curves(m.edges[h >> 1], r.curves);
+      for (HalfEdge h : c) collect_curves(m, h >> 1, r.curves);
     sort_unique(r.curves);
     std::vector<Point> ring;
     for (HalfEdge h : m.faces[f].cycles[0]) ring.push_back(m.vertices[m.from(h)]);

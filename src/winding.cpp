@@ -39,7 +39,7 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
   std::vector<int> delta_of(ne, 0);
   std::vector<std::vector<std::uint32_t>> face_edges(nf);
   for (std::uint32_t e = 0; e < ne; ++e) {
-    for (const EdgeSource& s : map.edges[e].sources) delta_of[e] += s.t1 > s.t0 ? 1 : -1;
+    for (const EdgeSource& s : map.sources_of(e)) delta_of[e] += s.t1 > s.t0 ? 1 : -1;
     face_edges[map.half_face[2 * e]].push_back(e);
     face_edges[map.half_face[2 * e + 1]].push_back(e);
   }

@@ -72,7 +72,7 @@ TEST(PlanarMap, CollinearOverlapsCollapseToOneEdge) {
   expect_valid(f);
   EXPECT_EQ(f.pieces.size(), 2u);
   std::size_t shared = 0;
-  for (const auto& e : f.map.edges) shared += e.sources.size() > 1;
+  for (const auto& e : f.map.edges) shared += f.map.sources_of(e).size() > 1;
   EXPECT_GE(shared, 2u);
 }
 
@@ -94,7 +94,7 @@ TEST(PlanarMap, DuplicatedCurvesAndZeroLengthSegments) {
                                <path d="M50 30 L50 30 L50 30"/>)~"));
   expect_valid(f);
   ASSERT_EQ(f.pieces.size(), 1u);
-  for (const auto& e : f.map.edges) EXPECT_EQ(e.sources.size(), 2u);
+  for (const auto& e : f.map.edges) EXPECT_EQ(f.map.sources_of(e).size(), 2u);
   // An inscribed polygon within 1 µm of the circle: the area deficit is below tolerance × perimeter.
   EXPECT_NEAR(f.pieces[0].area, 3.14159265358979 * 400, 0.001 * 2 * 3.1416 * 20);
 }
@@ -323,7 +323,7 @@ TEST(PlanarMap, JigsawWithEveryEdgeDrawnTwiceCollapsesDuplicates) {
   // the grid and collapse to single edges carrying both curves.
   EXPECT_EQ(f.pieces.size(), 115u);
   std::size_t shared = 0;
-  for (const auto& e : f.map.edges) shared += e.sources.size() >= 2;
+  for (const auto& e : f.map.edges) shared += f.map.sources_of(e).size() >= 2;
   EXPECT_GT(shared, f.map.edges.size() / 2);
   // Each piece's outer ring is one run along its own closed path.
   std::size_t single_run = 0;

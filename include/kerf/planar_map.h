@@ -13,6 +13,7 @@
 #include <kerf/tolerance.h>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace kerf {
@@ -29,9 +30,11 @@ struct EdgeSource {
 
 /// An undirected edge between two grid vertices. Several sources mean coincident art
 /// (a boundary drawn twice): they collapse onto one edge.
+/// Its sources are `PlanarMap::sources_of(edge)`: stored flat in the map, not one allocation
+/// per edge.
 struct MapEdge {
   std::uint32_t v0 = 0, v1 = 0;
-  std::vector<EdgeSource> sources;  ///< sorted by curve index; never empty
+  std::uint32_t source_begin = 0, source_count = 0;  ///< range in PlanarMap::sources; count >= 1
 };
 
 /// Half-edge h = 2 e + d runs along edge e from v0 to v1 (d = 0) or from v1 to v0 (d = 1);
@@ -52,11 +55,14 @@ struct PlanarMap {
   double quantum_mm = kGridQuantumMm;
   std::vector<Point> vertices;
   std::vector<MapEdge> edges;
+  std::vector<EdgeSource> sources;        ///< the edges' sources, each edge's sorted by curve
   std::vector<MapFace> faces;             ///< faces[0] is the unbounded face
   std::vector<std::uint32_t> half_face;   ///< face of each half-edge (size 2 × edges)
   std::vector<HalfEdge> half_next;        ///< next half-edge around its face
   std::size_t components = 0;             ///< connected components of the edge graph
 
+  std::span<const EdgeSource> sources_of(const MapEdge& e) const { return {sources.data() + e.source_begin, e.source_count}; }
+  std::span<const EdgeSource> sources_of(std::uint32_t edge) const { return sources_of(edges[edge]); }
   std::uint32_t from(HalfEdge h) const { return h & 1 ? edges[h >> 1].v1 : edges[h >> 1].v0; }
   std::uint32_t to(HalfEdge h) const { return h & 1 ? edges[h >> 1].v0 : edges[h >> 1].v1; }
   /// V − E + F − (1 + C): 0 for every valid planar map (F counts the unbounded face).
