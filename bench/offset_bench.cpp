@@ -75,15 +75,18 @@ void BM_GeosMitreBuffer(benchmark::State& st) {
     for (const auto& hole : p.holes) holes.push_back(ring(hole));
     polys.push_back(GEOSGeom_createPolygon_r(h, ring(p.outer), holes.data(), static_cast<unsigned>(holes.size())));
   }
+  auto buffer = [&](GEOSGeometry* g) { return GEOSBufferWithStyle_r(h, g, -0.1, 8, GEOSBUF_CAP_FLAT, GEOSBUF_JOIN_MITRE, 4.0); };
+  // Timed: the buffers only (kerf's timing leaves its validation out too).
+  for (auto _ : st)
+    for (GEOSGeometry* g : polys)
+      if (GEOSGeometry* b = buffer(g)) GEOSGeom_destroy_r(h, b);
+  // Untimed: validity of each buffer.
   std::size_t invalid = 0, parts = 0;
-  for (auto _ : st) {
-    invalid = parts = 0;
-    for (GEOSGeometry* g : polys) {
-      GEOSGeometry* b = GEOSBufferWithStyle_r(h, g, -0.1, 8, GEOSBUF_CAP_FLAT, GEOSBUF_JOIN_MITRE, 4.0);
-      if (!b || GEOSisValid_r(h, b) != 1 || GEOSisEmpty_r(h, b)) ++invalid;
-      else parts += static_cast<std::size_t>(GEOSGetNumGeometries_r(h, b));
-      if (b) GEOSGeom_destroy_r(h, b);
-    }
+  for (GEOSGeometry* g : polys) {
+    GEOSGeometry* b = buffer(g);
+    if (!b || GEOSisValid_r(h, b) != 1 || GEOSisEmpty_r(h, b)) ++invalid;
+    else parts += static_cast<std::size_t>(GEOSGetNumGeometries_r(h, b));
+    if (b) GEOSGeom_destroy_r(h, b);
   }
   for (GEOSGeometry* g : polys) GEOSGeom_destroy_r(h, g);
   GEOS_finish_r(h);

@@ -729,14 +729,15 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     const std::vector<IPoint>& indexed = few ? extra : pixels;
     // Cells for the indexed pixels: a few pixels each where pixels spread evenly; queries walk
     // along segments, so a fine grid costs nothing for long chords.
+    // The area is the drawing's (where queries go), not the indexed pixels': a few crossing
+    // pixels close together must not make cells tiny for queries elsewhere.
     std::int64_t hot_cell = cell;
-    {
+    if (!indexed.empty() && !chords.empty()) {
       std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-      for (const IPoint& g : indexed) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
-      if (!indexed.empty()) {
-        const double area = (static_cast<double>(maxx - minx) + 1) * (static_cast<double>(maxy - miny) + 1);
-        hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(indexed.size()))), 16, cell);
-      }
+      for (const Frag& c : chords)
+        for (const IPoint& g : {c.a, c.b}) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
+      const double area = (static_cast<double>(maxx - minx) + 1) * (static_cast<double>(maxy - miny) + 1);
+      hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(indexed.size()))), 16, cell);
     }
     HotIndex index(few ? &chains : nullptr, chords, indexed, hot_cell);
     std::vector<IPoint> chain;
