@@ -2,12 +2,14 @@
 // Planar map on random segment sets decoded from the bytes, biased toward degeneracy: small
 // integer coordinates (collinear, overlapping, shared end points), values a few grid steps
 // apart (near-coincident, near-parallel) and repeats. Oracle: Euler's formula, every face cycle
-// closed, outer cycles counter-clockwise, holes clockwise, piece areas adding up.
+// closed, outer cycles counter-clockwise, holes clockwise, piece areas adding up, and edges
+// meeting only at shared end points (tests/map_check.h, exact).
 
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
 
 #include "fuzz_util.h"
+#include "../tests/map_check.h"
 
 #include <cmath>
 #include <cstdint>
@@ -47,6 +49,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto map = kerf::build_planar_map(lw);
   if (!map) return 0;
   KERF_FUZZ_CHECK(map->euler_defect() == 0);
+  // Edges meet only at shared end points (Euler's formula alone would not see a crossing).
+  KERF_FUZZ_CHECK(kerf::test::validate_map_edges(*map).ok());
   double enclosed = 0;
   for (const auto& c : map->faces[0].cycles) {
     KERF_FUZZ_CHECK(kerf::cycle_area(*map, c) <= 0);

@@ -6,6 +6,7 @@
 // correctly oriented, and that pieces are pairwise interior-disjoint.
 
 #include <kerf/pieces.h>
+#include <kerf/planar_map.h>
 
 #include <algorithm>
 #include <array>
@@ -179,6 +180,47 @@ inline Validity validate_pieces(const std::vector<Piece>& pieces, double quantum
         if (v.problems.size() > 20) return v;
       }
     }
+  return v;
+}
+
+// The map itself, dangling edges included: every vertex an exact grid point, and any two edges
+// meeting only at one shared end point (no crossing, no touching an edge's interior, no
+// collinear overlap, no duplicate). A sweep over x keeps it near-linear for sparse maps.
+inline Validity validate_map_edges(const PlanarMap& map) {
+  Validity v;
+  std::vector<GP> g(map.vertices.size());
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const double x = map.vertices[i].x / map.quantum_mm, y = map.vertices[i].y / map.quantum_mm;
+    if (x != std::floor(x) || y != std::floor(y) || std::abs(x) > 0x1p40 || std::abs(y) > 0x1p40) {
+      v.problems.push_back("vertex " + std::to_string(i) + " is not a grid point");
+      return v;
+    }
+    g[i] = {static_cast<long long>(x), static_cast<long long>(y)};
+  }
+  std::vector<std::size_t> order(map.edges.size());
+  for (std::size_t e = 0; e < order.size(); ++e) order[e] = e;
+  auto lo = [&](std::size_t e) { return std::min(g[map.edges[e].v0].x, g[map.edges[e].v1].x); };
+  auto hi = [&](std::size_t e) { return std::max(g[map.edges[e].v0].x, g[map.edges[e].v1].x); };
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return lo(x) < lo(y); });
+  v.edges = order.size();
+  for (std::size_t i = 0; i < order.size() && v.problems.size() < 20; ++i) {
+    const MapEdge& e = map.edges[order[i]];
+    if (e.v0 == e.v1) v.problems.push_back("edge " + std::to_string(order[i]) + " has length zero");
+    for (std::size_t j = i + 1; j < order.size() && lo(order[j]) <= hi(order[i]); ++j) {
+      const MapEdge& f = map.edges[order[j]];
+      const GP a = g[e.v0], b = g[e.v1], c = g[f.v0], d = g[f.v1];
+      if (!segments_meet(a, b, c, d)) continue;
+      const int shared = (e.v0 == f.v0) + (e.v0 == f.v1) + (e.v1 == f.v0) + (e.v1 == f.v1);
+      bool bad = shared != 1;
+      if (shared == 1) {
+        // Meeting only at the shared vertex: collinear edges must leave it in opposite directions.
+        const GP s = (e.v0 == f.v0 || e.v0 == f.v1) ? a : b;
+        const GP p = s == a ? b : a, r = s == c ? d : c;
+        if (orient3(s, p, r) == 0 && Wide(p.x - s.x) * (r.x - s.x) + Wide(p.y - s.y) * (r.y - s.y) > 0) bad = true;
+      }
+      if (bad) v.problems.push_back("edges " + std::to_string(order[i]) + " and " + std::to_string(order[j]) + " meet improperly");
+    }
+  }
   return v;
 }
 

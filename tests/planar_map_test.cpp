@@ -34,6 +34,7 @@ FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
 // The invariants every map and piece set must satisfy.
 void expect_valid(const FabResult& f, const std::string& what = "") {
   EXPECT_EQ(f.map.euler_defect(), 0) << what;
+  for (const auto& p : test::validate_map_edges(f.map).problems) ADD_FAILURE() << what << ": " << p;
   const auto v = test::validate_pieces(f.pieces, f.map.quantum_mm);
   for (const auto& p : v.problems) ADD_FAILURE() << what << ": " << p;
   // Piece areas add up to the area the map encloses (minus the unbounded face's cycles).
