@@ -14,6 +14,16 @@ namespace {
 // itself at a vertex, e.g. where a hole touches the outer boundary). Linear time.
 std::vector<std::vector<HalfEdge>> split_simple(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
   std::vector<std::vector<HalfEdge>> out;
+  {
+    // Most cycles repeat no vertex: found by sorting their vertices, with no hashing.
+    std::vector<std::uint32_t> vs(cycle.size());
+    for (std::size_t i = 0; i < cycle.size(); ++i) vs[i] = map.from(cycle[i]);
+    std::sort(vs.begin(), vs.end());
+    if (std::adjacent_find(vs.begin(), vs.end()) == vs.end()) {
+      if (cycle.size() >= 3) out.push_back(cycle);
+      return out;
+    }
+  }
   std::vector<HalfEdge> stack;
   std::unordered_map<std::uint32_t, std::size_t> at;  // vertex -> position in stack
   for (HalfEdge h : cycle) {
