@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <utility>
 #include <string>
 
 namespace kerf {
@@ -396,6 +397,40 @@ std::int64_t pick_cell(std::size_t n, GetSeg&& seg) {
   return std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
 }
 
+// Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass.
+template <class T, class Key>
+void radix_sort(std::vector<T>& v, std::vector<T>& tmp, int bits, Key&& key) {
+  constexpr int kDigit = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+  tmp.resize(v.size());
+  std::vector<std::uint32_t> count(kBuckets);
+  for (int shift = 0; shift < bits; shift += kDigit) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (const T& x : v) ++count[(key(x) >> shift) & (kBuckets - 1)];
+    std::uint32_t sum = 0;
+    for (auto& c : count) sum += std::exchange(c, sum);
+    for (const T& x : v) tmp[count[(key(x) >> shift) & (kBuckets - 1)]++] = x;
+    v.swap(tmp);
+  }
+}
+
+int bit_width(std::uint64_t range) { return range == 0 ? 0 : 64 - __builtin_clzll(range); }
+
+// Sorts grid points as operator< does (x, then y) and removes repeats. Radix passes over the
+// offsets from the minimum: linear for the coordinate ranges of drawings.
+void sort_unique_points(std::vector<IPoint>& v) {
+  if (v.size() < 2048) {  // below this std::sort is as quick
+    std::sort(v.begin(), v.end());
+  } else {
+    std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
+    for (const IPoint& p : v) minx = std::min(minx, p.x), maxx = std::max(maxx, p.x), miny = std::min(miny, p.y), maxy = std::max(maxy, p.y);
+    std::vector<IPoint> tmp;
+    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(maxy - miny)), [&](IPoint p) { return static_cast<std::uint64_t>(p.y - miny); });
+    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(maxx - minx)), [&](IPoint p) { return static_cast<std::uint64_t>(p.x - minx); });
+  }
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
 double lerp_param(double ta, double tb, IPoint a, IPoint b, IPoint g) {
   const double len2 = static_cast<double>(detail::dot(a, b, b));
   const double u = std::clamp(static_cast<double>(detail::dot(a, b, g)) / len2, 0.0, 1.0);
@@ -709,8 +744,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
   bool pixels_current = false;
   for (int round = 0;; ++round) {
-    std::sort(extra.begin(), extra.end());
-    extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
+    sort_unique_points(extra);
     // Few queries (the first round with few near chords): end points through the chains, no
     // index of them. Otherwise every hot pixel goes into the index.
     const bool few = round == 0 && 20 * std::count(near.begin(), near.end(), 1) <= static_cast<std::ptrdiff_t>(chords.size());
@@ -723,8 +757,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         pixels.push_back(chords[i].b);
       }
       pixels.insert(pixels.end(), extra.begin(), extra.end());
-      std::sort(pixels.begin(), pixels.end());
-      pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+      sort_unique_points(pixels);
     }
     const std::vector<IPoint>& indexed = few ? extra : pixels;
     // Cells for the indexed pixels: a few pixels each where pixels spread evenly; queries walk
@@ -850,8 +883,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       hot.push_back(chords[i].b);
     }
     hot.insert(hot.end(), extra.begin(), extra.end());
-    std::sort(hot.begin(), hot.end());
-    hot.erase(std::unique(hot.begin(), hot.end()), hot.end());
+    sort_unique_points(hot);
   }
   st.hot_pixels = hot.size();
 
@@ -891,11 +923,25 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
       keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.curve, i};
     }
-    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-      if (x.vv != y.vv) return x.vv < y.vv;
-      if (x.curve != y.curve) return x.curve < y.curve;
-      return x.ta < y.ta;
-    });
+    // By vertex pair (radix passes for large maps), then each run of equal pairs by (curve, t).
+    if (keys.size() < 2048) {
+      std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.vv < y.vv; });
+    } else {
+      std::vector<Key> tmp;
+      const int vbits = bit_width(hot.size());
+      radix_sort(keys, tmp, vbits, [](const Key& k) { return k.vv & 0xffffffffu; });
+      radix_sort(keys, tmp, vbits, [](const Key& k) { return k.vv >> 32; });
+    }
+    for (std::size_t i = 0; i < keys.size();) {
+      std::size_t j = i + 1;
+      while (j < keys.size() && keys[j].vv == keys[i].vv) ++j;
+      if (j - i > 1)
+        std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i), keys.begin() + static_cast<std::ptrdiff_t>(j), [](const Key& x, const Key& y) {
+          if (x.curve != y.curve) return x.curve < y.curve;
+          return x.ta < y.ta;
+        });
+      i = j;
+    }
     map.edges.reserve(keys.size());
     map.sources.reserve(keys.size());
     for (std::size_t i = 0; i < keys.size();) {
