@@ -225,10 +225,12 @@ class PointIndex {
 // step: a chord meets a pixel only within half a step of its box.
 class Chains {
  public:
-  explicit Chains(const std::vector<Frag>& chords) : chords_(chords), chain_of_(chords.size()) {
+  explicit Chains(const std::vector<Frag>& chords) : a_(chords.size()), b_(chords.size()), chain_of_(chords.size()) {
     int sx = 0, sy = 0;
     for (std::uint32_t i = 0; i < chords.size(); ++i) {
       const Frag& c = chords[i];
+      a_[i] = c.a;
+      b_[i] = c.b;
       const int dx = (c.b.x > c.a.x) - (c.b.x < c.a.x), dy = (c.b.y > c.a.y) - (c.b.y < c.a.y);
       const bool extends = i > 0 && chords[i - 1].b == c.a && (dx == 0 || sx == 0 || dx == sx) && (dy == 0 || sy == 0 || dy == sy);
       if (!extends) start_.push_back(i), sx = 0, sy = 0;
@@ -277,14 +279,18 @@ class Chains {
 
  private:
   IBox run_box(std::uint32_t s, std::uint32_t e) const {  // chords [s, e) of one chain, grown
-    const IPoint p = chords_[s].a, r = chords_[e - 1].b;
+    const IPoint p = a_[s], r = b_[e - 1];
     return {std::min(p.x, r.x) - 1, std::min(p.y, r.y) - 1, std::max(p.x, r.x) + 1, std::max(p.y, r.y) + 1};
   }
   template <class F>
   void bisect(std::uint32_t s0, std::uint32_t e0, std::uint32_t s1, std::uint32_t e1, F& f) const {
     if (!run_box(s0, e0).overlaps(run_box(s1, e1))) return;
-    if (e0 - s0 == 1 && e1 - s1 == 1) {
-      f(std::min(s0, s1), std::max(s0, s1));
+    if (e0 - s0 <= 4 && e1 - s1 <= 4) {  // short runs: every chord pair directly
+      for (std::uint32_t i = s0; i < e0; ++i) {
+        const IBox bi = run_box(i, i + 1);
+        for (std::uint32_t j = s1; j < e1; ++j)
+          if (bi.overlaps(run_box(j, j + 1))) f(std::min(i, j), std::max(i, j));
+      }
     } else if (e0 - s0 >= e1 - s1) {
       const std::uint32_t m = s0 + (e0 - s0) / 2;
       bisect(s0, m, s1, e1, f);
@@ -304,7 +310,7 @@ class Chains {
     descend(m, e, q, f);
   }
 
-  const std::vector<Frag>& chords_;
+  std::vector<IPoint> a_, b_;         // chord end points, compact
   std::vector<std::uint32_t> start_;  // chain k is chords [start_[k], start_[k + 1])
   std::vector<std::uint32_t> chain_of_;
   std::optional<BoxGrid> grid_;
