@@ -575,14 +575,18 @@ void rebuild_topology(PlanarMap& map) {
     f.cycles.push_back(std::move(cycles[p.cycle]));
     map.faces.push_back(std::move(f));
   }
-  // Positive cycles by box, for the hole queries below.
+  // Positive cycles by box, for the hole queries below: worth a grid only when there are many
+  // queries (one per component) against many cycles; a single component needs none.
+  std::size_t negatives = 0;
+  for (std::uint32_t c = 0; c < cycles.size(); ++c) negatives += area2[c] <= 0;
+  const bool use_grid = comps > 1 && negatives * positives.size() > 4096;
   std::int64_t pos_cell = 16;
-  if (!positives.empty()) {
+  if (use_grid) {
     double sum = 0;
     for (const Pos& p : positives) sum += static_cast<double>(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
     pos_cell = std::max<std::int64_t>(16, static_cast<std::int64_t>(sum / static_cast<double>(positives.size())));
   }
-  const BoxGrid pos_grid(positives.size(), pos_cell, 0, [&](std::uint32_t k) {
+  const BoxGrid pos_grid(use_grid ? positives.size() : 0, pos_cell, 0, [&](std::uint32_t k) {
     return std::pair{IPoint{positives[k].box.x0, positives[k].box.y0}, IPoint{positives[k].box.x1, positives[k].box.y1}};
   });
   std::vector<std::uint32_t> candidates;
@@ -605,9 +609,15 @@ void rebuild_topology(PlanarMap& map) {
     // The smallest positive cycle of another component containing v: candidates by box, by
     // increasing area.
     candidates.clear();
-    pos_grid.containing(v, [&](std::uint32_t k) {
-      if (positives[k].comp != comp) candidates.push_back(k);
-    });
+    if (comps > 1) {
+      auto consider = [&](std::uint32_t k) {
+        if (positives[k].comp != comp) candidates.push_back(k);
+      };
+      if (use_grid) pos_grid.containing(v, consider);
+      else
+        for (std::uint32_t k = 0; k < positives.size(); ++k)
+          if (positives[k].box.contains(v)) consider(k);
+    }
     std::sort(candidates.begin(), candidates.end(), [&](std::uint32_t x, std::uint32_t y) {
       return positives[x].area2 < positives[y].area2 || (positives[x].area2 == positives[y].area2 && x < y);
     });
