@@ -10,29 +10,35 @@
 namespace kerf {
 namespace {
 
-// Splits a face boundary cycle at repeated vertices into simple cycles (a boundary may touch
-// itself at a vertex, e.g. where a hole touches the outer boundary). Linear time.
-std::vector<std::vector<HalfEdge>> split_simple(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
+}  // namespace
+
+namespace detail {
+
+// Splits a boundary cycle at repeated vertices into simple cycles (a boundary may touch itself
+// at a vertex, e.g. where a hole touches the outer boundary). Linear time.
+std::vector<std::vector<HalfEdge>> FaceRings::split_simple(const std::vector<HalfEdge>& cycle) {
   std::vector<std::vector<HalfEdge>> out;
-  {
-    // Most cycles repeat no vertex: found by sorting their vertices, with no hashing.
-    std::vector<std::uint32_t> vs(cycle.size());
-    for (std::size_t i = 0; i < cycle.size(); ++i) vs[i] = map.from(cycle[i]);
-    std::sort(vs.begin(), vs.end());
-    if (std::adjacent_find(vs.begin(), vs.end()) == vs.end()) {
-      if (cycle.size() >= 3) out.push_back(cycle);
-      return out;
-    }
+  // Most cycles repeat no vertex: found with per-vertex marks, then returned as they are.
+  ++stamp_;
+  bool repeats = false;
+  for (HalfEdge h : cycle) {
+    std::uint32_t& m = mark_[map_.from(h)];
+    repeats = repeats || m == stamp_;
+    m = stamp_;
+  }
+  if (!repeats) {
+    if (cycle.size() >= 3) out.push_back(cycle);
+    return out;
   }
   std::vector<HalfEdge> stack;
   std::unordered_map<std::uint32_t, std::size_t> at;  // vertex -> position in stack
   for (HalfEdge h : cycle) {
-    const std::uint32_t v = map.from(h);
+    const std::uint32_t v = map_.from(h);
     auto it = at.find(v);
     if (it != at.end()) {
       const std::size_t k = it->second;
       std::vector<HalfEdge> loop(stack.begin() + static_cast<std::ptrdiff_t>(k), stack.end());
-      for (std::size_t i = k; i < stack.size(); ++i) at.erase(map.from(stack[i]));
+      for (std::size_t i = k; i < stack.size(); ++i) at.erase(map_.from(stack[i]));
       stack.resize(k);
       if (loop.size() >= 3) out.push_back(std::move(loop));
     }
@@ -43,16 +49,12 @@ std::vector<std::vector<HalfEdge>> split_simple(const PlanarMap& map, const std:
   return out;
 }
 
-}  // namespace
-
-namespace detail {
-
-std::vector<std::vector<HalfEdge>> face_rings(const PlanarMap& map, std::uint32_t f, std::vector<double>& areas) {
+std::vector<std::vector<HalfEdge>> FaceRings::operator()(const std::vector<std::vector<HalfEdge>>& cycles, std::vector<double>& areas) {
   std::vector<std::vector<HalfEdge>> rings;
-  for (const auto& cycle : map.faces[f].cycles)
-    for (auto& loop : split_simple(map, cycle)) rings.push_back(std::move(loop));
+  for (const auto& cycle : cycles)
+    for (auto& loop : split_simple(cycle)) rings.push_back(std::move(loop));
   areas.clear();
-  for (const auto& r : rings) areas.push_back(cycle_area(map, r));
+  for (const auto& r : rings) areas.push_back(cycle_area(map_, r));
   if (rings.empty()) return rings;
   // The outer ring is the one with positive area; it goes first.
   const auto outer = static_cast<std::size_t>(std::max_element(areas.begin(), areas.end()) - areas.begin());
@@ -187,11 +189,12 @@ double ring_area(const std::vector<Point>& ring) {
 std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
                                   const PieceOptions& options) {
   std::vector<Piece> pieces;
+  detail::FaceRings face_rings(map);
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
     Piece pc;
     pc.face = f;
     std::vector<double> areas;
-    const auto rings = detail::face_rings(map, f, areas);
+    const auto rings = face_rings(f, areas);
     if (rings.empty()) continue;
     for (std::uint32_t ri = 0; ri < rings.size(); ++ri) {
       std::vector<Point> pts;

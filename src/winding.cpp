@@ -72,12 +72,13 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
   map.edges = std::move(keep);
   rebuild_topology(map);
   std::vector<Region> out;
+  FaceRings face_rings(map);
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
     const HalfEdge h = map.faces[f].cycles[0][0];
     const bool positive = h & 1 ? !left_positive[h >> 1] : left_positive[h >> 1];
     if (!positive) continue;
     std::vector<double> areas;
-    const auto face = face_rings(map, f, areas);
+    const auto face = face_rings(f, areas);
     if (face.empty()) continue;
     Region reg;
     for (std::size_t r = 0; r < face.size(); ++r) {
