@@ -7,6 +7,7 @@
 
 #include "face_rings.h"
 
+#include <algorithm>
 #include <queue>
 
 namespace kerf::detail {
@@ -60,33 +61,67 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
       todo.push(g);
     }
   }
-  // Keep the edges between kept (winding >= min_winding) and other faces; rebuild; positive faces are the result.
-  std::vector<MapEdge> keep;
-  std::vector<char> left_positive;
-  for (std::uint32_t e = 0; e < ne; ++e) {
-    const bool l = wind[map.half_face[2 * e]] >= min_winding, r = wind[map.half_face[2 * e + 1]] >= min_winding;
-    if (l == r) continue;
-    keep.push_back(std::move(map.edges[e]));
-    left_positive.push_back(l);
+  // The result's boundary: the edges between kept (winding >= min_winding) and other faces.
+  // Kept faces joined across the other edges form the regions. Their boundary cycles are traced
+  // in this map, with no second build: from a boundary half-edge, turn clockwise around its head
+  // past edges inside the region to the next boundary half-edge (the rotation of the map without
+  // those edges). Cycles with the region on their left and positive area are outer boundaries,
+  // the others its holes.
+  std::vector<char> kept(nf);
+  for (std::uint32_t f = 0; f < nf; ++f) kept[f] = wind[f] >= min_winding;
+  auto boundary = [&](HalfEdge h) { return kept[map.half_face[h]] != kept[map.half_face[h ^ 1]]; };
+  std::vector<std::uint32_t> parent(nf);
+  for (std::uint32_t f = 0; f < nf; ++f) parent[f] = f;
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::uint32_t e = 0; e < ne; ++e)
+    if (!boundary(2 * e) && kept[map.half_face[2 * e]]) parent[find(map.half_face[2 * e])] = find(map.half_face[2 * e + 1]);
+  struct Cycles {
+    HalfEdge first = UINT32_MAX;  // smallest half-edge of the outer cycle: the output order
+    std::vector<std::vector<HalfEdge>> outer, holes;
+  };
+  std::vector<Cycles> regions;
+  std::vector<std::uint32_t> region_of(nf, UINT32_MAX);
+  std::vector<char> done(2 * ne, 0);
+  for (HalfEdge h0 = 0; h0 < 2 * ne; ++h0) {
+    if (done[h0] || !kept[map.half_face[h0]] || !boundary(h0)) continue;
+    std::vector<HalfEdge> c;
+    HalfEdge h = h0;
+    do {
+      done[h] = 1;
+      c.push_back(h);
+      HalfEdge g = map.half_next[h];
+      while (!boundary(g)) g = map.half_next[g ^ 1];
+      h = g;
+    } while (h != h0);
+    const std::uint32_t root = find(map.half_face[h0]);
+    if (region_of[root] == UINT32_MAX) region_of[root] = static_cast<std::uint32_t>(regions.size()), regions.emplace_back();
+    Cycles& r = regions[region_of[root]];
+    if (cycle_area(map, c) > 0) {
+      r.first = std::min(r.first, h0);  // h0 is the cycle's smallest half-edge
+      r.outer.push_back(std::move(c));
+    } else {
+      r.holes.push_back(std::move(c));
+    }
   }
-  map.edges = std::move(keep);
-  rebuild_topology(map);
+  std::sort(regions.begin(), regions.end(), [](const Cycles& x, const Cycles& y) { return x.first < y.first; });
   std::vector<Region> out;
   FaceRings face_rings(map);
-  for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
-    const HalfEdge h = map.faces[f].cycles[0][0];
-    const bool positive = h & 1 ? !left_positive[h >> 1] : left_positive[h >> 1];
-    if (!positive) continue;
+  for (Cycles& r : regions) {
+    std::vector<std::vector<HalfEdge>> cycles = std::move(r.outer);
+    for (auto& hole : r.holes) cycles.push_back(std::move(hole));
     std::vector<double> areas;
-    const auto face = face_rings(f, areas);
+    const auto face = face_rings(cycles, areas);
     if (face.empty()) continue;
     Region reg;
-    for (std::size_t r = 0; r < face.size(); ++r) {
+    for (std::size_t k = 0; k < face.size(); ++k) {
       std::vector<Point> pts;
-      pts.reserve(face[r].size());
-      for (HalfEdge x : face[r]) pts.push_back(map.vertices[map.from(x)]);
-      (r == 0 ? reg.outer : reg.holes.emplace_back()) = std::move(pts);
-      reg.area += areas[r];
+      pts.reserve(face[k].size());
+      for (HalfEdge x : face[k]) pts.push_back(map.vertices[map.from(x)]);
+      (k == 0 ? reg.outer : reg.holes.emplace_back()) = std::move(pts);
+      reg.area += areas[k];
     }
     out.push_back(std::move(reg));
   }
