@@ -640,7 +640,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   if (!(q > 0) || std::frexp(q, &exp2) != 0.5 || exp2 - 1 < -30 || exp2 - 1 > -4)
     return Error{ErrorKind::InvalidArgument, "the planar-map quantum must be a power of two in [2^-30, 2^-4] mm", {}};
   PlanarMapStats st;
-  // 1. Chords on the grid, with curve parameters at their ends, in input order.
+  // 1. Chords on the grid, with curve parameters at their ends, in input order (docs/planar_map.md
+  //    numbers the steps the same way).
   std::vector<Frag> chords;
   {
     std::size_t total = 0;
@@ -667,9 +668,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       tprev = t;
     }
   }
-  // Exact duplicates (the same grid segment, in either direction) are set aside: they produce
-  // the same fragments as their representative (its first occurrence) and only add sources to
-  // its edges. A hash table keeps the input order.
+  // 2. Exact duplicates (the same grid segment, in either direction) are set aside: they
+  //    produce the same fragments as their representative (its first occurrence) and only add
+  //    sources to its edges. A hash table keeps the input order.
   std::vector<Frag> dups;
   {
     auto lo = [](const Frag& c) { return c.b < c.a ? c.b : c.a; };
@@ -703,7 +704,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
   const std::int64_t cell = pick_cell(chords.size(), chord_seg);
 
-  // 2. Hot pixels: chord end points and the pixels of proper crossings. The same pass finds the
+  // 3. Hot pixels: chord end points and the pixels of proper crossings, from the chord pairs of
+  //    different monotone chains (none within a chain can cross). The same pass finds the
   //    chords that may meet a hot pixel other than their own end pixels ("near"): a chord meets
   //    a pixel only within half a step of its box, so boxes grown by one step find every chord
   //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
@@ -790,7 +792,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     }
     HotIndex index(few ? &chains : nullptr, chords, indexed, hot_cell);
     std::vector<IPoint> chain;
-    // 3. Snap rounding: every chord becomes the path through the centres of the hot pixels it
+    // 4. Snap rounding: every chord becomes the path through the centres of the hot pixels it
     //    meets, in order along it. In the first round a chord that is not near meets only its
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
@@ -813,7 +815,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
     const std::size_t plain = frags.size();  // frags[0, plain) are unrerouted chords
-    // 4. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
+    // 5. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
       ++st.snap_rounds;
@@ -830,9 +832,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       pending = std::move(next);
     }
-    // 5. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
+    // 6. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
     //    becomes one more hot pixel and the rounding is redone. Two unrerouted chords cannot
-    //    cross (step 2 tested every pair, and a crossing pixel reroutes both chords unless it is
+    //    cross (step 3 tested every pair, and a crossing pixel reroutes both chords unless it is
     //    an end pixel of both, i.e. they share an end point). So the distinct rerouted fragments
     //    are tested against each other and against every unrerouted chord whose grown box
     //    overlaps one of them, with cells sized to these segments.
@@ -857,7 +859,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
       // chord's fragments stay within its grown box, those chords are among its pairs from
-      // step 2; otherwise the grid is asked.
+      // step 3; otherwise the grid is asked.
       std::vector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
       for (std::uint32_t c = 0; c < chords.size(); ++c) {
         if (!rerouted_chord[c]) continue;
@@ -903,7 +905,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   }
   st.hot_pixels = hot.size();
 
-  // 6. Duplicated chords follow their representative's fragments, with their own parameters.
+  // 7. Duplicated chords follow their representative's fragments, with their own parameters.
   if (!dups.empty()) {
     std::vector<std::uint32_t> first(chords.size() + 1, 0);
     for (const Frag& d : dups) ++first[d.chord + 1];
@@ -919,7 +921,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
     }
   }
-  // 7. Merge coincident fragments; each undirected grid segment becomes one edge. Fragment end
+  //    Coincident fragments merge; each undirected grid segment becomes one edge. Fragment end
   //    points are hot pixels and `hot` is sorted and unique, so vertex indices follow the point
   //    order: edges sort by (lower vertex, upper vertex), their sources by (curve, t).
   PlanarMap map;
@@ -976,6 +978,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       i = j;
     }
   }
+  // 8. Faces.
   rebuild_topology(map);
   if (stats) *stats = st;
   return map;
