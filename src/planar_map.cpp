@@ -532,17 +532,21 @@ void rebuild_topology(PlanarMap& map) {
     cycles.push_back(std::move(c));
     area2.push_back(a);
   }
-  // Connected components (union-find over edges).
-  std::vector<std::uint32_t> parent(nv);
+  // Connected components: each has exactly one boundary walk of area <= 0, around its outside
+  // (a bounded face has positive area), so counting those counts components. Which component a
+  // vertex is in (union-find over edges) only matters when there are several.
+  std::size_t comps = 0;
+  for (const i128& a : area2) comps += a <= 0;
+  map.components = comps;
+  std::vector<std::uint32_t> parent(comps > 1 ? nv : 0);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {
+    if (parent.empty()) return 0u;
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (const auto& e : map.edges) parent[find(e.v0)] = find(e.v1);
-  std::size_t comps = 0;
-  for (std::uint32_t v = 0; v < nv; ++v) comps += find(v) == v;
-  map.components = comps;
+  if (comps > 1)
+    for (const auto& e : map.edges) parent[find(e.v0)] = find(e.v1);
 
   // Bounded faces: positive cycles. Every other cycle is the outer side of a component and is a
   // hole of the smallest positive cycle of another component that contains it.
