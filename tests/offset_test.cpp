@@ -317,7 +317,10 @@ TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
       vanished += count(off, "vanished");
       split += count(off, "split");
       checked += rep.straight_samples;
-      // Cut area never exceeds the piece's area minus a delta-band along its boundary.
+      // Cut area never exceeds the piece's area. (The delta-band bound A - delta P + corner
+      // terms is exact only while no edge vanishes, and not an upper bound after: a vanishing
+      // edge leaves a reversed loop that the winding rule drops. AreaFollowsTheMiterFormula
+      // checks it where it holds.)
       std::map<std::uint32_t, double> cut_area;
       for (const auto& c : off.cuts) cut_area[c.piece] += c.area;
       for (const auto& p : ps) {
