@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/fabricate.h>
+#include <kerf/geometry.h>
+#include <kerf/morphology.h>
 #include <kerf/offset.h>
 
 #include "test_util.h"
@@ -275,6 +277,86 @@ TEST(Offset, RejectsBadOptions) {
   o.fit_mm = 0.1;
   o.miter_limit = 1.0;
   EXPECT_FALSE(offset_pieces({}, o));
+}
+
+// The sanity bound on cut areas, in a form that holds always: every cut point is at least delta
+// from its piece's boundary, so the cuts grown by delta (with an inscribed disk polygon, which
+// grows less than the disk) stay inside the piece: area(cuts + disk) <= area(piece), up to the
+// output grid. Where the delta-band does not overlap itself this is the Steiner-type bound
+// area(cut) <= area(piece) - delta * perimeter(cut) - (corner terms). A negative control: cuts
+// made at delta / 2 must break it.
+TEST(OffsetCorpus, CutsGrownByTheFitStayInsideTheirPieces) {
+  std::vector<std::pair<std::string, std::vector<Piece>>> inputs;
+  const std::string dir = test::corpus_dir();
+  if (!dir.empty()) {
+    auto hex = fabricate(test::read_file(dir + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg"));
+    if (hex) inputs.emplace_back("hexagonal jigsaw", hex->pieces);
+    std::size_t k = 0;
+    for (const auto& f : test::files_under(dir + "/fabrication-boxespy", ".svg")) {
+      if (k++ % 4) continue;
+      auto r = fabricate(test::read_file(f));
+      if (r && !r->pieces.empty()) inputs.emplace_back(f, r->pieces);
+    }
+  } else if (test::in_ci()) {
+    FAIL() << "corpus missing";
+  }
+  test::CurveGen gen(91);
+  for (int i = 0; i < 6; ++i) {
+    std::string body;
+    for (int j = 0; j < 5; ++j) {
+      const Point a = gen.pt(40), b = gen.pt(40), c = gen.pt(40), d = gen.pt(40);
+      auto P = [](Point p) { return std::to_string(50 + p.x) + " " + std::to_string(50 + p.y); };
+      body += "<path d=\"M" + P(a) + " C" + P(b) + " " + P(c) + " " + P(d) + " Z\"/>";
+    }
+    inputs.emplace_back("random " + std::to_string(i), pieces_of(body));
+  }
+  auto perimeter = [](const Piece& p) {
+    double per = 0;
+    auto ring = [&](const std::vector<Point>& r) {
+      for (std::size_t i = 0; i < r.size(); ++i) per += distance(r[i], r[(i + 1) % r.size()]);
+    };
+    ring(p.outer);
+    for (const auto& h : p.holes) ring(h);
+    return per;
+  };
+  // Largest excess of area(cuts made at `made` grown by `fit`) over the piece's area (plus the
+  // grid allowance), per piece with cuts.
+  auto excesses = [&](const std::vector<Piece>& ps, double made, double fit) {
+    const auto off = offsets_ok(ps, made);
+    std::map<std::uint32_t, std::vector<Region>> cuts;
+    for (const Cut& c : off.cuts) cuts[c.piece].push_back({c.outer, c.holes, c.area});
+    std::vector<double> out;
+    std::size_t n = 0;
+    for (const Piece& p : ps) {
+      auto it = cuts.find(p.id);
+      if (it == cuts.end() || n++ >= 60) continue;  // at most 60 pieces a drawing keep it quick
+      auto grown = dilate(it->second, fit, 0.02 * fit, DiskBound::Inside);
+      EXPECT_TRUE(grown);
+      if (!grown) continue;
+      double area = 0;
+      for (const Region& g : *grown) area += g.area;
+      out.push_back(area - (p.area + 2 * kGridQuantumMm * perimeter(p)));
+    }
+    return out;
+  };
+  std::size_t checked = 0, caught = 0, controls = 0;
+  for (double fit : {0.05, 0.1, 0.25})
+    for (const auto& [name, ps] : inputs) {
+      for (double e : excesses(ps, fit, fit)) {
+        EXPECT_LE(e, 1e-9) << name << " fit " << fit;
+        ++checked;
+      }
+      if (fit != 0.1) continue;
+      for (double e : excesses(ps, 0.5 * fit, fit)) {  // too little offset: must be caught
+        caught += e > 0;
+        ++controls;
+      }
+    }
+  std::cout << "  grown cuts: " << checked << " inside their pieces; " << caught << " of " << controls
+            << " cuts made at half the fit caught\n";
+  EXPECT_GT(checked, 300u);
+  EXPECT_GT(controls, 100u);
+  EXPECT_EQ(caught, controls);
 }
 
 // Corpus drawings and seeded random pieces, for delta in {0.05, 0.1, 0.25} mm.
