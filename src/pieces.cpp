@@ -8,10 +8,6 @@
 #include <unordered_map>
 
 namespace kerf {
-namespace {
-
-}  // namespace
-
 namespace detail {
 
 // Splits a boundary cycle at repeated vertices into simple cycles (a boundary may touch itself

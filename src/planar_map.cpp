@@ -128,8 +128,15 @@ class CellGrid {
 
 struct IBox {
   std::int64_t x0, y0, x1, y1;
+  static constexpr IBox none() { return {INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN}; }
+  // The box of segment ab, grown by `pad` grid steps.
+  static IBox around(IPoint a, IPoint b, std::int64_t pad = 0) {
+    return {std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad};
+  }
+  void add(IPoint p) { x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y); }
   bool overlaps(const IBox& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
   bool contains(IPoint p) const { return x0 <= p.x && p.x <= x1 && y0 <= p.y && p.y <= y1; }
+  bool contains(const IBox& o) const { return x0 <= o.x0 && o.x1 <= x1 && y0 <= o.y0 && o.y1 <= y1; }
 };
 
 // The bounding boxes of n segments, each grown by `pad` grid steps, in a uniform cell grid: the
@@ -141,7 +148,7 @@ class BoxGrid {
     grid_.reserve(2 * n);
     for (std::uint32_t i = 0; i < n; ++i) {
       const auto [a, b] = seg(i);
-      const IBox bx{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad};
+      const IBox bx = IBox::around(a, b, pad);
       box_[i] = bx;
       grid_.add(i, bx.x0, bx.y0, bx.x1, bx.y1);
     }
@@ -216,6 +223,18 @@ class PointIndex {
   std::size_t mask_ = 0;
 };
 
+// Cell size for a set of segments: twice the mean extent, so a segment touches few cells.
+template <class GetSeg>
+std::int64_t pick_cell(std::size_t n, GetSeg&& seg) {
+  if (n == 0) return 1;
+  double sum = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto [a, b] = seg(i);
+    sum += static_cast<double>(std::max(std::abs(b.x - a.x), std::abs(b.y - a.y)));
+  }
+  return std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
+}
+
 // Chords split into monotone chains: maximal runs of consecutive chords (in input order), each
 // starting where the previous one ends, that never turn back in x or in y. Within a chain no
 // two chords cross, and no chord meets the pixel of a chain vertex other than its own two end
@@ -240,19 +259,8 @@ class Chains {
     }
     start_.push_back(static_cast<std::uint32_t>(chords.size()));
     const std::size_t n = start_.size() - 1;
-    std::int64_t cell = 16;
-    if (n > 0) {
-      double sum = 0;
-      for (std::uint32_t k = 0; k < n; ++k) {
-        const IBox b = run_box(start_[k], start_[k + 1]);
-        sum += static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0));
-      }
-      cell = std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
-    }
-    grid_.emplace(n, cell, 0, [&](std::uint32_t k) {
-      const IBox b = run_box(start_[k], start_[k + 1]);
-      return std::pair{IPoint{b.x0, b.y0}, IPoint{b.x1, b.y1}};
-    });
+    auto ends = [&](std::uint32_t k) { return std::pair{a_[start_[k]], b_[start_[k + 1] - 1]}; };  // a chain's box is its ends'
+    grid_.emplace(n, pick_cell(n, ends), 1, ends);
   }
 
   IBox grown(std::uint32_t chord) const { return run_box(chord, chord + 1); }
@@ -279,8 +287,7 @@ class Chains {
 
  private:
   IBox run_box(std::uint32_t s, std::uint32_t e) const {  // chords [s, e) of one chain, grown
-    const IPoint p = a_[s], r = b_[e - 1];
-    return {std::min(p.x, r.x) - 1, std::min(p.y, r.y) - 1, std::max(p.x, r.x) + 1, std::max(p.y, r.y) + 1};
+    return IBox::around(a_[s], b_[e - 1], 1);
   }
   template <class F>
   void bisect(std::uint32_t s0, std::uint32_t e0, std::uint32_t s1, std::uint32_t e1, F& f) const {
@@ -334,7 +341,7 @@ class HotIndex {
   // ab's box.
   void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
     out.clear();
-    if (chains_) chains_->overlapping({std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)}, [&](std::uint32_t i) {
+    if (chains_) chains_->overlapping(IBox::around(a, b), [&](std::uint32_t i) {
       if (detail::segment_meets_pixel(a, b, chords_[i].a)) out.push_back(chords_[i].a);
       if (detail::segment_meets_pixel(a, b, chords_[i].b)) out.push_back(chords_[i].b);
     });
@@ -391,17 +398,6 @@ void for_overlapping_pairs(std::size_t n, std::int64_t cell, GetSeg&& seg, F&& f
   BoxGrid(n, cell, 0, seg).pairs(f);
 }
 
-// Cell size for a set of segments: twice the mean extent, so a segment touches few cells.
-template <class GetSeg>
-std::int64_t pick_cell(std::size_t n, GetSeg&& seg) {
-  if (n == 0) return 1;
-  double sum = 0;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const auto [a, b] = seg(i);
-    sum += static_cast<double>(std::max(std::abs(b.x - a.x), std::abs(b.y - a.y)));
-  }
-  return std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
-}
 
 // Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass.
 template <class T, class Key>
@@ -428,11 +424,11 @@ void sort_unique_points(std::vector<IPoint>& v) {
   if (v.size() < 2048) {  // below this std::sort is as quick
     std::sort(v.begin(), v.end());
   } else {
-    std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-    for (const IPoint& p : v) minx = std::min(minx, p.x), maxx = std::max(maxx, p.x), miny = std::min(miny, p.y), maxy = std::max(maxy, p.y);
+    IBox box = IBox::none();
+    for (const IPoint& p : v) box.add(p);
     std::vector<IPoint> tmp;
-    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(maxy - miny)), [&](IPoint p) { return static_cast<std::uint64_t>(p.y - miny); });
-    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(maxx - minx)), [&](IPoint p) { return static_cast<std::uint64_t>(p.x - minx); });
+    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(box.y1 - box.y0)), [&](IPoint p) { return static_cast<std::uint64_t>(p.y - box.y0); });
+    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(box.x1 - box.x0)), [&](IPoint p) { return static_cast<std::uint64_t>(p.x - box.x0); });
   }
   v.erase(std::unique(v.begin(), v.end()), v.end());
 }
@@ -562,12 +558,9 @@ void rebuild_topology(PlanarMap& map) {
   std::vector<Pos> positives;
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] <= 0) continue;
-    Pos p{c, *std::min_element(cycles[c].begin(), cycles[c].end()), area2[c], {INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN},
+    Pos p{c, *std::min_element(cycles[c].begin(), cycles[c].end()), area2[c], IBox::none(),
           find(map.from(cycles[c][0]))};
-    for (HalfEdge h : cycles[c]) {
-      const IPoint v = ip[map.from(h)];
-      p.box = {std::min(p.box.x0, v.x), std::min(p.box.y0, v.y), std::max(p.box.x1, v.x), std::max(p.box.y1, v.y)};
-    }
+    for (HalfEdge h : cycles[c]) p.box.add(ip[map.from(h)]);
     positives.push_back(p);
   }
   // Deterministic face order: by the cycle's smallest half-edge.
@@ -754,13 +747,29 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for (std::uint32_t i : undecided) {
         const IBox b = chains.grown(i);
         xg.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t key) {
-          xg.items(key, [&](std::uint32_t k) { near[i] |= b.contains(crossings[k]) ? 1 : 0; });
+          xg.items(key, [&](std::uint32_t k) {
+            if (b.contains(crossings[k])) near[i] = 1;
+          });
         });
       }
     }
     extra = std::move(crossings);
   }
 
+  // Every hot pixel (chord end points, then crossing pixels), sorted and distinct.
+  auto all_hot_pixels = [&] {
+    std::vector<IPoint> v;
+    v.reserve(chords.size() + extra.size() + 1);
+    for (std::size_t i = 0; i < chords.size(); ++i) {
+      if (i == 0 || !(chords[i - 1].b == chords[i].a)) v.push_back(chords[i].a);
+      v.push_back(chords[i].b);
+    }
+    v.insert(v.end(), extra.begin(), extra.end());
+    sort_unique_points(v);
+    return v;
+  };
+  IBox drawing = IBox::none();  // where hot-pixel queries go
+  for (const Frag& c : chords) drawing.add(c.a), drawing.add(c.b);
   std::vector<Frag> frags;
   std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
   std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
@@ -772,15 +781,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     const bool few = round == 0 && 20 * std::count(near.begin(), near.end(), 1) <= static_cast<std::ptrdiff_t>(chords.size());
     pixels.clear();
     pixels_current = !few;
-    if (!few) {
-      pixels.reserve(chords.size() + extra.size() + 1);
-      for (std::size_t i = 0; i < chords.size(); ++i) {
-        if (i == 0 || !(chords[i - 1].b == chords[i].a)) pixels.push_back(chords[i].a);
-        pixels.push_back(chords[i].b);
-      }
-      pixels.insert(pixels.end(), extra.begin(), extra.end());
-      sort_unique_points(pixels);
-    }
+    if (!few) pixels = all_hot_pixels();
     const std::vector<IPoint>& indexed = few ? extra : pixels;
     // Cells for the indexed pixels: a few pixels each where pixels spread evenly; queries walk
     // along segments, so a fine grid costs nothing for long chords.
@@ -788,10 +789,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // pixels close together must not make cells tiny for queries elsewhere.
     std::int64_t hot_cell = cell;
     if (!indexed.empty() && !chords.empty()) {
-      std::int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-      for (const Frag& c : chords)
-        for (const IPoint& g : {c.a, c.b}) minx = std::min(minx, g.x), maxx = std::max(maxx, g.x), miny = std::min(miny, g.y), maxy = std::max(maxy, g.y);
-      const double area = (static_cast<double>(maxx - minx) + 1) * (static_cast<double>(maxy - miny) + 1);
+      const double area = (static_cast<double>(drawing.x1 - drawing.x0) + 1) * (static_cast<double>(drawing.y1 - drawing.y0) + 1);
       hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(indexed.size()))), 16, cell);
     }
     HotIndex index(few ? &chains : nullptr, chords, indexed, hot_cell);
@@ -855,11 +853,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
       // the chord's own box).
-      std::vector<IBox> reach(chords.size(), IBox{INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN});
+      std::vector<IBox> reach(chords.size(), IBox::none());
       for (std::size_t i = plain; i < frags.size(); ++i) {
-        IBox& r = reach[frags[i].chord];
-        for (const IPoint& p : {frags[i].a, frags[i].b})
-          r = {std::min(r.x0, p.x), std::min(r.y0, p.y), std::max(r.x1, p.x), std::max(r.y1, p.y)};
+        reach[frags[i].chord].add(frags[i].a);
+        reach[frags[i].chord].add(frags[i].b);
       }
       // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
       // chord's fragments stay within its grown box, those chords are among its pairs from
@@ -867,9 +864,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::vector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
       for (std::uint32_t c = 0; c < chords.size(); ++c) {
         if (!rerouted_chord[c]) continue;
-        const IBox g = chains.grown(c);
         const IBox& r = reach[c];
-        if (g.x0 <= r.x0 && r.x1 <= g.x1 && g.y0 <= r.y0 && r.y1 <= g.y1) {
+        if (chains.grown(c).contains(r)) {
           chains.chain_neighbours(c, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
           continue;
         }
@@ -895,18 +891,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     if (round >= 8)
       return Error{ErrorKind::InvalidInput, "snap rounding did not converge (please report this input)", {}};
   }
-  std::vector<IPoint> hot;  // every hot pixel: chord end points and crossing pixels, sorted
-  if (pixels_current) {
-    hot = std::move(pixels);
-  } else {
-    hot.reserve(chords.size() + extra.size() + 1);
-    for (std::size_t i = 0; i < chords.size(); ++i) {
-      if (i == 0 || !(chords[i - 1].b == chords[i].a)) hot.push_back(chords[i].a);
-      hot.push_back(chords[i].b);
-    }
-    hot.insert(hot.end(), extra.begin(), extra.end());
-    sort_unique_points(hot);
-  }
+  // Every hot pixel, sorted: the vertices.
+  const std::vector<IPoint> hot = pixels_current ? std::move(pixels) : all_hot_pixels();
   st.hot_pixels = hot.size();
 
   // 7. Duplicated chords follow their representative's fragments, with their own parameters.
