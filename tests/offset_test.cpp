@@ -27,6 +27,20 @@ std::vector<Piece> pieces_of(const std::string& body, double size = 100) {
   return r ? r->pieces : std::vector<Piece>{};
 }
 
+// Seeded random designs: each `curves` closed random cubics in a 100 mm square, as pieces.
+void add_random_designs(std::vector<std::pair<std::string, std::vector<Piece>>>& inputs, unsigned seed, int designs, int curves) {
+  test::CurveGen gen(seed);
+  for (int i = 0; i < designs; ++i) {
+    std::string body;
+    for (int k = 0; k < curves; ++k) {
+      const Point a = gen.pt(40), b = gen.pt(40), c = gen.pt(40), d = gen.pt(40);
+      auto P = [](Point p) { return std::to_string(50 + p.x) + " " + std::to_string(50 + p.y); };
+      body += "<path d=\"M" + P(a) + " C" + P(b) + " " + P(c) + " " + P(d) + " Z\"/>";
+    }
+    inputs.emplace_back("random " + std::to_string(i), pieces_of(body));
+  }
+}
+
 Offsets offsets_ok(const std::vector<Piece>& pieces, double fit, double limit = 4) {
   OffsetOptions o;
   o.fit_mm = fit;
@@ -300,16 +314,7 @@ TEST(OffsetCorpus, CutsGrownByTheFitStayInsideTheirPieces) {
   } else if (test::in_ci()) {
     FAIL() << "corpus missing";
   }
-  test::CurveGen gen(91);
-  for (int i = 0; i < 6; ++i) {
-    std::string body;
-    for (int j = 0; j < 5; ++j) {
-      const Point a = gen.pt(40), b = gen.pt(40), c = gen.pt(40), d = gen.pt(40);
-      auto P = [](Point p) { return std::to_string(50 + p.x) + " " + std::to_string(50 + p.y); };
-      body += "<path d=\"M" + P(a) + " C" + P(b) + " " + P(c) + " " + P(d) + " Z\"/>";
-    }
-    inputs.emplace_back("random " + std::to_string(i), pieces_of(body));
-  }
+  add_random_designs(inputs, 91, 6, 5);
   auto perimeter = [](const Piece& p) {
     double per = 0;
     auto ring = [&](const std::vector<Point>& r) {
@@ -376,16 +381,7 @@ TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
   } else if (test::in_ci()) {
     FAIL() << "corpus missing";
   }
-  test::CurveGen gen(55);
-  for (int i = 0; i < 20; ++i) {
-    std::string body;
-    for (int k = 0; k < 6; ++k) {
-      const Point a = gen.pt(40), b = gen.pt(40), c = gen.pt(40), d = gen.pt(40);
-      auto P = [](Point p) { return std::to_string(50 + p.x) + " " + std::to_string(50 + p.y); };
-      body += "<path d=\"M" + P(a) + " C" + P(b) + " " + P(c) + " " + P(d) + " Z\"/>";
-    }
-    inputs.emplace_back("random " + std::to_string(i), pieces_of(body));
-  }
+  add_random_designs(inputs, 55, 20, 6);
   std::size_t pieces = 0, cuts = 0, vanished = 0, split = 0, checked = 0, bounded = 0;
   for (double fit : {0.05, 0.1, 0.25}) {
     for (const auto& [name, ps] : inputs) {
