@@ -94,6 +94,17 @@ inline bool segment_meets_pixel(IPoint a, IPoint b, IPoint g) {
   return true;
 }
 
+/// True when the closed segment ab meets the closed square [g - h, g + h]^2 (h grid steps):
+/// the boxes overlap and the segment's line does not have all four corners strictly on one side.
+inline bool segment_meets_square(IPoint a, IPoint b, IPoint g, std::int64_t h) {
+  if (std::max(a.x, b.x) < g.x - h || std::min(a.x, b.x) > g.x + h) return false;
+  if (std::max(a.y, b.y) < g.y - h || std::min(a.y, b.y) > g.y + h) return false;
+  const i128 dx = b.x - a.x, dy = b.y - a.y;
+  auto side = [&](std::int64_t cx, std::int64_t cy) { return sign(dx * (cy - a.y) - dy * (cx - a.x)); };
+  const int s0 = side(g.x - h, g.y - h), s1 = side(g.x + h, g.y - h), s2 = side(g.x - h, g.y + h), s3 = side(g.x + h, g.y + h);
+  return !(s0 > 0 && s1 > 0 && s2 > 0 && s3 > 0) && !(s0 < 0 && s1 < 0 && s2 < 0 && s3 < 0);
+}
+
 }  // namespace kerf::detail
 
 template <>

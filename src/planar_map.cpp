@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <utility>
 #include <string>
 
@@ -341,45 +342,83 @@ class HotIndex {
   // ab's box.
   void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
     out.clear();
-    if (chains_) chains_->overlapping(IBox::around(a, b), [&](std::uint32_t i) {
-      if (detail::segment_meets_pixel(a, b, chords_[i].a)) out.push_back(chords_[i].a);
-      if (detail::segment_meets_pixel(a, b, chords_[i].b)) out.push_back(chords_[i].b);
+    const IBox box = IBox::around(a, b, 1);  // cheap rejection before the exact test
+    visit(a, b, 0, [&](IPoint p) {
+      if (box.contains(p) && detail::segment_meets_pixel(a, b, p)) out.push_back(p);
     });
-    if (!extra_.empty()) walk_extra(a, b, out);
+    sort_along(a, b, out);
+  }
+  // As along(), and in `close` (appended, unsorted, possibly repeated) every hot pixel within
+  // L-infinity distance kTube of ab: a superset of the pixels any segment whose end points are
+  // within kTube - 1 of ab can meet (that set is convex, and a segment meets a pixel only within
+  // half a step of it).
+  static constexpr std::int64_t kTube = 3;
+  void along_and_close(IPoint a, IPoint b, std::vector<IPoint>& out, std::vector<IPoint>& close) {
+    out.clear();
+    const IBox box = IBox::around(a, b, kTube), pixel_box = IBox::around(a, b, 1);
+    visit(a, b, kTube - 1, [&](IPoint p) {
+      if (!box.contains(p) || !detail::segment_meets_square(a, b, p, kTube)) return;
+      close.push_back(p);
+      if (pixel_box.contains(p) && detail::segment_meets_pixel(a, b, p)) out.push_back(p);
+    });
+    sort_along(a, b, out);
+  }
+  // Hot pixels met by ab among `close` (which holds all the pixels ab can meet).
+  static void along_among(IPoint a, IPoint b, std::span<const IPoint> close, std::vector<IPoint>& out) {
+    out.clear();
+    const IBox box = IBox::around(a, b, 1);
+    for (const IPoint& p : close)
+      if (box.contains(p) && detail::segment_meets_pixel(a, b, p)) out.push_back(p);
+    sort_along(a, b, out);
+  }
+
+ private:
+  static void sort_along(IPoint a, IPoint b, std::vector<IPoint>& out) {
     std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
       const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
       return dp < dq || (dp == dq && p < q);
     });
     out.erase(std::unique(out.begin(), out.end()), out.end());
   }
-
- private:
-  void walk_extra(IPoint a, IPoint b, std::vector<IPoint>& out) {
+  // f(p) for (at least) every hot pixel p within L-infinity distance grow + 1 of ab; pixels
+  // through the chains may repeat.
+  template <class F>
+  void visit(IPoint a, IPoint b, std::int64_t grow, F&& f) {
+    if (chains_) chains_->overlapping(IBox::around(a, b, grow), [&](std::uint32_t i) {
+      f(chords_[i].a);
+      f(chords_[i].b);
+    });
+    if (!extra_.empty()) walk_extra(a, b, grow, f);
+  }
+  // Extra pixels are registered in the cells their squares [p - 1, p + 1]^2 overlap, so visiting
+  // the cells that meet the segment grown by `grow` finds every pixel within grow + 1 of it.
+  template <class F>
+  void walk_extra(IPoint a, IPoint b, std::int64_t grow, F& f) {
     ++query_;
-    auto visit = [&](std::uint64_t k) {
+    auto visit_cell = [&](std::uint64_t k) {
       grid_.items(k, [&](std::uint32_t i) {
         if (stamp_[i] == query_) return;
         stamp_[i] = query_;
-        if (detail::segment_meets_pixel(a, b, extra_[i])) out.push_back(extra_[i]);
+        f(extra_[i]);
       });
     };
     IPoint l = a, r = b;
     if (r.x < l.x) std::swap(l, r);
-    const std::int64_t c0 = grid_.cell_of(l.x - 1), c1 = grid_.cell_of(r.x + 1);
+    const std::int64_t c0 = grid_.cell_of(l.x - 1 - grow), c1 = grid_.cell_of(r.x + 1 + grow);
     const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
-    const double cell = static_cast<double>(cell_);
+    const double cell = static_cast<double>(cell_), g = static_cast<double>(grow);
     for (std::int64_t cx = c0; cx <= c1; ++cx) {
       double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
       if (dx > 0) {
-        const double xl = std::max(static_cast<double>(cx) * cell, static_cast<double>(l.x));
-        const double xr = std::min(static_cast<double>(cx + 1) * cell, static_cast<double>(r.x));
+        const double xl = std::max(static_cast<double>(cx) * cell - g, static_cast<double>(l.x));
+        const double xr = std::min(static_cast<double>(cx + 1) * cell + g, static_cast<double>(r.x));
         y0 = static_cast<double>(l.y) + dy * std::clamp((xl - static_cast<double>(l.x)) / dx, 0.0, 1.0);
         y1 = static_cast<double>(l.y) + dy * std::clamp((xr - static_cast<double>(l.x)) / dx, 0.0, 1.0);
       }
       if (y1 < y0) std::swap(y0, y1);
-      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2);
-      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2);
-      for (std::int64_t cy = r0; cy <= r1; ++cy) visit(CellGrid::key(cx, cy));
+      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2 - grow);
+      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2 + grow);
+      for (std::int64_t cy = r0; cy <= r1; ++cy) visit_cell(CellGrid::key(cx, cy));
     }
   }
 
@@ -799,6 +838,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
     std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
+    // For each rerouted chord, the hot pixels close to it: its fragments (and theirs) meet only
+    // those while they stay within kTube - 1 of the chord, so step 5 needs no index query.
+    std::vector<IPoint> close;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
@@ -806,11 +849,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         frags.push_back(c);
         continue;
       }
-      index.along(c.a, c.b, chain);
+      const auto begin = static_cast<std::uint32_t>(close.size());
+      index.along_and_close(c.a, c.b, chain, close);
       if (chain.size() <= 2) {
+        close.resize(begin);
         frags.push_back(c);  // meets only its own end pixels: final as it is
         continue;
       }
+      close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
       rerouted_chord[ci] = 1;
       for (std::size_t k = 1; k < chain.size(); ++k)
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
@@ -823,7 +869,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       ++st.snap_rounds;
       std::vector<Frag> next;
       for (const Frag& f : pending) {
-        index.along(f.a, f.b, chain);
+        const Frag& c = chords[f.chord];
+        constexpr std::int64_t reach = HotIndex::kTube - 1;
+        if (detail::segment_meets_square(c.a, c.b, f.a, reach) && detail::segment_meets_square(c.a, c.b, f.b, reach)) {
+          const auto [cb, ce] = close_of[f.chord];
+          HotIndex::along_among(f.a, f.b, std::span<const IPoint>(close).subspan(cb, ce - cb), chain);
+        } else {
+          index.along(f.a, f.b, chain);
+        }
         if (chain.size() <= 2) {
           frags.push_back(f);
           continue;

@@ -14,8 +14,11 @@ add_executable(kerf_tests
   snap_test.cpp
   offset_test.cpp
   morphology_test.cpp
-  machining_test.cpp)
+  machining_test.cpp
+  exact_test.cpp)
 target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
+# exact_test.cpp tests internal predicates: the library's private headers.
+target_include_directories(kerf_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(kerf_tests PRIVATE
   KERF_CORPUS_DIR="${KERF_CORPUS_DIR}"
   KERF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

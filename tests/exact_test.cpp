@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// White-box tests of the exact grid predicates the planar map builds on (src/exact.h).
+#include "exact.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace kerf::detail {
+namespace {
+
+// Closed segments ab and cd share a point (exact, small integers).
+bool closed_segments_meet(IPoint a, IPoint b, IPoint c, IPoint d) {
+  auto on = [](IPoint p, IPoint q, IPoint r) {  // r on closed segment pq, given collinear
+    return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
+  };
+  const int o1 = sign(orient(a, b, c)), o2 = sign(orient(a, b, d)), o3 = sign(orient(c, d, a)), o4 = sign(orient(c, d, b));
+  if (o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0 && (o1 != 0 || o2 != 0)) return true;
+  return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b));
+}
+
+// The reference: an end point inside the closed square, or the segment meets one of its sides.
+bool meets_square_reference(IPoint a, IPoint b, IPoint g, std::int64_t h) {
+  auto inside = [&](IPoint p) { return std::abs(p.x - g.x) <= h && std::abs(p.y - g.y) <= h; };
+  if (inside(a) || inside(b)) return true;
+  const IPoint c[4] = {{g.x - h, g.y - h}, {g.x + h, g.y - h}, {g.x + h, g.y + h}, {g.x - h, g.y + h}};
+  for (int k = 0; k < 4; ++k)
+    if (closed_segments_meet(a, b, c[k], c[(k + 1) % 4])) return true;
+  return false;
+}
+
+TEST(ExactPredicates, SegmentMeetsSquareMatchesTheReference) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::int64_t> u(-9, 9);
+  int met = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    const IPoint a{u(rng), u(rng)}, b{u(rng), u(rng)}, g{u(rng) / 2, u(rng) / 2};
+    const std::int64_t h = 1 + trial % 3;
+    const bool got = segment_meets_square(a, b, g, h);
+    ASSERT_EQ(got, meets_square_reference(a, b, g, h)) << a.x << "," << a.y << " " << b.x << "," << b.y << " g " << g.x << "," << g.y << " h " << h;
+    met += got;
+  }
+  EXPECT_GT(met, 20000);  // both outcomes well represented
+  EXPECT_LT(met, 180000);
+}
+
+// The lemma behind step 5's shortcut (src/planar_map.cpp): a segment whose end points lie within
+// L-infinity distance 2 of a chord meets only pixels whose centres lie within 3 of that chord.
+TEST(ExactPredicates, PixelsMetNearAChordAreWithinItsTube) {
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<std::int64_t> u(-40, 40), v(-6, 6);
+  int checked = 0;
+  for (int trial = 0; trial < 100000; ++trial) {
+    const IPoint a{u(rng), u(rng)}, b{u(rng), u(rng)};
+    const IPoint p{u(rng) / 4 + v(rng), u(rng) / 4 + v(rng)}, q{u(rng) / 4 + v(rng), u(rng) / 4 + v(rng)};
+    if (!segment_meets_square(a, b, p, 2) || !segment_meets_square(a, b, q, 2)) continue;
+    for (std::int64_t gx = std::min(p.x, q.x) - 1; gx <= std::max(p.x, q.x) + 1; ++gx)
+      for (std::int64_t gy = std::min(p.y, q.y) - 1; gy <= std::max(p.y, q.y) + 1; ++gy) {
+        if (!segment_meets_pixel(p, q, {gx, gy})) continue;
+        ++checked;
+        ASSERT_TRUE(segment_meets_square(a, b, {gx, gy}, 3));
+      }
+  }
+  EXPECT_GT(checked, 10000);
+}
+
+}  // namespace
+}  // namespace kerf::detail
