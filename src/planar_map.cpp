@@ -486,31 +486,29 @@ long long PlanarMap::euler_defect() const {
 }
 
 double cycle_area(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
+  if (cycle.empty()) return 0;
   i128 twice = 0;
   const double q = map.quantum_mm, inv_q = 1.0 / q;  // exact: q is a power of two
-  for (HalfEdge h : cycle) {
-    const Point a = map.vertices[map.from(h)], b = map.vertices[map.to(h)];
-    const IPoint ia{detail::round_to_int(a.x * inv_q), detail::round_to_int(a.y * inv_q)}, ib{detail::round_to_int(b.x * inv_q), detail::round_to_int(b.y * inv_q)};
-    twice += static_cast<i128>(ia.x) * ib.y - static_cast<i128>(ia.y) * ib.x;
+  auto grid = [&](std::uint32_t v) {
+    const Point p = map.vertices[v];
+    return IPoint{detail::round_to_int(p.x * inv_q), detail::round_to_int(p.y * inv_q)};
+  };
+  // Each vertex converted once: a cycle's half-edges follow each other head to tail.
+  const IPoint first = grid(map.from(cycle.front()));
+  IPoint a = first;
+  for (std::size_t k = 0; k < cycle.size(); ++k) {
+    const IPoint b = k + 1 < cycle.size() ? grid(map.from(cycle[k + 1])) : first;
+    twice += static_cast<i128>(a.x) * b.y - static_cast<i128>(a.y) * b.x;
+    a = b;
   }
   return static_cast<double>(twice) * 0.5 * q * q;
 }
 
-void rebuild_topology(PlanarMap& map) {
-  const double q = map.quantum_mm;
-  // Drop unused vertices and renumber (keeps the order of the rest).
-  std::vector<std::uint32_t> used(map.vertices.size(), 0);
-  for (const auto& e : map.edges) used[e.v0] = used[e.v1] = 1;
-  std::vector<std::uint32_t> remap(map.vertices.size(), 0);
-  std::vector<Point> verts;
-  for (std::size_t i = 0; i < map.vertices.size(); ++i)
-    if (used[i]) remap[i] = static_cast<std::uint32_t>(verts.size()), verts.push_back(map.vertices[i]);
-  for (auto& e : map.edges) e.v0 = remap[e.v0], e.v1 = remap[e.v1];
-  map.vertices = std::move(verts);
+namespace {
+
+// rebuild_topology() for a map whose vertices are all used, with their grid points given.
+void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   const std::size_t nv = map.vertices.size(), ne = map.edges.size();
-  std::vector<IPoint> ip(nv);
-  const double inv_q = 1.0 / q;  // exact: q is a power of two
-  for (std::size_t i = 0; i < nv; ++i) ip[i] = {detail::round_to_int(map.vertices[i].x * inv_q), detail::round_to_int(map.vertices[i].y * inv_q)};
 
   // Outgoing half-edges per vertex, sorted counter-clockwise by direction (exact).
   std::vector<std::uint32_t> start(nv + 1, 0);
@@ -668,6 +666,24 @@ void rebuild_topology(PlanarMap& map) {
   }
   map.half_face.assign(2 * ne, 0);
   for (HalfEdge h = 0; h < 2 * ne; ++h) map.half_face[h] = face_of_cycle[cycle_of[h]];
+}
+
+}  // namespace
+
+void rebuild_topology(PlanarMap& map) {
+  // Drop unused vertices and renumber (keeps the order of the rest).
+  std::vector<std::uint32_t> used(map.vertices.size(), 0);
+  for (const auto& e : map.edges) used[e.v0] = used[e.v1] = 1;
+  std::vector<std::uint32_t> remap(map.vertices.size(), 0);
+  std::vector<Point> verts;
+  for (std::size_t i = 0; i < map.vertices.size(); ++i)
+    if (used[i]) remap[i] = static_cast<std::uint32_t>(verts.size()), verts.push_back(map.vertices[i]);
+  for (auto& e : map.edges) e.v0 = remap[e.v0], e.v1 = remap[e.v1];
+  map.vertices = std::move(verts);
+  std::vector<IPoint> ip(map.vertices.size());
+  const double inv_q = 1.0 / map.quantum_mm;  // exact: q is a power of two
+  for (std::size_t i = 0; i < ip.size(); ++i) ip[i] = {detail::round_to_int(map.vertices[i].x * inv_q), detail::round_to_int(map.vertices[i].y * inv_q)};
+  build_topology(map, ip);
 }
 
 Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptions& options, PlanarMapStats* stats) {
@@ -985,7 +1001,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.curve, i};
     }
     // By vertex pair (radix passes for large maps), then each run of equal pairs by (curve, t).
-    if (keys.size() < 2048) {
+    if (keys.size() < 256) {  // below this std::sort is as quick
       std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.vv < y.vv; });
     } else {
       std::vector<Key> tmp;
@@ -1021,8 +1037,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       i = j;
     }
   }
-  // 8. Faces.
-  rebuild_topology(map);
+  // 8. Faces. Every hot pixel is an end point of some fragment, so every vertex is used.
+  build_topology(map, hot);
   if (stats) *stats = st;
   return map;
 }

@@ -8,7 +8,6 @@
 #include "face_rings.h"
 
 #include <algorithm>
-#include <queue>
 
 namespace kerf::detail {
 
@@ -38,28 +37,25 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
   // number of passes along that edge counted by direction (integers: this is topology).
   const std::size_t nf = map.faces.size(), ne = map.edges.size();
   std::vector<int> delta_of(ne, 0);
-  std::vector<std::vector<std::uint32_t>> face_edges(nf);
-  for (std::uint32_t e = 0; e < ne; ++e) {
+  for (std::uint32_t e = 0; e < ne; ++e)
     for (const EdgeSource& s : map.sources_of(e)) delta_of[e] += s.t1 > s.t0 ? 1 : -1;
-    face_edges[map.half_face[2 * e]].push_back(e);
-    face_edges[map.half_face[2 * e + 1]].push_back(e);
-  }
+  // Breadth-first over faces across their boundary half-edges: face f lies left of each half-edge
+  // h of its cycles, the twin's face on the other side; passing from left to right along edge e
+  // (h = 2e) subtracts e's passes, from right to left (h = 2e + 1) adds them.
   std::vector<int> wind(nf, 0);
   std::vector<char> seen(nf, 0);
-  std::queue<std::uint32_t> todo;
-  todo.push(0);
+  std::vector<std::uint32_t> todo{0};
   seen[0] = 1;
-  while (!todo.empty()) {
-    const std::uint32_t f = todo.front();
-    todo.pop();
-    for (std::uint32_t e : face_edges[f]) {
-      const std::uint32_t left = map.half_face[2 * e], right = map.half_face[2 * e + 1];
-      const std::uint32_t g = left == f ? right : left;
-      if (seen[g]) continue;
-      seen[g] = 1;
-      wind[g] = g == left ? wind[f] + delta_of[e] : wind[f] - delta_of[e];
-      todo.push(g);
-    }
+  for (std::size_t next = 0; next < todo.size(); ++next) {
+    const std::uint32_t f = todo[next];
+    for (const auto& cycle : map.faces[f].cycles)
+      for (HalfEdge h : cycle) {
+        const std::uint32_t g = map.half_face[h ^ 1];
+        if (seen[g]) continue;
+        seen[g] = 1;
+        wind[g] = h & 1 ? wind[f] + delta_of[h >> 1] : wind[f] - delta_of[h >> 1];
+        todo.push_back(g);
+      }
   }
   // The result's boundary: the edges between kept (winding >= min_winding) and other faces.
   // Kept faces joined across the other edges form the regions. Their boundary cycles are traced
