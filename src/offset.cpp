@@ -32,7 +32,7 @@ std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, doub
   std::vector<double> len(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 d = ring[(i + 1) % n] - ring[i];
-    len[i] = length(d);
+    len[i] = std::sqrt(d.x * d.x + d.y * d.y);  // no overflow in the accepted coordinate range
     dir[i] = {d.x / len[i], d.y / len[i]};
     nor[i] = {-dir[i].y, dir[i].x};
   }

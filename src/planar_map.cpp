@@ -432,9 +432,25 @@ class HotIndex {
 };
 
 // Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
+// Small sets are swept along x instead (sorted by left side; no grid to set up).
 template <class GetSeg, class F>
-void for_overlapping_pairs(std::size_t n, std::int64_t cell, GetSeg&& seg, F&& f) {
-  BoxGrid(n, cell, 0, seg).pairs(f);
+void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
+  if (n > 2048) return BoxGrid(n, pick_cell(n, seg), 0, seg).pairs(f);
+  std::vector<IBox> box(n);
+  std::vector<std::uint32_t> order(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto [a, b] = seg(i);
+    box[i] = IBox::around(a, b);
+    order[i] = i;
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return box[x].x0 < box[y].x0 || (box[x].x0 == box[y].x0 && x < y); });
+  for (std::size_t p = 0; p < n; ++p) {
+    const IBox& u = box[order[p]];
+    for (std::size_t q = p + 1; q < n && box[order[q]].x0 <= u.x1; ++q) {
+      const IBox& v = box[order[q]];
+      if (v.y0 <= u.y1 && u.y0 <= v.y1) f(std::min(order[p], order[q]), std::max(order[p], order[q]));
+    }
+  }
 }
 
 
@@ -948,7 +964,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for (std::uint32_t i = 0; i < chords.size(); ++i)
         if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
       auto useg = [&](std::uint32_t i) { return uniq[i]; };
-      for_overlapping_pairs(uniq.size(), pick_cell(uniq.size(), useg), useg, [&](std::uint32_t i, std::uint32_t j) {
+      for_overlapping_pairs(uniq.size(), useg, [&](std::uint32_t i, std::uint32_t j) {
         const auto &x = uniq[i], &y = uniq[j];
         if (detail::properly_cross(x.first, x.second, y.first, y.second)) {
           extra.push_back(detail::crossing_pixel(x.first, x.second, y.first, y.second));
