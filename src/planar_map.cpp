@@ -348,16 +348,16 @@ class HotIndex {
     });
     sort_along(a, b, out);
   }
-  // As along(), and in `close` (appended, unsorted, possibly repeated) every hot pixel within
-  // L-infinity distance kTube of ab: a superset of the pixels any segment whose end points are
-  // within kTube - 1 of ab can meet (that set is convex, and a segment meets a pixel only within
-  // half a step of it).
+  // As along(), and in `close` (appended, unsorted, possibly repeated) every hot pixel in ab's
+  // box grown by kTube: a superset of those within L-infinity distance kTube of ab, hence of the
+  // pixels any segment whose end points are within kTube - 1 of ab can meet (that set is
+  // convex, and a segment meets a pixel only within half a step of it).
   static constexpr std::int64_t kTube = 3;
   void along_and_close(IPoint a, IPoint b, std::vector<IPoint>& out, std::vector<IPoint>& close) {
     out.clear();
     const IBox box = IBox::around(a, b, kTube), pixel_box = IBox::around(a, b, 1);
     visit(a, b, kTube - 1, [&](IPoint p) {
-      if (!box.contains(p) || !detail::segment_meets_square(a, b, p, kTube)) return;
+      if (!box.contains(p)) return;
       close.push_back(p);
       if (pixel_box.contains(p) && detail::segment_meets_pixel(a, b, p)) out.push_back(p);
     });
@@ -1016,14 +1016,30 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
       keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.curve, i};
     }
-    // By vertex pair (radix passes for large maps), then each run of equal pairs by (curve, t).
+    // By vertex pair, then each run of equal pairs by (curve, t). Large sets: a counting sort by
+    // the lower vertex (one pass), then the few keys of each vertex by the upper one; stable,
+    // like the std::sort path's order up to the ties sorted next.
+    auto by_pair = [](const Key& x, const Key& y) { return x.vv < y.vv; };
     if (keys.size() < 256) {  // below this std::sort is as quick
-      std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.vv < y.vv; });
+      std::sort(keys.begin(), keys.end(), by_pair);
     } else {
-      std::vector<Key> tmp;
-      const int vbits = bit_width(hot.size());
-      radix_sort(keys, tmp, vbits, [](const Key& k) { return k.vv & 0xffffffffu; });
-      radix_sort(keys, tmp, vbits, [](const Key& k) { return k.vv >> 32; });
+      std::vector<std::uint32_t> first(hot.size() + 1, 0);
+      for (const Key& k : keys) ++first[(k.vv >> 32) + 1];
+      for (std::size_t v = 0; v < hot.size(); ++v) first[v + 1] += first[v];
+      std::vector<Key> sorted(keys.size());
+      for (const Key& k : keys) sorted[first[k.vv >> 32]++] = k;  // first[v] becomes v's end
+      std::uint32_t begin = 0;
+      for (std::size_t v = 0; v < hot.size(); ++v) {
+        const std::uint32_t end = first[v];
+        if (end - begin > 32) {
+          std::stable_sort(sorted.begin() + begin, sorted.begin() + end, by_pair);
+        } else {
+          for (std::uint32_t i = begin + 1; i < end; ++i)  // insertion sort
+            for (std::uint32_t j = i; j > begin && by_pair(sorted[j], sorted[j - 1]); --j) std::swap(sorted[j], sorted[j - 1]);
+        }
+        begin = end;
+      }
+      keys.swap(sorted);
     }
     for (std::size_t i = 0; i < keys.size();) {
       std::size_t j = i + 1;
