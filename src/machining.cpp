@@ -82,6 +82,28 @@ double nearest_distance(const Grid& g, Point p, double start, const BSeg** which
   }
 }
 
+// Distances from a sequence of points to a grid's segments. The distance is 1-Lipschitz, so
+// each search starts at the radius the previous answer bounds (previous distance plus the
+// step between the points): the first round is tight and finds the same minimum a wider search
+// would.
+class DistanceWalk {
+ public:
+  DistanceWalk(const Grid& g, double first_radius) : g_(g), first_(first_radius) {}
+  double operator()(Point p) {
+    const double start = have_ ? (last_ + distance(last_p_, p)) * (1 + 1e-9) + 1e-12 : first_;
+    last_ = nearest_distance(g_, p, start);
+    last_p_ = p;
+    have_ = std::isfinite(last_);
+    return last_;
+  }
+
+ private:
+  const Grid& g_;
+  double first_, last_ = 0;
+  Point last_p_;
+  bool have_ = false;
+};
+
 // Vertices of the region plus points along its edges no farther apart than `step`.
 std::vector<Point> boundary_samples(const Region& r, double step) {
   std::vector<Point> out;
@@ -509,14 +531,24 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       double depth = 0;
       Point where = d.outer.front();
       std::vector<Point> blame;
+      DistanceWalk to_d(dgrid, 2 * r);
       auto consider = [&](Point p) {
-        const double dk = nearest_distance(dgrid, p, 2 * r) - r;
+        const double dk = to_d(p) - r;
         if (dk > band) blame.push_back(p);
         if (dk > depth) depth = dk, where = p;
       };
       for (const Point& p : boundary_samples(d, step)) consider(p);
-      for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {  // the cut's own corners
-        if (db.contains(p) && (contains(d, p) || distance_to_boundary(d, p) <= 8 * band)) consider(p);
+      // The cut's own corners within 8 band of d: near d's boundary (through a grid of its
+      // edges: the nearest edge lies in the searched cells whenever it is that close) or inside.
+      std::optional<Grid> d_edges;
+      auto near_d = [&](Point p) {
+        if (!d_edges) d_edges.emplace(boundary_grid({d}, std::max(8 * band, 0.05)));
+        double d2 = INFINITY;
+        d_edges->near(p, p, 8 * band, [&](std::uint32_t k) { d2 = std::min(d2, squared_distance_to_segment(p, d_edges->segs()[k].a, d_edges->segs()[k].b)); });
+        return std::sqrt(d2) <= 8 * band;
+      };
+      for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {
+        if (db.contains(p) && (near_d(p) || contains(d, p))) consider(p);
       });
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
@@ -550,8 +582,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       for (const Region& t : *thin) {
         double depth = E->empty() ? INFINITY : 0;
         std::vector<Point> blame;
+        DistanceWalk to_e(egrid, 2 * rf);
         for (const Point& p : boundary_samples(t, step)) {
-          if (!E->empty()) depth = std::max(depth, nearest_distance(egrid, p, 2 * rf) - rf);
+          if (!E->empty()) depth = std::max(depth, to_e(p) - rf);
           blame.push_back(p);
         }
         if (!(depth > rf)) continue;
@@ -651,8 +684,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         double depth = 0;
         Point where = d.outer.front();
         std::vector<Point> pts = boundary_samples(d, step);
+        DistanceWalk to_c(cgrid, 0.5);
         for (const Point& p : pts) {
-          const double dc = nearest_distance(cgrid, p, 0.5);
+          const double dc = to_c(p);
           if (dc > depth) depth = dc, where = p;
         }
         MachiningIssue is = make_issue("compensated", "info", cut.piece, where, depth, gap);
