@@ -567,18 +567,19 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   std::vector<std::uint32_t> cycle_of(2 * ne, UINT32_MAX);
   std::vector<std::vector<HalfEdge>> cycles;
   std::vector<i128> area2;
+  std::vector<HalfEdge> walk;  // reused: each cycle is then stored at its exact size
   for (HalfEdge h0 = 0; h0 < 2 * ne; ++h0) {
     if (cycle_of[h0] != UINT32_MAX) continue;
     const auto id = static_cast<std::uint32_t>(cycles.size());
-    std::vector<HalfEdge> c;
+    walk.clear();
     i128 a = 0;
     for (HalfEdge h = h0; cycle_of[h] == UINT32_MAX; h = map.half_next[h]) {
       cycle_of[h] = id;
-      c.push_back(h);
+      walk.push_back(h);
       const IPoint p = ip[map.from(h)], r = ip[map.to(h)];
       a += static_cast<i128>(p.x) * r.y - static_cast<i128>(p.y) * r.x;
     }
-    cycles.push_back(std::move(c));
+    cycles.emplace_back(walk.begin(), walk.end());
     area2.push_back(a);
   }
   // Connected components: each has exactly one boundary walk of area <= 0, around its outside
@@ -611,9 +612,10 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   std::vector<Pos> positives;
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] <= 0) continue;
-    Pos p{c, *std::min_element(cycles[c].begin(), cycles[c].end()), area2[c], IBox::none(),
-          find(map.from(cycles[c][0]))};
-    for (HalfEdge h : cycles[c]) p.box.add(ip[map.from(h)]);
+    // Cycles were traced from the smallest half-edge not yet visited, so that is their first.
+    Pos p{c, cycles[c][0], area2[c], IBox::none(), find(map.from(cycles[c][0]))};
+    if (comps > 1)  // boxes serve the hole queries below, which a single component does not need
+      for (HalfEdge h : cycles[c]) p.box.add(ip[map.from(h)]);
     positives.push_back(p);
   }
   // Deterministic face order: by the cycle's smallest half-edge.
