@@ -80,7 +80,16 @@ inline bool segment_meets_pixel(IPoint a, IPoint b, IPoint g) {
   if (std::max(ax, bx) < lox || std::min(ax, bx) >= hix) return false;
   if (std::max(ay, by) < loy || std::min(ay, by) >= hiy) return false;
   // Segment-normal test: the four (perturbed) corners strictly on one side means no contact.
+  // The corners' orientations are o(centre) +- dx +- dy, so |o(centre)| against |dx| + |dy|
+  // decides unless a corner lies exactly on the line; only then are the perturbed corners
+  // needed.
   const i128 dx = bx - ax, dy = by - ay;
+  {
+    const i128 oc = dx * (2 * g.y - ay) - dy * (2 * g.x - ax);
+    const i128 reach = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+    if (oc > reach || oc < -reach) return false;
+    if (oc != reach && oc != -reach) return true;
+  }
   auto side = [&](std::int64_t cx, std::int64_t cy, int shift_x, int shift_y) {
     // orient(a, b, (cx - shift_x eps, cy - shift_y eps)) = o + eps (dy shift_x - dx shift_y)
     const i128 o = dx * (cy - ay) - dy * (cx - ax);
@@ -99,10 +108,12 @@ inline bool segment_meets_pixel(IPoint a, IPoint b, IPoint g) {
 inline bool segment_meets_square(IPoint a, IPoint b, IPoint g, std::int64_t h) {
   if (std::max(a.x, b.x) < g.x - h || std::min(a.x, b.x) > g.x + h) return false;
   if (std::max(a.y, b.y) < g.y - h || std::min(a.y, b.y) > g.y + h) return false;
+  // The corners' orientations are o(g) +- h dx +- h dy: all strictly on one side exactly when
+  // |o(g)| > h (|dx| + |dy|).
   const i128 dx = b.x - a.x, dy = b.y - a.y;
-  auto side = [&](std::int64_t cx, std::int64_t cy) { return sign(dx * (cy - a.y) - dy * (cx - a.x)); };
-  const int s0 = side(g.x - h, g.y - h), s1 = side(g.x + h, g.y - h), s2 = side(g.x - h, g.y + h), s3 = side(g.x + h, g.y + h);
-  return !(s0 > 0 && s1 > 0 && s2 > 0 && s3 > 0) && !(s0 < 0 && s1 < 0 && s2 < 0 && s3 < 0);
+  const i128 og = dx * (g.y - a.y) - dy * (g.x - a.x);
+  const i128 reach = h * ((dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy));
+  return og <= reach && og >= -reach;
 }
 
 }  // namespace kerf::detail

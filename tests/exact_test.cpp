@@ -29,6 +29,43 @@ bool meets_square_reference(IPoint a, IPoint b, IPoint g, std::int64_t h) {
   return false;
 }
 
+// segment_meets_pixel as first written: all four perturbed corners tested.
+bool meets_pixel_reference(IPoint a, IPoint b, IPoint g) {
+  const std::int64_t lox = 2 * g.x - 1, hix = 2 * g.x + 1, loy = 2 * g.y - 1, hiy = 2 * g.y + 1;
+  const std::int64_t ax = 2 * a.x, ay = 2 * a.y, bx = 2 * b.x, by = 2 * b.y;
+  if (std::max(ax, bx) < lox || std::min(ax, bx) >= hix) return false;
+  if (std::max(ay, by) < loy || std::min(ay, by) >= hiy) return false;
+  const i128 dx = bx - ax, dy = by - ay;
+  auto side = [&](std::int64_t cx, std::int64_t cy, int shift_x, int shift_y) {
+    const i128 o = dx * (cy - ay) - dy * (cx - ax);
+    if (o != 0) return sign(o);
+    return sign(dy * shift_x - dx * shift_y);
+  };
+  const int s0 = side(lox, loy, 0, 0), s1 = side(hix, loy, 1, 0), s2 = side(lox, hiy, 0, 1), s3 = side(hix, hiy, 1, 1);
+  return !(s0 > 0 && s1 > 0 && s2 > 0 && s3 > 0) && !(s0 < 0 && s1 < 0 && s2 < 0 && s3 < 0);
+}
+
+TEST(ExactPredicates, SegmentMeetsPixelMatchesTheFourCornerTest) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<std::int64_t> u(-6, 6), big(-(std::int64_t{1} << 40), std::int64_t{1} << 40);
+  int met = 0, corner_cases = 0;
+  for (int trial = 0; trial < 400000; ++trial) {
+    IPoint a{u(rng), u(rng)}, b{u(rng), u(rng)}, g{u(rng), u(rng)};
+    if (trial % 4 == 3) {  // far from the origin: the same configuration shifted
+      const IPoint s{big(rng), big(rng)};
+      a = {a.x + s.x, a.y + s.y}, b = {b.x + s.x, b.y + s.y}, g = {g.x + s.x, g.y + s.y};
+    }
+    const bool got = segment_meets_pixel(a, b, g);
+    ASSERT_EQ(got, meets_pixel_reference(a, b, g)) << a.x << "," << a.y << " " << b.x << "," << b.y << " g " << g.x << "," << g.y;
+    met += got;
+    // Lines through a pixel corner: where the perturbation decides.
+    const i128 dx = 2 * (b.x - a.x), dy = 2 * (b.y - a.y), oc = dx * (2 * g.y - 2 * a.y) - dy * (2 * g.x - 2 * a.x);
+    corner_cases += oc == (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) || oc == -((dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy));
+  }
+  EXPECT_GT(met, 10000);  // both outcomes well represented
+  EXPECT_GT(corner_cases, 1000);
+}
+
 TEST(ExactPredicates, SegmentMeetsSquareMatchesTheReference) {
   std::mt19937 rng(5);
   std::uniform_int_distribution<std::int64_t> u(-9, 9);
