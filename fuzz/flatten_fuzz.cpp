@@ -7,6 +7,7 @@
 
 #include "fuzz_util.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -40,7 +41,7 @@ struct Bytes {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes b{data, size};
-  const double tol = std::ldexp(1.0, -static_cast<int>(b.byte() % 24));  // 1 .. 6e-8
+  double tol = std::ldexp(1.0, -static_cast<int>(b.byte() % 24));  // 1 .. 6e-8
   double prev = 0;
   kerf::Segment s;
   s.kind = static_cast<kerf::SegmentKind>(1 + b.byte() % 3);
@@ -48,6 +49,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     s.p[i].x = prev = b.value(prev);
     s.p[i].y = prev = b.value(prev);
   }
+  // Bounded work per input: the tolerance is at least 2^-28 of the control polygon's extent
+  // (a few thousand chords at most, where the uncapped ratio reached 2^38 and a million chords),
+  // so executions go to new shapes rather than to the chords of one.
+  double extent = 0;
+  for (int i = 1; i <= s.degree(); ++i) extent = std::max({extent, std::abs(s.p[i].x - s.p[0].x), std::abs(s.p[i].y - s.p[0].y)});
+  if (std::isfinite(extent)) tol = std::max(tol, std::ldexp(extent, -28));
   std::vector<kerf::Point> pts{s.start()};
   std::vector<double> ts{0.0};
   kerf::flatten_segment(s, tol, pts, ts);
