@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Fit offsets of every piece of a corpus jigsaw: kerf (exact, validated) against GEOS's mitre
-// buffer (floating point) when installed, in the same run. Counter "invalid" = pieces whose
-// result fails kerf's distance validation (for GEOS: pieces whose buffer comes back invalid or
-// empty while kerf's cut is not).
+// buffer, Clipper 6 and CGAL's straight skeleton when installed, in the same run. Every result,
+// kerf's and the peers', then goes through kerf's distance validation (untimed): counter
+// "invalid" = pieces with an error-severity finding, one counter per kind of finding, and the
+// first such pieces in the label.
 
 #include <kerf/fabricate.h>
 #include <kerf/offset.h>
@@ -13,6 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
+#include <string>
 
 #ifdef KERF_HAVE_GEOS
 #include <geos_c.h>
@@ -41,22 +44,43 @@ const std::vector<kerf::Piece>& jigsaw_pieces(int which) {
   return it->second;
 }
 
+// kerf's distance validation run on any peer's cuts: the number of pieces with an error-severity
+// finding (counter "invalid"), a counter per kind of finding, and the first of those pieces (by
+// id) in the label, so the report can say which peers fail on which pieces.
+void report_validation(benchmark::State& st, const std::vector<kerf::Piece>& pieces, const std::vector<kerf::Cut>& cuts) {
+  const kerf::OffsetReport rep = kerf::validate_offsets(pieces, cuts, 0.1);
+  std::set<std::uint32_t> bad;
+  std::map<std::string, int> kinds;
+  for (const auto& i : rep.issues)
+    if (i.severity == "error") bad.insert(i.piece), ++kinds[i.kind];
+  st.counters["invalid"] = static_cast<double>(bad.size());
+  for (const auto& [kind, n] : kinds) st.counters[kind] = n;
+  std::string label;
+  for (std::uint32_t id : bad) {
+    if (label.size() > 60) {
+      label += ",...";
+      break;
+    }
+    label += (label.empty() ? "invalid pieces " : ",") + std::to_string(id);
+  }
+  st.SetLabel(label);
+}
+
 void BM_KerfOffset(benchmark::State& st) {
   const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
   kerf::OffsetOptions o;
   o.fit_mm = 0.1;
-  std::size_t cuts = 0, invalid = 0;
+  std::size_t cuts = 0;
   for (auto _ : st) {
     auto off = kerf::offset_pieces(pieces, o);
     cuts = off ? off->cuts.size() : 0;
     benchmark::DoNotOptimize(cuts);
-    st.PauseTiming();
-    if (off) invalid = kerf::validate_offsets(pieces, off->cuts, o.fit_mm).issues.size();
-    st.ResumeTiming();
   }
+  // Untimed: validation of the cuts (the peers' results get the same).
+  auto off = kerf::offset_pieces(pieces, o);
+  report_validation(st, pieces, off ? off->cuts : std::vector<kerf::Cut>{});
   st.counters["pieces"] = static_cast<double>(pieces.size());
   st.counters["cuts"] = static_cast<double>(cuts);
-  st.counters["invalid"] = static_cast<double>(invalid);
 }
 BENCHMARK(BM_KerfOffset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -80,19 +104,47 @@ void BM_GeosMitreBuffer(benchmark::State& st) {
   for (auto _ : st)
     for (GEOSGeometry* g : polys)
       if (GEOSGeometry* b = buffer(g)) GEOSGeom_destroy_r(h, b);
-  // Untimed: validity of each buffer.
-  std::size_t invalid = 0, parts = 0;
-  for (GEOSGeometry* g : polys) {
-    GEOSGeometry* b = buffer(g);
-    if (!b || GEOSisValid_r(h, b) != 1 || GEOSisEmpty_r(h, b)) ++invalid;
-    else parts += static_cast<std::size_t>(GEOSGetNumGeometries_r(h, b));
-    if (b) GEOSGeom_destroy_r(h, b);
+  // Untimed: GEOS's own validity of each buffer, and kerf's distance validation of all of them.
+  std::size_t geos_invalid = 0, empty = 0;
+  std::vector<kerf::Cut> cuts;
+  auto points = [&](const GEOSGeometry* ring) {
+    std::vector<kerf::Point> pts;
+    const GEOSCoordSequence* seq = GEOSGeom_getCoordSeq_r(h, ring);
+    unsigned n = 0;
+    GEOSCoordSeq_getSize_r(h, seq, &n);
+    for (unsigned i = 0; i + 1 < n; ++i) {  // the closing point repeats the first
+      double x = 0, y = 0;
+      GEOSCoordSeq_getXY_r(h, seq, i, &x, &y);
+      pts.push_back({x, y});
+    }
+    return pts;
+  };
+  for (std::size_t k = 0; k < polys.size(); ++k) {
+    GEOSGeometry* b = buffer(polys[k]);
+    if (!b) {
+      ++geos_invalid;
+      continue;
+    }
+    if (GEOSisValid_r(h, b) != 1) ++geos_invalid;
+    if (GEOSisEmpty_r(h, b)) ++empty;
+    for (int part = 0, np = GEOSGetNumGeometries_r(h, b); part < np; ++part) {
+      const GEOSGeometry* poly = GEOSGetGeometryN_r(h, b, part);
+      if (GEOSisEmpty_r(h, poly)) continue;
+      kerf::Cut c;
+      c.piece = pieces[k].id;
+      c.outer = points(GEOSGetExteriorRing_r(h, poly));
+      for (int r = 0, nr = GEOSGetNumInteriorRings_r(h, poly); r < nr; ++r) c.holes.push_back(points(GEOSGetInteriorRingN_r(h, poly, r)));
+      cuts.push_back(std::move(c));
+    }
+    GEOSGeom_destroy_r(h, b);
   }
   for (GEOSGeometry* g : polys) GEOSGeom_destroy_r(h, g);
   GEOS_finish_r(h);
+  report_validation(st, pieces, cuts);
   st.counters["pieces"] = static_cast<double>(pieces.size());
-  st.counters["cuts"] = static_cast<double>(parts);
-  st.counters["invalid"] = static_cast<double>(invalid);
+  st.counters["cuts"] = static_cast<double>(cuts.size());
+  st.counters["geos_invalid"] = static_cast<double>(geos_invalid);
+  st.counters["empty"] = static_cast<double>(empty);
 }
 BENCHMARK(BM_GeosMitreBuffer)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 #endif
@@ -114,18 +166,33 @@ void BM_Clipper6Miter(benchmark::State& st) {
     for (const auto& h : p.holes) ring(h);
     input.push_back(std::move(paths));
   }
+  auto offset = [&](const ClipperLib::Paths& paths) {
+    ClipperLib::ClipperOffset co(4.0);
+    co.AddPaths(paths, ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
+    ClipperLib::Paths out;
+    co.Execute(out, -0.1 * scale);
+    return out;
+  };
   std::size_t parts = 0, empty = 0;
   for (auto _ : st) {
     parts = empty = 0;
     for (const auto& paths : input) {
-      ClipperLib::ClipperOffset co(4.0);
-      co.AddPaths(paths, ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
-      ClipperLib::Paths out;
-      co.Execute(out, -0.1 * scale);
+      const ClipperLib::Paths out = offset(paths);
       parts += out.size();
       empty += out.empty();
     }
   }
+  // Untimed: kerf's distance validation, every output ring taken as a cut of its piece (Clipper
+  // returns rings without their nesting; validation needs none: holes are tested the same way).
+  std::vector<kerf::Cut> cuts;
+  for (std::size_t k = 0; k < input.size(); ++k)
+    for (const ClipperLib::Path& path : offset(input[k])) {
+      kerf::Cut c;
+      c.piece = pieces[k].id;
+      for (const auto& q : path) c.outer.push_back({static_cast<double>(q.X) / scale, static_cast<double>(q.Y) / scale});
+      cuts.push_back(std::move(c));
+    }
+  report_validation(st, pieces, cuts);
   st.counters["pieces"] = static_cast<double>(pieces.size());
   st.counters["rings"] = static_cast<double>(parts);
   st.counters["empty"] = static_cast<double>(empty);
@@ -152,10 +219,31 @@ void BM_CgalSkeletonFirst10(benchmark::State& st) {
     polys.push_back(std::move(pwh));
   }
   std::size_t parts = 0;
+  std::vector<kerf::Cut> cuts;
   for (auto _ : st) {
     parts = 0;
-    for (const auto& p : polys) parts += CGAL::create_interior_skeleton_and_offset_polygons_with_holes_2(0.1, p).size();
+    cuts.clear();
+    for (std::size_t k = 0; k < polys.size(); ++k) {
+      const auto result = CGAL::create_interior_skeleton_and_offset_polygons_with_holes_2(0.1, polys[k]);
+      parts += result.size();
+      st.PauseTiming();
+      auto ring = [](const CGAL::Polygon_2<K>& poly) {
+        std::vector<kerf::Point> pts;
+        for (const auto& q : poly.vertices()) pts.push_back({CGAL::to_double(q.x()), CGAL::to_double(q.y())});
+        return pts;
+      };
+      for (const auto& pwh : result) {
+        kerf::Cut c;
+        c.piece = pieces[k].id;
+        c.outer = ring(pwh->outer_boundary());
+        for (const auto& hole : pwh->holes()) c.holes.push_back(ring(hole));
+        cuts.push_back(std::move(c));
+      }
+      st.ResumeTiming();
+    }
   }
+  const std::vector<kerf::Piece> first(pieces.begin(), pieces.begin() + static_cast<std::ptrdiff_t>(polys.size()));
+  report_validation(st, first, cuts);
   st.counters["pieces"] = static_cast<double>(polys.size());
   st.counters["parts"] = static_cast<double>(parts);
 }
