@@ -201,13 +201,13 @@ BENCHMARK(BM_Clipper6Miter)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 #endif
 
 #ifdef KERF_HAVE_CGAL
-// CGAL's straight-skeleton interior offset (inexact kernel) on the first 10 pieces only: it is far
-// too slow for all of them (compare per piece: kerf and the others above cover every piece).
-void BM_CgalSkeletonFirst10(benchmark::State& st) {
+// CGAL's straight-skeleton interior offset (inexact kernel) on the first range(1) pieces, one
+// iteration: the 10 first for a quick per-piece comparison, all 620 of the large jigsaw (seconds).
+void BM_CgalSkeleton(benchmark::State& st) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const auto& pieces = jigsaw_pieces(static_cast<int>(st.range(0)));
   std::vector<CGAL::Polygon_with_holes_2<K>> polys;
-  for (std::size_t i = 0; i < pieces.size() && i < 10; ++i) {
+  for (std::size_t i = 0; i < pieces.size() && i < static_cast<std::size_t>(st.range(1)); ++i) {
     CGAL::Polygon_2<K> outer;
     for (const auto& q : pieces[i].outer) outer.push_back(K::Point_2(q.x, q.y));
     CGAL::Polygon_with_holes_2<K> pwh(outer);
@@ -247,7 +247,7 @@ void BM_CgalSkeletonFirst10(benchmark::State& st) {
   st.counters["pieces"] = static_cast<double>(polys.size());
   st.counters["parts"] = static_cast<double>(parts);
 }
-BENCHMARK(BM_CgalSkeletonFirst10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CgalSkeleton)->Args({0, 10})->Args({1, 620})->Unit(benchmark::kMillisecond)->Iterations(1);
 #endif
 
 // kerf on the same first 10 pieces, for the per-piece comparison with the skeleton.

@@ -876,6 +876,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // those while they stay within kTube - 1 of the chord, so step 5 needs no index query.
     std::vector<IPoint> close;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
+    constexpr std::uint32_t kCloseListMax = 64;
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
@@ -905,8 +906,11 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for (const Frag& f : pending) {
         const Frag& c = chords[f.chord];
         constexpr std::int64_t reach = HotIndex::kTube - 1;
-        if (detail::segment_meets_square(c.a, c.b, f.a, reach) && detail::segment_meets_square(c.a, c.b, f.b, reach)) {
-          const auto [cb, ce] = close_of[f.chord];
+        const auto [cb, ce] = close_of[f.chord];
+        // Short lists only: a chord along a dense run of pixels (many near-collinear chords)
+        // would test them all for every fragment, where the index walks just the fragment's cells.
+        if (ce - cb <= kCloseListMax && detail::segment_meets_square(c.a, c.b, f.a, reach) &&
+            detail::segment_meets_square(c.a, c.b, f.b, reach)) {
           HotIndex::along_among(f.a, f.b, std::span<const IPoint>(close).subspan(cb, ce - cb), chain);
         } else {
           index.along(f.a, f.b, chain);
