@@ -892,6 +892,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         continue;
       }
       close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
+      if (close.size() - begin > kCloseListMax) {  // too long to pay (see step 5): not kept
+        close.resize(begin);
+        close_of[ci] = {begin, UINT32_MAX};
+      }
       rerouted_chord[ci] = 1;
       for (std::size_t k = 1; k < chain.size(); ++k)
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
