@@ -847,6 +847,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
   std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
   bool pixels_current = false;
+  bool redone = false;  // the check added pixels and the rounding was redone
   for (int round = 0;; ++round) {
     sort_unique_points(extra);
     // Few queries (the first round with few near chords): end points through the chains, no
@@ -983,6 +984,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       });
     }
     if (added == 0) break;
+    redone = true;
     if (round >= 8)
       return Error{ErrorKind::InvalidInput, "snap rounding did not converge (please report this input)", {}};
   }
@@ -1079,8 +1081,11 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       i = j;
     }
   }
-  // 8. Faces. Every hot pixel is an end point of some fragment, so every vertex is used.
-  build_topology(map, hot);
+  // 8. Faces. In the first round every hot pixel is an end point of some fragment (a crossing
+  //    pixel is met by both chords that cross in it), so every vertex is used. A pixel the check
+  //    added may end up on no fragment once the rounding is redone: then unused vertices go.
+  if (redone) rebuild_topology(map);
+  else build_topology(map, hot);
   if (stats) *stats = st;
   return map;
 }
