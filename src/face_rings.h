@@ -4,8 +4,6 @@
 
 #include <kerf/planar_map.h>
 
-#include "exact.h"
-
 #include <vector>
 
 namespace kerf::detail {
@@ -16,18 +14,15 @@ namespace kerf::detail {
 /// object serves all faces of a map in time linear in their cycles.
 class FaceRings {
  public:
-  explicit FaceRings(const PlanarMap& map);
+  explicit FaceRings(const PlanarMap& map) : map_(map), mark_(map.vertices.size(), 0) {}
   std::vector<std::vector<HalfEdge>> operator()(const std::vector<std::vector<HalfEdge>>& cycles, std::vector<double>& areas);
   std::vector<std::vector<HalfEdge>> operator()(std::uint32_t face, std::vector<double>& areas) {
     return (*this)(map_.faces[face].cycles, areas);
   }
-  /// Exact signed area of a closed cycle (as cycle_area(), from grid points converted once).
-  double area(const std::vector<HalfEdge>& cycle) const;
 
  private:
   std::vector<std::vector<HalfEdge>> split_simple(const std::vector<HalfEdge>& cycle);
   const PlanarMap& map_;
-  std::vector<IPoint> grid_;  // the vertices as grid points
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
 };

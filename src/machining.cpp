@@ -82,13 +82,6 @@ double nearest_distance(const Grid& g, Point p, double start, const BSeg** which
   }
 }
 
-// Crossing parity over all rings of r (contains() for points off the boundary).
-bool inside_region(const Region& r, Point p) {
-  bool in = detail::inside_ring(r.outer, p);
-  for (const auto& h : r.holes) in ^= detail::inside_ring(h, p);
-  return in;
-}
-
 // Distances from a sequence of points to a grid's segments. The distance is 1-Lipschitz, so
 // each search starts at the radius the previous answer bounds (previous distance plus the
 // step between the points): the first round is tight and finds the same minimum a wider search
@@ -556,7 +549,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       };
       for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {
         // contains(d, p) where p is not on d's boundary is the crossing parity alone.
-        if (db.contains(p) && (near_d(p) || inside_region(d, p))) consider(p);
+        if (db.contains(p) && (near_d(p) || detail::inside_region(d, p))) consider(p);
       });
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);

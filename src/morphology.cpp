@@ -375,16 +375,7 @@ double distance_to_boundary(const Region& region, Point p) {
   return std::sqrt(d2);
 }
 
-namespace {
-// Crossing parity over all rings (true strictly inside; the boundary may go either way).
-bool parity(const Region& region, Point p) {
-  bool in = detail::inside_ring(region.outer, p);
-  for (const auto& h : region.holes) in ^= detail::inside_ring(h, p);
-  return in;
-}
-}  // namespace
-
-bool contains(const Region& region, Point p) { return parity(region, p) || distance_to_boundary(region, p) == 0; }
+bool contains(const Region& region, Point p) { return detail::inside_region(region, p) || distance_to_boundary(region, p) == 0; }
 
 InscribedCircle largest_inscribed_circle(const Region& region, double precision) {
   Box box;
@@ -392,7 +383,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
   if (box.empty()) return {};
   auto signed_distance = [&](Point p) {  // contains(), without measuring the distance twice
     const double d = distance_to_boundary(region, p);
-    return parity(region, p) || d == 0 ? d : -d;
+    return detail::inside_region(region, p) || d == 0 ? d : -d;
   };
   struct Cell {
     Point c;

@@ -10,21 +10,6 @@
 namespace kerf {
 namespace detail {
 
-FaceRings::FaceRings(const PlanarMap& map) : map_(map), grid_(map.vertices.size()), mark_(map.vertices.size(), 0) {
-  const double inv_q = 1.0 / map.quantum_mm;  // exact: the quantum is a power of two
-  for (std::size_t i = 0; i < grid_.size(); ++i)
-    grid_[i] = {round_to_int(map.vertices[i].x * inv_q), round_to_int(map.vertices[i].y * inv_q)};
-}
-
-double FaceRings::area(const std::vector<HalfEdge>& cycle) const {
-  i128 twice = 0;
-  for (HalfEdge h : cycle) {
-    const IPoint a = grid_[map_.from(h)], b = grid_[map_.to(h)];
-    twice += static_cast<i128>(a.x) * b.y - static_cast<i128>(a.y) * b.x;
-  }
-  return static_cast<double>(twice) * 0.5 * map_.quantum_mm * map_.quantum_mm;
-}
-
 // Splits a boundary cycle at repeated vertices into simple cycles (a boundary may touch itself
 // at a vertex, e.g. where a hole touches the outer boundary). Linear time.
 std::vector<std::vector<HalfEdge>> FaceRings::split_simple(const std::vector<HalfEdge>& cycle) {
@@ -65,7 +50,7 @@ std::vector<std::vector<HalfEdge>> FaceRings::operator()(const std::vector<std::
   for (const auto& cycle : cycles)
     for (auto& loop : split_simple(cycle)) rings.push_back(std::move(loop));
   areas.clear();
-  for (const auto& r : rings) areas.push_back(area(r));
+  for (const auto& r : rings) areas.push_back(cycle_area(map_, r));
   if (rings.empty()) return rings;
   // The outer ring is the one with positive area; it goes first.
   const auto outer = static_cast<std::size_t>(std::max_element(areas.begin(), areas.end()) - areas.begin());

@@ -447,12 +447,10 @@ void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
   for (std::size_t p = 0; p < n; ++p) {
     const IBox& u = box[order[p]];
     for (std::size_t q = p + 1; q < n && box[order[q]].x0 <= u.x1; ++q) {
-      const IBox& v = box[order[q]];
-      if (v.y0 <= u.y1 && u.y0 <= v.y1) f(std::min(order[p], order[q]), std::max(order[p], order[q]));
+      if (u.overlaps(box[order[q]])) f(std::min(order[p], order[q]), std::max(order[p], order[q]));
     }
   }
 }
-
 
 // Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass.
 template <class T, class Key>
@@ -892,8 +890,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         frags.push_back(c);  // meets only its own end pixels: final as it is
         continue;
       }
-      close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
-      if (close.size() - begin > kCloseListMax) {  // too long to pay (see step 5): not kept
+      if (close.size() - begin <= kCloseListMax) {
+        close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
+      } else {  // too long to pay (see step 5): not kept, its fragments use the index
         close.resize(begin);
         close_of[ci] = {begin, UINT32_MAX};
       }

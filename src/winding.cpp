@@ -78,7 +78,6 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
     HalfEdge first = UINT32_MAX;  // smallest half-edge of the outer cycle: the output order
     std::vector<std::vector<HalfEdge>> outer, holes;
   };
-  FaceRings face_rings(map);
   std::vector<Cycles> regions;
   std::vector<std::uint32_t> region_of(nf, UINT32_MAX);
   std::vector<char> done(2 * ne, 0);
@@ -96,7 +95,7 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
     const std::uint32_t root = find(map.half_face[h0]);
     if (region_of[root] == UINT32_MAX) region_of[root] = static_cast<std::uint32_t>(regions.size()), regions.emplace_back();
     Cycles& r = regions[region_of[root]];
-    if (face_rings.area(c) > 0) {
+    if (cycle_area(map, c) > 0) {
       r.first = std::min(r.first, h0);  // h0 is the cycle's smallest half-edge
       r.outer.push_back(std::move(c));
     } else {
@@ -105,6 +104,7 @@ Expected<std::vector<Region>> positive_regions(const std::vector<std::vector<Poi
   }
   std::sort(regions.begin(), regions.end(), [](const Cycles& x, const Cycles& y) { return x.first < y.first; });
   std::vector<Region> out;
+  FaceRings face_rings(map);
   for (Cycles& r : regions) {
     std::vector<std::vector<HalfEdge>> cycles = std::move(r.outer);
     for (auto& hole : r.holes) cycles.push_back(std::move(hole));

@@ -21,6 +21,14 @@ inline bool inside_ring(const std::vector<Point>& ring, Point p) {
   return in;
 }
 
+/// Crossing parity over all rings of a region: true strictly inside; points on its boundary may
+/// come out either way (contains() decides those by distance).
+inline bool inside_region(const Region& region, Point p) {
+  bool in = inside_ring(region.outer, p);
+  for (const auto& h : region.holes) in ^= inside_ring(h, p);
+  return in;
+}
+
 /// The set of points whose winding number with respect to `rings` (closed chains, the first
 /// point not repeated; any orientation, self-crossings allowed) is at least `min_winding` (>= 1), as regions on the
 /// grid. Exact: the winding number of every face of the planar map of the chains is counted from
