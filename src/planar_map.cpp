@@ -35,9 +35,11 @@ struct Frag {
 // each holding a singly linked list of its entries: building is linear, with no sorting.
 class CellGrid {
  public:
-  explicit CellGrid(std::int64_t cell) : cell_(std::max<std::int64_t>(cell, 1)) {}
+  // The cell side is the power of two nearest to `cell` (at least 1), so a cell index is a shift.
+  explicit CellGrid(std::int64_t cell) : shift_(shift_for(cell)) {}
 
-  std::int64_t cell_of(std::int64_t v) const { return v >= 0 ? v / cell_ : -((-v - 1) / cell_) - 1; }
+  std::int64_t cell_size() const { return std::int64_t{1} << shift_; }
+  std::int64_t cell_of(std::int64_t v) const { return v >> shift_; }  // arithmetic: floor(v / size)
   static std::uint64_t key(std::int64_t cx, std::int64_t cy) {
     return (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu);
   }
@@ -121,7 +123,13 @@ class CellGrid {
       if (s.head != 0) slot_for(s.key).head = s.head;
   }
 
-  std::int64_t cell_;
+  static int shift_for(std::int64_t cell) {
+    int k = 0;
+    while (k < 62 && (std::int64_t{3} << k) < 2 * cell) ++k;  // 2^k nearest to cell on a log scale (about)
+    return k;
+  }
+
+  int shift_;
   std::vector<Slot> slots_;
   std::size_t mask_ = 0, used_ = 0;
   std::vector<std::uint32_t> item_, next_;
@@ -330,7 +338,7 @@ class Chains {
 class HotIndex {
  public:
   HotIndex(const Chains* chains, const std::vector<Frag>& chords, const std::vector<IPoint>& extra, std::int64_t cell)
-      : chains_(chains), chords_(chords), grid_(cell), cell_(std::max<std::int64_t>(cell, 1)), extra_(extra), stamp_(extra.size(), 0) {
+      : chains_(chains), chords_(chords), grid_(cell), cell_(grid_.cell_size()), extra_(extra), stamp_(extra.size(), 0) {
     grid_.reserve(2 * extra.size());
     for (std::uint32_t i = 0; i < extra.size(); ++i) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
   }
@@ -582,11 +590,14 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   }
   // Connected components: each has exactly one boundary walk of area <= 0, around its outside
   // (a bounded face has positive area), so counting those counts components. Which component a
-  // vertex is in (union-find over edges) only matters when there are several.
+  // cycle is in only matters when there are several: union-find over cycles, joining the two
+  // sides of every edge (around a vertex, consecutive edges share the cycle of the corner
+  // between them, so this joins exactly the cycles of one component; the cycles are few and
+  // both half-edges of an edge are adjacent, unlike a union over vertices).
   std::size_t comps = 0;
   for (const i128& a : area2) comps += a <= 0;
   map.components = comps;
-  std::vector<std::uint32_t> parent(comps > 1 ? nv : 0);
+  std::vector<std::uint32_t> parent(comps > 1 ? cycles.size() : 0);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {
     if (parent.empty()) return 0u;
@@ -594,7 +605,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
     return x;
   };
   if (comps > 1)
-    for (const auto& e : map.edges) parent[find(e.v0)] = find(e.v1);
+    for (std::uint32_t e = 0; e < ne; ++e) parent[find(cycle_of[2 * e])] = find(cycle_of[2 * e + 1]);
 
   // Bounded faces: positive cycles. Every other cycle is the outer side of a component and is a
   // hole of the smallest positive cycle of another component that contains it.
@@ -611,7 +622,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] <= 0) continue;
     // Cycles were traced from the smallest half-edge not yet visited, so that is their first.
-    Pos p{c, cycles[c][0], area2[c], IBox::none(), find(map.from(cycles[c][0]))};
+    Pos p{c, cycles[c][0], area2[c], IBox::none(), find(c)};
     if (comps > 1)  // boxes serve the hole queries below, which a single component does not need
       for (HalfEdge h : cycles[c]) p.box.add(ip[map.from(h)]);
     positives.push_back(p);
@@ -653,7 +664,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   };
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] > 0) continue;
-    const std::uint32_t comp = find(map.from(cycles[c][0]));
+    const std::uint32_t comp = find(c);
     IPoint v = ip[map.from(cycles[c][0])];
     for (HalfEdge h : cycles[c]) v = std::min(v, ip[map.from(h)]);
     // The smallest positive cycle of another component containing v: candidates by box, by
@@ -1016,16 +1027,17 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   for (const IPoint& p : hot) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
   {
     const PointIndex vertex(hot);
-    struct Key {
+    struct Key {  // everything the edges need, so the sorted pass reads no fragment again
       std::uint64_t vv;
-      double ta;
-      std::uint32_t curve, frag;
+      double ta, tb;
+      std::uint32_t curve;
+      bool connector;
     };
     std::vector<Key> keys(frags.size());
     for (std::uint32_t i = 0; i < frags.size(); ++i) {
       Frag& f = frags[i];
       if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
-      keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.curve, i};
+      keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.tb, f.curve, f.connector};
     }
     // By vertex pair, then each run of equal pairs by (curve, t). Large sets: a counting sort by
     // the lower vertex (one pass), then the few keys of each vertex by the upper one; stable,
@@ -1071,8 +1083,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       e.source_begin = static_cast<std::uint32_t>(map.sources.size());
       std::size_t j = i;
       for (; j < keys.size() && keys[j].vv == keys[i].vv; ++j) {
-        const Frag& f = frags[keys[j].frag];
-        const EdgeSource s{f.curve, f.ta, f.tb, f.connector};
+        const EdgeSource s{keys[j].curve, keys[j].ta, keys[j].tb, keys[j].connector};
         if (map.sources.size() == e.source_begin || !(map.sources.back() == s)) map.sources.push_back(s);
       }
       e.source_count = static_cast<std::uint32_t>(map.sources.size() - e.source_begin);
