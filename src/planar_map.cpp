@@ -881,6 +881,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    meets, in order along it. In the first round a chord that is not near meets only its
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
+    frags.reserve(chords.size() + dups.size());  // most chords stay one fragment; duplicates follow
     std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
     // For each rerouted chord, the hot pixels close to it: its fragments (and theirs) meet only
     // those while they stay within kTube - 1 of the chord, so step 5 needs no index query.
@@ -1009,6 +1010,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     for (std::size_t i = 0; i < chords.size(); ++i) first[i + 1] += first[i];
     std::sort(dups.begin(), dups.end(), [](const Frag& x, const Frag& y) { return x.chord < y.chord; });
     const std::size_t n = frags.size();
+    frags.reserve(n + dups.size());
     for (std::size_t i = 0; i < n; ++i) {
       const Frag f = frags[i];
       for (std::uint32_t k = first[f.chord]; k < first[f.chord + 1]; ++k) {
@@ -1034,10 +1036,21 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       bool connector;
     };
     std::vector<Key> keys(frags.size());
+    // Consecutive fragments mostly share an end point (polylines): the previous fragment's two
+    // vertices are tried before the hash table.
+    IPoint last[2] = {{INT64_MIN, INT64_MIN}, {INT64_MIN, INT64_MIN}};
+    std::uint32_t last_v[2] = {0, 0};
+    auto vertex_of = [&](IPoint p) {
+      if (p == last[0]) return last_v[0];
+      if (p == last[1]) return last_v[1];
+      return vertex(p);
+    };
     for (std::uint32_t i = 0; i < frags.size(); ++i) {
       Frag& f = frags[i];
       if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
-      keys[i] = {static_cast<std::uint64_t>(vertex(f.a)) << 32 | vertex(f.b), f.ta, f.tb, f.curve, f.connector};
+      const std::uint32_t va = vertex_of(f.a), vb = vertex_of(f.b);
+      last[0] = f.a, last[1] = f.b, last_v[0] = va, last_v[1] = vb;
+      keys[i] = {static_cast<std::uint64_t>(va) << 32 | vb, f.ta, f.tb, f.curve, f.connector};
     }
     // By vertex pair, then each run of equal pairs by (curve, t). Large sets: a counting sort by
     // the lower vertex (one pass), then the few keys of each vertex by the upper one; stable,
