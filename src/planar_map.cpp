@@ -52,10 +52,11 @@ class CellGrid {
       for (std::int64_t cy = cy0; cy <= cy1; ++cy) f(key(cx, cy));
   }
 
-  // Reserve for about n entries before adding (the table does not grow).
-  void reserve(std::size_t n) {
+  // Reserve for about n entries in about `cells` distinct cells before adding (the table of
+  // cells grows when it fills up).
+  void reserve(std::size_t n, std::size_t cells) {
     std::size_t cap = 64;
-    while (cap < 2 * n) cap *= 2;
+    while (cap < 2 * cells) cap *= 2;
     slots_.assign(cap, Slot{});
     mask_ = cap - 1;
     item_.reserve(n);
@@ -154,7 +155,7 @@ class BoxGrid {
  public:
   template <class GetSeg>
   BoxGrid(std::size_t n, std::int64_t cell, std::int64_t pad, GetSeg&& seg) : grid_(cell), box_(n) {
-    grid_.reserve(2 * n);
+    grid_.reserve(2 * n, 2 * n);
     for (std::uint32_t i = 0; i < n; ++i) {
       const auto [a, b] = seg(i);
       const IBox bx = IBox::around(a, b, pad);
@@ -339,7 +340,9 @@ class HotIndex {
  public:
   HotIndex(const Chains* chains, const std::vector<Frag>& chords, const std::vector<IPoint>& extra, std::int64_t cell)
       : chains_(chains), chords_(chords), grid_(cell), cell_(grid_.cell_size()), extra_(extra), stamp_(extra.size(), 0) {
-    grid_.reserve(2 * extra.size());
+    // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
+    // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
+    grid_.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
     for (std::uint32_t i = 0; i < extra.size(); ++i) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
   }
 
@@ -824,7 +827,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for (const IPoint& h : crossings) chains.overlapping({h.x, h.y, h.x, h.y}, [&](std::uint32_t i) { near[i] = 1; });
     } else if (!undecided.empty()) {
       CellGrid xg(cell);
-      xg.reserve(crossings.size());
+      xg.reserve(crossings.size(), crossings.size());
       for (std::uint32_t k = 0; k < crossings.size(); ++k) xg.add(k, crossings[k].x, crossings[k].y, crossings[k].x, crossings[k].y);
       for (std::uint32_t i : undecided) {
         const IBox b = chains.grown(i);
