@@ -6,6 +6,7 @@
 #include <kerf/pieces.h>
 
 #include "morphology_cycles.h"
+#include "segment_grid.h"
 #include "winding.h"
 
 #include <algorithm>
@@ -385,6 +386,38 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
     const double d = distance_to_boundary(region, p);
     return detail::inside_region(region, p) || d == 0 ? d : -d;
   };
+  // A child cell's centre lies `o` from its parent's, so its distance to the boundary is at most
+  // |d_parent| + o: only edges that close can be nearest (the same minimum, found through a
+  // grid of the edges), and when |d_parent| > o the centre is on the parent's side.
+  struct Edge {
+    Point a, b;
+  };
+  std::vector<Edge> edges;
+  double length = 0;
+  auto add_ring = [&](const std::vector<Point>& ring) {
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+      edges.push_back({ring[i], ring[(i + 1) % n]});
+      length += distance(ring[i], ring[(i + 1) % n]);
+    }
+  };
+  add_ring(region.outer);
+  for (const auto& h : region.holes) add_ring(h);
+  const double mean = edges.empty() ? 0 : length / static_cast<double>(edges.size());
+  const double cell = std::max({2 * mean, std::sqrt(std::abs(ring_area(region.outer))) / 4, 1e-6});
+  const detail::SegmentGrid<Edge> grid(edges, cell);
+  auto child_distance = [&](Point p, double parent_d, double offset) {
+    const double reach = (std::abs(parent_d) + offset) * (1 + 1e-12) + 1e-12;
+    double d;
+    if (reach / cell > 16) {  // a wide query: every edge is as quick
+      d = distance_to_boundary(region, p);
+    } else {
+      double d2 = INFINITY;
+      grid.near(p, p, reach, [&](std::uint32_t k) { d2 = std::min(d2, squared_distance_to_segment(p, edges[k].a, edges[k].b)); });
+      d = std::sqrt(d2);
+    }
+    if (std::abs(parent_d) > offset * (1 + 1e-9) + 1e-12) return parent_d > 0 ? d : -d;
+    return detail::inside_region(region, p) || d == 0 ? d : -d;
+  };
   struct Cell {
     Point c;
     double half, d, potential;
@@ -409,7 +442,11 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
     if (c.potential - best.d <= precision) break;  // nothing left can beat the best by more
     const double h = c.half / 2;
     for (int dx = -1; dx <= 1; dx += 2)
-      for (int dy = -1; dy <= 1; dy += 2) todo.push(make({c.c.x + dx * h, c.c.y + dy * h}, h));
+      for (int dy = -1; dy <= 1; dy += 2) {
+        const Point q{c.c.x + dx * h, c.c.y + dy * h};
+        const double d = child_distance(q, c.d, distance(q, c.c));
+        todo.push(Cell{q, h, d, d + h * 1.4142135623730951});
+      }
   }
   return {best.c, std::max(best.d, 0.0)};
 }
