@@ -759,21 +759,20 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     auto hi = [](const Frag& c) { return c.b < c.a ? c.a : c.b; };
     std::size_t cap = 64;
     while (cap < 2 * chords.size()) cap *= 2;
-    std::vector<std::uint32_t> slot(cap, 0);  // 1-based index into `unique`
-    std::vector<Frag> unique;
-    unique.reserve(chords.size());
+    std::vector<std::uint32_t> slot(cap, 0);  // 1 + index among the unique chords; 0 is empty
     const std::hash<IPoint> hp;
-    for (Frag c : chords) {
+    std::uint32_t kept = 0;  // the unique chords are compacted in place, in input order
+    for (std::size_t i = 0; i < chords.size(); ++i) {
+      Frag c = chords[i];
       const IPoint l = lo(c), h = hi(c);
-      std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);
-      for (;; k = (k + 1) & (cap - 1)) {
+      for (std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);; k = (k + 1) & (cap - 1)) {
         if (slot[k] == 0) {
-          c.chord = static_cast<std::uint32_t>(unique.size());
-          unique.push_back(c);
+          c.chord = kept;
+          chords[kept++] = c;
           slot[k] = c.chord + 1;
           break;
         }
-        const Frag& u = unique[slot[k] - 1];
+        const Frag& u = chords[slot[k] - 1];
         if (lo(u) == l && hi(u) == h) {
           c.chord = slot[k] - 1;
           dups.push_back(c);
@@ -781,7 +780,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         }
       }
     }
-    chords = std::move(unique);
+    chords.resize(kept);
   }
   auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
   const std::int64_t cell = pick_cell(chords.size(), chord_seg);
