@@ -447,18 +447,20 @@ class HotIndex {
 template <class GetSeg, class F>
 void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
   if (n > 2048) return BoxGrid(n, pick_cell(n, seg), 0, seg).pairs(f);
-  std::vector<IBox> box(n);
-  std::vector<std::uint32_t> order(n);
+  struct Item {
+    IBox box;
+    std::uint32_t i;
+  };
+  std::vector<Item> items(n);  // sorted by value, so the sweep reads memory in order
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto [a, b] = seg(i);
-    box[i] = IBox::around(a, b);
-    order[i] = i;
+    items[i] = {IBox::around(a, b), i};
   }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return box[x].x0 < box[y].x0 || (box[x].x0 == box[y].x0 && x < y); });
+  std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.box.x0 < y.box.x0 || (x.box.x0 == y.box.x0 && x.i < y.i); });
   for (std::size_t p = 0; p < n; ++p) {
-    const IBox& u = box[order[p]];
-    for (std::size_t q = p + 1; q < n && box[order[q]].x0 <= u.x1; ++q) {
-      if (u.overlaps(box[order[q]])) f(std::min(order[p], order[q]), std::max(order[p], order[q]));
+    const IBox& u = items[p].box;
+    for (std::size_t q = p + 1; q < n && items[q].box.x0 <= u.x1; ++q) {
+      if (u.overlaps(items[q].box)) f(std::min(items[p].i, items[q].i), std::max(items[p].i, items[q].i));
     }
   }
 }
