@@ -517,6 +517,12 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     if (!D) return D.error();
     std::vector<std::vector<Point>> cycles;
     detail::add_erosion_cycles(*D, tool_disks.inner, cycles);
+    // Along convex stretches the erosion walks out along each arc edge of D and back along an
+    // edge of the inner polygon: a spike as long as a disk edge and as thin as a grow edge,
+    // winding nowhere (docs/machining.md, "Spikes of the second step"). Cut, they leave slivers
+    // thinner than `grow_radius`, which no depth measured below can tell; kept, they were most
+    // of this map's work.
+    for (auto& c : cycles) detail::cut_returns(c, tool_disks.grow_radius);
     detail::add_dilation_cycles(C, tool_disks.grow, true, cycles);
     auto deep = detail::positive_regions(cycles);
     if (!deep) return deep.error();

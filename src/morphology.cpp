@@ -256,6 +256,28 @@ MatchedDisks::MatchedDisks(double radius, double tolerance) {
   outer = DiskCycles(std::move(out));
 }
 
+// Removes every vertex where a closed chain goes out and comes back within `eps` of where it
+// left (the neighbours of the vertex closer than eps), until none is left.
+void cut_returns(std::vector<Point>& ring, double eps) {
+  const double eps2 = eps * eps;
+  auto close = [&](Point a, Point b) { return dot(a - b, a - b) <= eps2; };
+  std::vector<Point> out;
+  out.reserve(ring.size());
+  for (const Point& p : ring) {
+    while (out.size() >= 2 && close(out[out.size() - 2], p)) out.pop_back();
+    out.push_back(p);
+  }
+  // Around the seam: the chain closes from out.back() to out.front().
+  std::size_t b = 0;
+  bool changed = true;
+  while (changed && out.size() - b >= 4) {
+    changed = false;
+    if (close(out[out.size() - 2], out[b])) out.pop_back(), changed = true;            // spike at the last vertex
+    else if (close(out.back(), out[b + 1])) ++b, changed = true;                      // spike at the first vertex
+  }
+  ring.assign(out.begin() + static_cast<std::ptrdiff_t>(b), out.end());
+}
+
 // P ⊕ Q = (outer ⊕ Q) minus, for every hole H, the points whose Q lies inside H. The
 // convolution cycle of the outer ring winds positively exactly on outer ⊕ Q; that of a hole
 // winds -1 exactly on H ⊖ Q, provided H cannot fit inside one copy of Q. A hole of smaller

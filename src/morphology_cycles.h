@@ -47,4 +47,10 @@ void add_dilation_cycles(const std::vector<Region>& regions, const DiskCycles& d
 /// Cycles whose winding number is 1 exactly on regions ⊖ q and <= 0 elsewhere.
 void add_erosion_cycles(const std::vector<Region>& regions, const DiskCycles& disk, std::vector<std::vector<Point>>& out);
 
+/// Removes every vertex where the closed chain goes out and comes back within `eps` of where it
+/// left (the vertex's neighbours closer than eps), repeatedly: the spikes an erosion walks out
+/// and back along convex stretches (docs/machining.md). The winding number changes only on
+/// triangles thinner than eps.
+void cut_returns(std::vector<Point>& ring, double eps);
+
 }  // namespace kerf::detail

@@ -4,6 +4,9 @@
 #include <kerf/pieces.h>
 #include <kerf/tolerance.h>
 
+#include "morphology_cycles.h"  // white-box: the second step of the checks' closing
+#include "winding.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -209,6 +212,63 @@ TEST(Morphology, ClosingContainsAndOpeningIsContained) {
     ASSERT_TRUE(ab && both);
     EXPECT_NEAR(total_area(*ab) + total_area(*both), total_area(*c), 1e-6);
   }
+}
+
+TEST(Morphology, CutReturnsRemovesOutAndBackSpikes) {
+  // A square with a spike out of its right side and one out of its top left corner.
+  std::vector<Point> ring{{0, 0}, {10, 0}, {10, 5}, {14, 5.0001}, {10, 5.0002}, {10, 10}, {0, 10}, {-3, 10}, {0, 10.0001}};
+  detail::cut_returns(ring, 0.001);
+  const std::vector<Point> want{{0, 0}, {10, 0}, {10, 5}, {10, 5.0002}, {10, 10}, {0, 10}, {0, 10.0001}};
+  EXPECT_EQ(ring, want);
+  std::vector<Point> seam{{14, 5}, {10, 5.0002}, {10, 10}, {0, 10}, {0, 0}, {10, 0}, {10, 5}};  // the tip first
+  detail::cut_returns(seam, 0.001);
+  EXPECT_EQ(seam, (std::vector<Point>{{10, 5.0002}, {10, 10}, {0, 10}, {0, 0}, {10, 0}, {10, 5}}));
+  // A zigzag collapses step by step: each cut brings the next out-and-back together.
+  std::vector<Point> nested{{0, 0}, {5, 0}, {9, 0.0001}, {5, 0.0002}, {9, 0.0003}, {5, 0.0004}, {5, 5}};
+  detail::cut_returns(nested, 0.001);
+  EXPECT_EQ(nested, (std::vector<Point>{{0, 0}, {5, 0}, {5, 0.0004}, {5, 5}}));
+  std::vector<Point> wide{{0, 0}, {10, 0}, {10, 10}, {0, 10}};  // nothing comes back
+  detail::cut_returns(wide, 0.001);
+  EXPECT_EQ(wide.size(), 4u);
+}
+
+// The checks' closing cuts the spikes of its second step (detail::cut_returns): the result
+// may differ from the uncut one only by slivers thinner than the grow polygon, which no depth
+// measurement can tell apart (docs/machining.md, "Spikes of the second step").
+TEST(Morphology, CutSpikesChangeTheClosingOnlyBySlivers) {
+  std::mt19937_64 rng(29);
+  std::size_t cut = 0, kept = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    auto shape = random_shape(rng, trial % 2 == 1, trial >= 8);
+    if (trial % 3 == 2) {  // a flattened curve too: many small convex turns
+      std::vector<Point> blob;
+      for (int i = 0; i < 400; ++i) {
+        const double a = 2 * kPi * i / 400;
+        blob.push_back({20 + (6 + 1.5 * std::cos(5 * a)) * std::cos(a), (6 + 1.5 * std::cos(5 * a)) * std::sin(a)});
+      }
+      shape.push_back(region_of(on_grid(blob)));
+    }
+    const detail::MatchedDisks disks(1.5875, 0.002);
+    auto D = detail::closing_first_step(shape, disks);
+    ASSERT_TRUE(D);
+    std::vector<std::vector<Point>> plain, spiked;
+    detail::add_erosion_cycles(*D, disks.inner, plain);
+    spiked = plain;
+    for (auto& c : spiked) {
+      kept += c.size();
+      detail::cut_returns(c, disks.grow_radius);
+      cut += c.size();
+    }
+    detail::add_dilation_cycles(shape, disks.grow, true, plain);
+    detail::add_dilation_cycles(shape, disks.grow, true, spiked);
+    auto a = detail::positive_regions(plain), b = detail::positive_regions(spiked);
+    ASSERT_TRUE(a && b);
+    auto ab = difference(*a, *b), ba = difference(*b, *a);
+    ASSERT_TRUE(ab && ba);
+    for (const auto* diff : {&*ab, &*ba})
+      for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, disks.grow_radius + 4 * kGridQuantumMm) << trial;
+  }
+  EXPECT_LT(cut, kept * 3 / 4);  // the spikes were there, and were cut
 }
 
 // The best disk of radius r about x: max over centres c of min(clearance(c) - r, r - |c - x|),
