@@ -582,7 +582,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       if (!E) return E.error();
       std::vector<std::vector<Point>> fcycles;
       detail::add_erosion_cycles(C, feature_disks->grow, fcycles);
+      const std::size_t first_dilation = fcycles.size();
       detail::add_dilation_cycles(*E, feature_disks->inner, true, fcycles);
+      // The mirror image of the closing's spikes: out and back along concave stretches.
+      for (std::size_t k = first_dilation; k < fcycles.size(); ++k) detail::cut_returns(fcycles[k], feature_disks->grow_radius);
       auto thin = detail::positive_regions(fcycles);
       if (!thin) return thin.error();
       const Grid egrid = boundary_grid(*E, std::max(rf, 0.5));

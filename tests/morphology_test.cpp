@@ -267,6 +267,27 @@ TEST(Morphology, CutSpikesChangeTheClosingOnlyBySlivers) {
     ASSERT_TRUE(ab && ba);
     for (const auto* diff : {&*ab, &*ba})
       for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, disks.grow_radius + 4 * kGridQuantumMm) << trial;
+    // The opening's mirror image (the fragile check): C ⊖ grow minus the dilation of the first
+    // step's erosion, whose cycles go out and back along concave stretches.
+    const detail::MatchedDisks half(0.5, 0.002);
+    auto E = detail::opening_first_step(shape, half);
+    ASSERT_TRUE(E);
+    std::vector<std::vector<Point>> oplain, ocut;
+    detail::add_erosion_cycles(shape, half.grow, oplain);
+    const std::size_t first = oplain.size();
+    detail::add_dilation_cycles(*E, half.inner, true, oplain);
+    ocut = oplain;
+    for (std::size_t k = first; k < ocut.size(); ++k) {
+      kept += ocut[k].size();
+      detail::cut_returns(ocut[k], half.grow_radius);
+      cut += ocut[k].size();
+    }
+    auto c = detail::positive_regions(oplain), d = detail::positive_regions(ocut);
+    ASSERT_TRUE(c && d);
+    auto cd = difference(*c, *d), dc = difference(*d, *c);
+    ASSERT_TRUE(cd && dc);
+    for (const auto* diff : {&*cd, &*dc})
+      for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, half.grow_radius + 4 * kGridQuantumMm) << trial;
   }
   EXPECT_LT(cut, kept * 3 / 4);  // the spikes were there, and were cut
 }
