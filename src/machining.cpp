@@ -277,8 +277,32 @@ struct Span {
 // polynomials: the turn direction is the sign of c = x'y'' - y'x'', and radius < r exactly when
 // h = r^2 c^2 - |B'|^6 > 0; interval ends are roots of c and h, isolated by Bernstein
 // subdivision; the minimum radius is at an end or a root of (c^2 / |B'|^6)'.
+// A lower bound on the radius of curvature over the whole segment: |B'|³ / |B' × B''| >=
+// |B'|² / |B''| >= min |B'|² / max |B''|, with min |B'| the distance from the origin to the
+// convex hull of the hodograph's control points and max |B''| the largest control point of the
+// second derivative (both polynomials lie in the hulls of their control points).
+double min_radius_bound(const Segment& s) {
+  const int n = s.degree();
+  std::array<Vec2, 3> d{};
+  for (int i = 0; i < n; ++i) d[i] = n * (s.p[i + 1] - s.p[i]);
+  double dd = 0;
+  for (int i = 0; i + 1 < n; ++i) dd = std::max(dd, length((n - 1) * (d[i + 1] - d[i])));
+  const Point o{0, 0};
+  auto at = [&](int i) { return o + d[i]; };
+  double lo2 = INFINITY;
+  for (int i = 0; i < n; ++i) lo2 = std::min(lo2, squared_distance_to_segment(o, at(i), at((i + 1) % n)));
+  if (n == 3) {  // the origin inside the triangle: the speed may vanish
+    const double c0 = cross(d[1] - d[0], -1.0 * d[0]), c1 = cross(d[2] - d[1], -1.0 * d[1]), c2 = cross(d[0] - d[2], -1.0 * d[2]);
+    if ((c0 >= 0 && c1 >= 0 && c2 >= 0) || (c0 <= 0 && c1 <= 0 && c2 <= 0)) lo2 = 0;
+  }
+  return dd > 0 ? lo2 / dd : INFINITY;
+}
+
 void concave_spans(const Segment& s, std::size_t k, double K, double a, double b, int sign, double r, std::vector<Span>& out) {
   if (s.kind == SegmentKind::Line) return;
+  // Curving gently everywhere: no stretch tighter than r (the root isolation below would find
+  // none; the margin covers the bound's rounding).
+  if (min_radius_bound(s) > r * (1 + 1e-6)) return;
   const Coords P = power_basis(s);
   const Poly dx = deriv(P.x), dy = deriv(P.y), ddx = deriv(dx), ddy = deriv(dy);
   const Poly c = sub(mul(dx, ddy), mul(dy, ddx));
