@@ -272,11 +272,6 @@ struct Span {
   double at_t;       // normalised parameter of the minimum
 };
 
-// Spans of segment k (local parameters [a, b]) where the boundary, traversed with the piece on
-// its left in direction `sign` along the curve, turns right with radius below r. Decided on
-// polynomials: the turn direction is the sign of c = x'y'' - y'x'', and radius < r exactly when
-// h = r^2 c^2 - |B'|^6 > 0; interval ends are roots of c and h, isolated by Bernstein
-// subdivision; the minimum radius is at an end or a root of (c^2 / |B'|^6)'.
 // A lower bound on the radius of curvature over the whole segment: |B'|³ / |B' × B''| >=
 // |B'|² / |B''| >= min |B'|² / max |B''|, with min |B'| the distance from the origin to the
 // convex hull of the hodograph's control points and max |B''| the largest control point of the
@@ -298,6 +293,11 @@ double min_radius_bound(const Segment& s) {
   return dd > 0 ? lo2 / dd : INFINITY;
 }
 
+// Spans of segment k (local parameters [a, b]) where the boundary, traversed with the piece on
+// its left in direction `sign` along the curve, turns right with radius below r. Decided on
+// polynomials: the turn direction is the sign of c = x'y'' - y'x'', and radius < r exactly when
+// h = r^2 c^2 - |B'|^6 > 0; interval ends are roots of c and h, isolated by Bernstein
+// subdivision; the minimum radius is at an end or a root of (c^2 / |B'|^6)'.
 void concave_spans(const Segment& s, std::size_t k, double K, double a, double b, int sign, double r, std::vector<Span>& out) {
   if (s.kind == SegmentKind::Line) return;
   // Curving gently everywhere: no stretch tighter than r (the root isolation below would find
