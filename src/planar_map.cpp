@@ -583,15 +583,20 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
     if (cycle_of[h0] != UINT32_MAX) continue;
     const auto id = static_cast<std::uint32_t>(cycles.size());
     walk.clear();
-    i128 a = 0;
     for (HalfEdge h = h0; cycle_of[h] == UINT32_MAX; h = map.half_next[h]) {
       cycle_of[h] = id;
       walk.push_back(h);
-      const IPoint p = ip[map.from(h)], r = ip[map.to(h)];
-      a += static_cast<i128>(p.x) * r.y - static_cast<i128>(p.y) * r.x;
     }
     cycles.emplace_back(walk.begin(), walk.end());
-    area2.push_back(a);
+  }
+  // Doubled areas, edge by edge in order (each edge's cross product once, to the cycles on its
+  // two sides with opposite signs) rather than in walk order: the same exact sums.
+  area2.assign(cycles.size(), 0);
+  for (std::uint32_t e = 0; e < ne; ++e) {
+    const IPoint p = ip[map.edges[e].v0], r = ip[map.edges[e].v1];
+    const i128 c = static_cast<i128>(p.x) * r.y - static_cast<i128>(p.y) * r.x;
+    area2[cycle_of[2 * e]] += c;
+    area2[cycle_of[2 * e + 1]] -= c;
   }
   // Connected components: each has exactly one boundary walk of area <= 0, around its outside
   // (a bounded face has positive area), so counting those counts components. Which component a
