@@ -404,10 +404,8 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
   Box box;
   for (const Point& p : region.outer) box.add(p);
   if (box.empty()) return {};
-  auto signed_distance = [&](Point p) {  // contains(), without measuring the distance twice
-    const double d = distance_to_boundary(region, p);
-    return detail::inside_region(region, p) || d == 0 ? d : -d;
-  };
+  // The distance d to the boundary, signed by the side p is on (as contains() decides it).
+  auto with_side = [&](Point p, double d) { return detail::inside_region(region, p) || d == 0 ? d : -d; };
   // A child cell's centre lies `o` from its parent's, so its distance to the boundary is at most
   // |d_parent| + o: only edges that close can be nearest (the same minimum, found through a
   // grid of the edges), and when |d_parent| > o the centre is on the parent's side.
@@ -438,16 +436,14 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
       d = std::sqrt(d2);
     }
     if (std::abs(parent_d) > offset * (1 + 1e-9) + 1e-12) return parent_d > 0 ? d : -d;
-    return detail::inside_region(region, p) || d == 0 ? d : -d;
+    return with_side(p, d);
   };
   struct Cell {
     Point c;
     double half, d, potential;
   };
-  auto make = [&](Point c, double half) {
-    const double d = signed_distance(c);
-    return Cell{c, half, d, d + half * 1.4142135623730951};
-  };
+  auto cell_at = [](Point c, double half, double d) { return Cell{c, half, d, d + half * 1.4142135623730951}; };
+  auto make = [&](Point c, double half) { return cell_at(c, half, with_side(c, distance_to_boundary(region, c))); };
   auto less = [](const Cell& a, const Cell& b) { return a.potential < b.potential; };
   std::priority_queue<Cell, std::vector<Cell>, decltype(less)> todo(less);
   const double size = std::max(std::min(box.width(), box.height()), 1e-9);
@@ -466,8 +462,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
     for (int dx = -1; dx <= 1; dx += 2)
       for (int dy = -1; dy <= 1; dy += 2) {
         const Point q{c.c.x + dx * h, c.c.y + dy * h};
-        const double d = child_distance(q, c.d, distance(q, c.c));
-        todo.push(Cell{q, h, d, d + h * 1.4142135623730951});
+        todo.push(cell_at(q, h, child_distance(q, c.d, distance(q, c.c))));
       }
   }
   return {best.c, std::max(best.d, 0.0)};

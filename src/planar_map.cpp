@@ -339,7 +339,7 @@ class Chains {
 class HotIndex {
  public:
   HotIndex(const Chains* chains, const std::vector<Frag>& chords, const std::vector<IPoint>& extra, std::int64_t cell)
-      : chains_(chains), chords_(chords), grid_(cell), cell_(grid_.cell_size()), extra_(extra), stamp_(extra.size(), 0) {
+      : chains_(chains), chords_(chords), grid_(cell), extra_(extra), stamp_(extra.size(), 0) {
     // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
     // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
     grid_.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
@@ -417,7 +417,7 @@ class HotIndex {
     if (r.x < l.x) std::swap(l, r);
     const std::int64_t c0 = grid_.cell_of(l.x - 1 - grow), c1 = grid_.cell_of(r.x + 1 + grow);
     const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
-    const double cell = static_cast<double>(cell_), g = static_cast<double>(grow);
+    const double cell = static_cast<double>(grid_.cell_size()), g = static_cast<double>(grow);
     for (std::int64_t cx = c0; cx <= c1; ++cx) {
       double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
       if (dx > 0) {
@@ -436,7 +436,6 @@ class HotIndex {
   const Chains* chains_;
   const std::vector<Frag>& chords_;
   CellGrid grid_;
-  std::int64_t cell_;
   const std::vector<IPoint>& extra_;
   std::vector<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
