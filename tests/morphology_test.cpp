@@ -248,46 +248,41 @@ TEST(Morphology, CutSpikesChangeTheClosingOnlyBySlivers) {
       }
       shape.push_back(region_of(on_grid(blob)));
     }
+    // The regions of `cycles` against those with cycles [from, to) cut: parts of either one
+    // outside the other are thinner than eps.
+    auto only_slivers = [&](const std::vector<std::vector<Point>>& cycles, std::size_t from, std::size_t to, double eps) {
+      auto spiked = cycles;
+      for (std::size_t k = from; k < to; ++k) {
+        kept += spiked[k].size();
+        detail::cut_returns(spiked[k], eps);
+        cut += spiked[k].size();
+      }
+      auto a = detail::positive_regions(cycles), b = detail::positive_regions(spiked);
+      ASSERT_TRUE(a && b);
+      auto ab = difference(*a, *b), ba = difference(*b, *a);
+      ASSERT_TRUE(ab && ba);
+      for (const auto* diff : {&*ab, &*ba})
+        for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, eps + 4 * kGridQuantumMm) << trial;
+    };
+    // The closing's second step: erosion cycles of the first step's dilation (cut), then C ⊕ grow.
     const detail::MatchedDisks disks(1.5875, 0.002);
     auto D = detail::closing_first_step(shape, disks);
     ASSERT_TRUE(D);
-    std::vector<std::vector<Point>> plain, spiked;
-    detail::add_erosion_cycles(*D, disks.inner, plain);
-    spiked = plain;
-    for (auto& c : spiked) {
-      kept += c.size();
-      detail::cut_returns(c, disks.grow_radius);
-      cut += c.size();
-    }
-    detail::add_dilation_cycles(shape, disks.grow, true, plain);
-    detail::add_dilation_cycles(shape, disks.grow, true, spiked);
-    auto a = detail::positive_regions(plain), b = detail::positive_regions(spiked);
-    ASSERT_TRUE(a && b);
-    auto ab = difference(*a, *b), ba = difference(*b, *a);
-    ASSERT_TRUE(ab && ba);
-    for (const auto* diff : {&*ab, &*ba})
-      for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, disks.grow_radius + 4 * kGridQuantumMm) << trial;
+    std::vector<std::vector<Point>> closing;
+    detail::add_erosion_cycles(*D, disks.inner, closing);
+    const std::size_t erosion_cycles = closing.size();
+    detail::add_dilation_cycles(shape, disks.grow, true, closing);
+    only_slivers(closing, 0, erosion_cycles, disks.grow_radius);
     // The opening's mirror image (the fragile check): C ⊖ grow minus the dilation of the first
-    // step's erosion, whose cycles go out and back along concave stretches.
+    // step's erosion (cut), whose cycles go out and back along concave stretches.
     const detail::MatchedDisks half(0.5, 0.002);
     auto E = detail::opening_first_step(shape, half);
     ASSERT_TRUE(E);
-    std::vector<std::vector<Point>> oplain, ocut;
-    detail::add_erosion_cycles(shape, half.grow, oplain);
-    const std::size_t first = oplain.size();
-    detail::add_dilation_cycles(*E, half.inner, true, oplain);
-    ocut = oplain;
-    for (std::size_t k = first; k < ocut.size(); ++k) {
-      kept += ocut[k].size();
-      detail::cut_returns(ocut[k], half.grow_radius);
-      cut += ocut[k].size();
-    }
-    auto c = detail::positive_regions(oplain), d = detail::positive_regions(ocut);
-    ASSERT_TRUE(c && d);
-    auto cd = difference(*c, *d), dc = difference(*d, *c);
-    ASSERT_TRUE(cd && dc);
-    for (const auto* diff : {&*cd, &*dc})
-      for (const Region& r : *diff) EXPECT_LE(largest_inscribed_circle(r, 1e-6).radius, half.grow_radius + 4 * kGridQuantumMm) << trial;
+    std::vector<std::vector<Point>> opening;
+    detail::add_erosion_cycles(shape, half.grow, opening);
+    const std::size_t first = opening.size();
+    detail::add_dilation_cycles(*E, half.inner, true, opening);
+    only_slivers(opening, first, opening.size(), half.grow_radius);
   }
   EXPECT_LT(cut, kept * 3 / 4);  // the spikes were there, and were cut
 }
