@@ -860,6 +860,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   };
   IBox drawing = IBox::none();  // where hot-pixel queries go
   for (const Frag& c : chords) drawing.add(c.a), drawing.add(c.b);
+  // The final fragments of rerouted chords; a chord that is not rerouted is its own fragment
+  // and stays where it is (most chords: copying them would double the memory traffic).
   std::vector<Frag> frags;
   std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
   std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
@@ -889,7 +891,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    meets, in order along it. In the first round a chord that is not near meets only its
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
-    frags.reserve(chords.size() + dups.size());  // most chords stay one fragment; duplicates follow
     std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
     // For each rerouted chord, the hot pixels close to it: its fragments (and theirs) meet only
     // those while they stay within kTube - 1 of the chord, so step 5 needs no index query.
@@ -899,16 +900,12 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
-      if (round == 0 && !near[ci]) {
-        frags.push_back(c);
-        continue;
-      }
+      if (round == 0 && !near[ci]) continue;
       const auto begin = static_cast<std::uint32_t>(close.size());
       index.along_and_close(c.a, c.b, chain, close);
       if (chain.size() <= 2) {
         close.resize(begin);
-        frags.push_back(c);  // meets only its own end pixels: final as it is
-        continue;
+        continue;  // meets only its own end pixels: final as it is
       }
       if (close.size() - begin <= kCloseListMax) {
         close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
@@ -921,7 +918,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
     }
-    const std::size_t plain = frags.size();  // frags[0, plain) are unrerouted chords
     // 5. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
@@ -956,10 +952,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    are tested against each other and against every unrerouted chord whose grown box
     //    overlaps one of them, with cells sized to these segments.
     std::size_t added = 0;
-    if (frags.size() > plain) {
+    if (!frags.empty()) {
       std::vector<std::pair<IPoint, IPoint>> uniq;
-      for (std::size_t i = plain; i < frags.size(); ++i) {
-        const Frag& f = frags[i];
+      for (const Frag& f : frags) {
         uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
       }
       std::sort(uniq.begin(), uniq.end(), [](const auto& x, const auto& y) {
@@ -969,9 +964,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
       // the chord's own box).
       std::vector<IBox> reach(chords.size(), IBox::none());
-      for (std::size_t i = plain; i < frags.size(); ++i) {
-        reach[frags[i].chord].add(frags[i].a);
-        reach[frags[i].chord].add(frags[i].b);
+      for (const Frag& f : frags) {
+        reach[f.chord].add(f.a);
+        reach[f.chord].add(f.b);
       }
       // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
       // chord's fragments stay within its grown box, those chords are among its pairs from
@@ -1011,6 +1006,15 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   const std::vector<IPoint> hot = pixels_current ? std::move(pixels) : all_hot_pixels();
   st.hot_pixels = hot.size();
 
+  // Every fragment in a fixed order: the chords that were not rerouted, then the fragments
+  // (the order only matters for determinism).
+  std::size_t plain = 0;
+  for (std::uint8_t r : rerouted_chord) plain += !r;
+  auto for_each_fragment = [&](std::size_t n_frags, auto&& f) {
+    for (std::size_t ci = 0; ci < chords.size(); ++ci)
+      if (!rerouted_chord[ci]) f(chords[ci]);
+    for (std::size_t i = 0; i < n_frags; ++i) f(frags[i]);
+  };
   // 7. Duplicated chords follow their representative's fragments, with their own parameters.
   if (!dups.empty()) {
     std::vector<std::uint32_t> first(chords.size() + 1, 0);
@@ -1019,14 +1023,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     std::sort(dups.begin(), dups.end(), [](const Frag& x, const Frag& y) { return x.chord < y.chord; });
     const std::size_t n = frags.size();
     frags.reserve(n + dups.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      const Frag f = frags[i];
+    for_each_fragment(n, [&](const Frag& fr) {
+      const Frag f = fr;  // frags may reallocate
       for (std::uint32_t k = first[f.chord]; k < first[f.chord + 1]; ++k) {
         const Frag& d = dups[k];
         frags.push_back({f.a, f.b, d.curve, lerp_param(d.ta, d.tb, d.a, d.b, f.a), lerp_param(d.ta, d.tb, d.a, d.b, f.b), f.chord,
                          d.connector});
       }
-    }
+    });
   }
   //    Coincident fragments merge; each undirected grid segment becomes one edge. Fragment end
   //    points are hot pixels and `hot` is sorted and unique, so vertex indices follow the point
@@ -1043,7 +1047,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::uint32_t curve;
       bool connector;
     };
-    std::vector<Key> keys(frags.size());
+    std::vector<Key> keys(plain + frags.size());
     // Consecutive fragments mostly share an end point (polylines): the previous fragment's two
     // vertices are tried before the hash table.
     IPoint last[2] = {{INT64_MIN, INT64_MIN}, {INT64_MIN, INT64_MIN}};
@@ -1053,13 +1057,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       if (p == last[1]) return last_v[1];
       return vertex(p);
     };
-    for (std::uint32_t i = 0; i < frags.size(); ++i) {
-      Frag& f = frags[i];
-      if (f.b < f.a) std::swap(f.a, f.b), std::swap(f.ta, f.tb);
-      const std::uint32_t va = vertex_of(f.a), vb = vertex_of(f.b);
-      last[0] = f.a, last[1] = f.b, last_v[0] = va, last_v[1] = vb;
-      keys[i] = {static_cast<std::uint64_t>(va) << 32 | vb, f.ta, f.tb, f.curve, f.connector};
-    }
+    std::size_t nk = 0;
+    for_each_fragment(frags.size(), [&](const Frag& f) {
+      const bool flip = f.b < f.a;
+      const IPoint a = flip ? f.b : f.a, b = flip ? f.a : f.b;
+      const std::uint32_t va = vertex_of(a), vb = vertex_of(b);
+      last[0] = a, last[1] = b, last_v[0] = va, last_v[1] = vb;
+      keys[nk++] = {static_cast<std::uint64_t>(va) << 32 | vb, flip ? f.tb : f.ta, flip ? f.ta : f.tb, f.curve, f.connector};
+    });
     // By vertex pair, then each run of equal pairs by (curve, t). Large sets: a counting sort by
     // the lower vertex (one pass), then the few keys of each vertex by the upper one; stable,
     // like the std::sort path's order up to the ties sorted next.
