@@ -553,7 +553,10 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
     return IPoint{b.x - a.x, b.y - a.y};
   };
   auto half = [](IPoint d) { return d.y > 0 || (d.y == 0 && d.x > 0) ? 0 : 1; };  // angle in [0, pi) or [pi, 2pi)
-  std::vector<std::uint32_t> pos(2 * ne);
+  // next(h): at h's head, the outgoing half-edge just clockwise of twin(h): faces lie on the left.
+  // Every half-edge arrives at its head as the twin of one outgoing half-edge there, so one pass
+  // over each vertex's sorted list sets every next.
+  map.half_next.assign(2 * ne, 0);
   for (std::size_t v = 0; v < nv; ++v) {
     // Two half-edges have one cyclic order: only higher degrees need sorting.
     if (start[v + 1] - start[v] > 2)
@@ -563,15 +566,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
       if (hx != hy) return hx < hy;
       return static_cast<i128>(dx.x) * dy.y - static_cast<i128>(dx.y) * dy.x > 0;
     });
-    for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) pos[out[k]] = k;
-  }
-  // next(h): at h's head, the outgoing half-edge just clockwise of twin(h): faces lie on the left.
-  map.half_next.assign(2 * ne, 0);
-  for (HalfEdge h = 0; h < 2 * ne; ++h) {
-    const HalfEdge t = h ^ 1;
-    const std::uint32_t v = map.from(t);
-    const std::uint32_t k = pos[t];
-    map.half_next[h] = out[k == start[v] ? start[v + 1] - 1 : k - 1];
+    for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) map.half_next[out[k] ^ 1] = out[k == start[v] ? start[v + 1] - 1 : k - 1];
   }
   // Cycles with exact doubled areas.
   std::vector<std::uint32_t> cycle_of(2 * ne, UINT32_MAX);
@@ -1047,7 +1042,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::uint32_t curve;
       bool connector;
     };
-    std::vector<Key> keys(plain + frags.size());
     // Consecutive fragments mostly share an end point (polylines): the previous fragment's two
     // vertices are tried before the hash table.
     IPoint last[2] = {{INT64_MIN, INT64_MIN}, {INT64_MIN, INT64_MIN}};
@@ -1057,26 +1051,40 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       if (p == last[1]) return last_v[1];
       return vertex(p);
     };
+    // Each fragment's vertex pair (lower, upper), in fragment order.
+    std::vector<std::uint64_t> pair_of(plain + frags.size());
     std::size_t nk = 0;
     for_each_fragment(frags.size(), [&](const Frag& f) {
       const bool flip = f.b < f.a;
       const IPoint a = flip ? f.b : f.a, b = flip ? f.a : f.b;
       const std::uint32_t va = vertex_of(a), vb = vertex_of(b);
       last[0] = a, last[1] = b, last_v[0] = va, last_v[1] = vb;
-      keys[nk++] = {static_cast<std::uint64_t>(va) << 32 | vb, flip ? f.tb : f.ta, flip ? f.ta : f.tb, f.curve, f.connector};
+      pair_of[nk++] = static_cast<std::uint64_t>(va) << 32 | vb;
     });
+    auto key_of = [](const Frag& f, std::uint64_t vv) {
+      const bool flip = f.b < f.a;
+      return Key{vv, flip ? f.tb : f.ta, flip ? f.ta : f.tb, f.curve, f.connector};
+    };
     // By vertex pair, then each run of equal pairs by (curve, t). Large sets: a counting sort by
-    // the lower vertex (one pass), then the few keys of each vertex by the upper one; stable,
-    // like the std::sort path's order up to the ties sorted next.
+    // the lower vertex (the keys written straight to their place, in a second pass over the
+    // fragments), then the few keys of each vertex by the upper one; stable, like the std::sort
+    // path's order up to the ties sorted next.
     auto by_pair = [](const Key& x, const Key& y) { return x.vv < y.vv; };
-    if (keys.size() < 256) {  // below this std::sort is as quick
+    std::vector<Key> keys(nk);
+    if (nk < 256) {  // below this std::sort is as quick
+      std::size_t i = 0;
+      for_each_fragment(frags.size(), [&](const Frag& f) { keys[i] = key_of(f, pair_of[i]), ++i; });
       std::sort(keys.begin(), keys.end(), by_pair);
     } else {
       std::vector<std::uint32_t> first(hot.size() + 1, 0);
-      for (const Key& k : keys) ++first[(k.vv >> 32) + 1];
+      for (std::uint64_t vv : pair_of) ++first[(vv >> 32) + 1];
       for (std::size_t v = 0; v < hot.size(); ++v) first[v + 1] += first[v];
-      std::vector<Key> sorted(keys.size());
-      for (const Key& k : keys) sorted[first[k.vv >> 32]++] = k;  // first[v] becomes v's end
+      std::vector<Key>& sorted = keys;
+      std::size_t k = 0;
+      for_each_fragment(frags.size(), [&](const Frag& f) {  // first[v] becomes v's end
+        const std::uint64_t vv = pair_of[k++];
+        sorted[first[vv >> 32]++] = key_of(f, vv);
+      });
       std::uint32_t begin = 0;
       for (std::size_t v = 0; v < hot.size(); ++v) {
         const std::uint32_t end = first[v];
@@ -1088,7 +1096,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         }
         begin = end;
       }
-      keys.swap(sorted);
     }
     for (std::size_t i = 0; i < keys.size();) {
       std::size_t j = i + 1;
@@ -1109,7 +1116,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       e.source_begin = static_cast<std::uint32_t>(map.sources.size());
       std::size_t j = i;
       for (; j < keys.size() && keys[j].vv == keys[i].vv; ++j) {
-        const EdgeSource s{keys[j].curve, keys[j].ta, keys[j].tb, keys[j].connector};
+        const EdgeSource s{keys[j].ta, keys[j].tb, keys[j].curve, keys[j].connector};
         if (map.sources.size() == e.source_begin || !(map.sources.back() == s)) map.sources.push_back(s);
       }
       e.source_count = static_cast<std::uint32_t>(map.sources.size() - e.source_begin);

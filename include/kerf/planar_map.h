@@ -22,8 +22,8 @@ namespace kerf {
 /// the edge's vertices v0 and v1, normalised to [0, 1] over the whole curve
 /// (segment k, local t  ->  (k + t) / segment count).
 struct EdgeSource {
-  std::uint32_t curve = 0;  ///< index into Art::curves
   double t0 = 0, t1 = 0;
+  std::uint32_t curve = 0;  ///< index into Art::curves
   bool connector = false;   ///< from a junction connector added by snapping (not drawn art)
   friend bool operator==(const EdgeSource&, const EdgeSource&) = default;
 };
