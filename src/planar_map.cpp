@@ -483,18 +483,54 @@ void radix_sort(std::vector<T>& v, std::vector<T>& tmp, int bits, Key&& key) {
 
 int bit_width(std::uint64_t range) { return range == 0 ? 0 : 64 - __builtin_clzll(range); }
 
+// Sorts 64-bit keys below 2^bits: LSD radix, 11 bits a pass, every pass's counts from one read,
+// passes whose digit is the same for all keys skipped.
+void radix_sort_keys(std::vector<std::uint64_t>& v, int bits) {
+  constexpr int kDigit = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+  const int passes = (bits + kDigit - 1) / kDigit;
+  std::vector<std::uint32_t> count(kBuckets * static_cast<std::size_t>(passes), 0);
+  for (const std::uint64_t x : v)
+    for (int p = 0; p < passes; ++p) ++count[kBuckets * p + ((x >> (kDigit * p)) & (kBuckets - 1))];
+  std::vector<std::uint64_t> tmp(v.size());
+  for (int p = 0; p < passes; ++p) {
+    std::uint32_t* c = count.data() + kBuckets * p;
+    if (c[(v[0] >> (kDigit * p)) & (kBuckets - 1)] == v.size()) continue;  // one digit for all
+    std::uint32_t sum = 0;
+    for (std::size_t b = 0; b < kBuckets; ++b) sum += std::exchange(c[b], sum);
+    for (const std::uint64_t x : v) tmp[c[(x >> (kDigit * p)) & (kBuckets - 1)]++] = x;
+    v.swap(tmp);
+  }
+}
+
 // Sorts grid points as operator< does (x, then y) and removes repeats. Radix passes over the
-// offsets from the minimum: linear for the coordinate ranges of drawings.
+// offsets from the minimum: linear for the coordinate ranges of drawings. Where both offsets fit
+// one 64-bit key (x above y, so the keys sort like the points), the keys are sorted instead of
+// the points: half the memory moved.
 void sort_unique_points(std::vector<IPoint>& v) {
   if (v.size() < 2048) {  // below this std::sort is as quick
     std::sort(v.begin(), v.end());
-  } else {
-    IBox box = IBox::none();
-    for (const IPoint& p : v) box.add(p);
-    std::vector<IPoint> tmp;
-    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(box.y1 - box.y0)), [&](IPoint p) { return static_cast<std::uint64_t>(p.y - box.y0); });
-    radix_sort(v, tmp, bit_width(static_cast<std::uint64_t>(box.x1 - box.x0)), [&](IPoint p) { return static_cast<std::uint64_t>(p.x - box.x0); });
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    return;
   }
+  IBox box = IBox::none();
+  for (const IPoint& p : v) box.add(p);
+  const int bx = bit_width(static_cast<std::uint64_t>(box.x1 - box.x0)), by = bit_width(static_cast<std::uint64_t>(box.y1 - box.y0));
+  if (bx + by <= 64 && by < 64) {
+    std::vector<std::uint64_t> keys(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      keys[i] = static_cast<std::uint64_t>(v[i].x - box.x0) << by | static_cast<std::uint64_t>(v[i].y - box.y0);
+    radix_sort_keys(keys, bx + by);
+    const std::uint64_t ymask = by == 0 ? 0 : ~std::uint64_t{0} >> (64 - by);
+    v.clear();
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (i == 0 || keys[i] != keys[i - 1])
+        v.push_back({box.x0 + static_cast<std::int64_t>(by == 0 ? keys[i] : keys[i] >> by), box.y0 + static_cast<std::int64_t>(keys[i] & ymask)});
+    return;
+  }
+  std::vector<IPoint> tmp;
+  radix_sort(v, tmp, by, [&](IPoint p) { return static_cast<std::uint64_t>(p.y - box.y0); });
+  radix_sort(v, tmp, bx, [&](IPoint p) { return static_cast<std::uint64_t>(p.x - box.x0); });
   v.erase(std::unique(v.begin(), v.end()), v.end());
 }
 
@@ -768,9 +804,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       const IPoint l = lo(c), h = hi(c);
       for (std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);; k = (k + 1) & (cap - 1)) {
         if (slot[k] == 0) {
-          c.chord = kept;
-          chords[kept++] = c;
-          slot[k] = c.chord + 1;
+          if (kept == i) chords[i].chord = kept;  // no duplicate so far: already in place
+          else c.chord = kept, chords[kept] = c;
+          slot[k] = ++kept;
           break;
         }
         const Frag& u = chords[slot[k] - 1];
