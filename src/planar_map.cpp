@@ -359,20 +359,44 @@ class HotIndex {
     });
     sort_along(a, b, out);
   }
-  // As along(), and in `close` (appended, unsorted, possibly repeated) every hot pixel in ab's
-  // box grown by kTube: a superset of those within L-infinity distance kTube of ab, hence of the
-  // pixels any segment whose end points are within kTube - 1 of ab can meet (that set is
-  // convex, and a segment meets a pixel only within half a step of it).
+  // As along(), and in `close` (appended, unsorted, possibly repeated) every other hot pixel in
+  // ab's box grown by kTube within L-infinity distance kTube of ab's line (|orient| <= kTube
+  // times the L1 length of b - a). With `out`, a superset of the pixels within L-infinity
+  // distance kTube of ab, hence of those any segment whose end points are within kTube - 1 of ab
+  // can meet (that set is convex, and a segment meets a pixel only within half a step of it).
   static constexpr std::int64_t kTube = 3;
   void along_and_close(IPoint a, IPoint b, std::vector<IPoint>& out, std::vector<IPoint>& close) {
     out.clear();
     const IBox box = IBox::around(a, b, kTube), pixel_box = IBox::around(a, b, 1);
+    const i128 tube = static_cast<i128>(kTube) * (std::abs(b.x - a.x) + std::abs(b.y - a.y));
     visit(a, b, kTube - 1, [&](IPoint p) {
       if (!box.contains(p)) return;
-      close.push_back(p);
+      const i128 o = detail::orient(a, b, p);
+      if (o > tube || -o > tube) return;
       if (pixel_box.contains(p) && detail::segment_meets_pixel(a, b, p)) out.push_back(p);
+      else close.push_back(p);
     });
     sort_along(a, b, out);
+  }
+  // Sorts close pixels by their projection on the chord cd (then by point) and drops repeats.
+  static void sort_by_projection(IPoint c, IPoint d, std::span<IPoint> close, std::size_t& size) {
+    std::sort(close.begin(), close.end(), [&](IPoint p, IPoint q) {
+      const i128 dp = detail::dot(c, d, p), dq = detail::dot(c, d, q);
+      return dp < dq || (dp == dq && p < q);
+    });
+    size = static_cast<std::size_t>(std::unique(close.begin(), close.end()) - close.begin());
+  }
+  // The pixels of `close` (sorted by projection on the chord cd) that segment ab, lying along
+  // the chord, can meet: a pixel met lies within half a step (L-infinity) of a point of ab, so
+  // its projection on d - c (unnormalised) is within (|dx| + |dy|) / 2 of that point's, which
+  // lies between the projections of a and b.
+  static std::span<const IPoint> projection_range(IPoint c, IPoint d, std::span<const IPoint> close, IPoint a, IPoint b) {
+    const i128 pa = detail::dot(c, d, a), pb = detail::dot(c, d, b);
+    const i128 slack = std::abs(d.x - c.x) + std::abs(d.y - c.y);
+    const i128 lo = std::min(pa, pb) - slack, hi = std::max(pa, pb) + slack;
+    auto first = std::partition_point(close.begin(), close.end(), [&](IPoint p) { return detail::dot(c, d, p) < lo; });
+    auto last = std::partition_point(first, close.end(), [&](IPoint p) { return detail::dot(c, d, p) <= hi; });
+    return {first, last};
   }
   // Hot pixels met by ab among `close` (which holds all the pixels ab can meet).
   static void along_among(IPoint a, IPoint b, std::span<const IPoint> close, std::vector<IPoint>& out) {
@@ -923,11 +947,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
     std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
-    // For each rerouted chord, the hot pixels close to it: its fragments (and theirs) meet only
-    // those while they stay within kTube - 1 of the chord, so step 5 needs no index query.
+    // For each rerouted chord, the hot pixels close to it, sorted along it: its fragments (and
+    // theirs) meet only those while they stay within kTube - 1 of the chord, so step 5 needs no
+    // index query, only the stretch of the list its fragment spans (a chord along a dense run of
+    // pixels, as many near-collinear chords make, has hundreds). A list is kept when it is not
+    // much longer than the chord's own pixels (its fragments), so the lists take memory in
+    // proportion to the fragments.
     std::vector<IPoint> close;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
-    constexpr std::uint32_t kCloseListMax = 64;
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
@@ -938,9 +965,16 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         close.resize(begin);
         continue;  // meets only its own end pixels: final as it is
       }
-      if (close.size() - begin <= kCloseListMax) {
+      // The pixels near the chord but not on it, then those on it (the chain, sorted along it
+      // the same way): only a list with some of the former needs sorting.
+      const bool sorted = close.size() == begin;
+      close.insert(close.end(), chain.begin(), chain.end());
+      std::size_t kept_close = chain.size();
+      if (!sorted) HotIndex::sort_by_projection(c.a, c.b, std::span<IPoint>(close).subspan(begin), kept_close);
+      if (kept_close <= 4 * chain.size() + 64) {
+        close.resize(begin + kept_close);
         close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
-      } else {  // too long to pay (see step 5): not kept, its fragments use the index
+      } else {  // far more pixels near it than on it: not kept (memory), its fragments use the index
         close.resize(begin);
         close_of[ci] = {begin, UINT32_MAX};
       }
@@ -958,11 +992,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         const Frag& c = chords[f.chord];
         constexpr std::int64_t reach = HotIndex::kTube - 1;
         const auto [cb, ce] = close_of[f.chord];
-        // Short lists only: a chord along a dense run of pixels (many near-collinear chords)
-        // would test them all for every fragment, where the index walks just the fragment's cells.
-        if (ce - cb <= kCloseListMax && detail::segment_meets_square(c.a, c.b, f.a, reach) &&
+        if (ce != UINT32_MAX && detail::segment_meets_square(c.a, c.b, f.a, reach) &&
             detail::segment_meets_square(c.a, c.b, f.b, reach)) {
-          HotIndex::along_among(f.a, f.b, std::span<const IPoint>(close).subspan(cb, ce - cb), chain);
+          HotIndex::along_among(f.a, f.b, HotIndex::projection_range(c.a, c.b, std::span<const IPoint>(close).subspan(cb, ce - cb), f.a, f.b), chain);
         } else {
           index.along(f.a, f.b, chain);
         }
