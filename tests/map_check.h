@@ -3,7 +3,8 @@
 // Independent validity oracle for emitted pieces: reads the double rings back, requires every
 // vertex to be an exact grid point, and checks with exact integer predicates (written here
 // separately from src/, so the library does not grade itself) that rings are closed and simple,
-// correctly oriented, and that pieces are pairwise interior-disjoint.
+// correctly oriented, and that pieces are pairwise interior-disjoint; for maps, that edges meet only
+// at shared end points and pass through no other vertex's pixel (snap rounding).
 
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
@@ -186,6 +187,40 @@ inline Validity validate_pieces(const std::vector<Piece>& pieces, double quantum
 // The map itself, dangling edges included: every vertex an exact grid point, and any two edges
 // meeting only at one shared end point (no crossing, no touching an edge's interior, no
 // collinear overlap, no duplicate). A sweep over x keeps it near-linear for sparse maps.
+// Snap rounding's guarantee, checked independently of src/: no edge passes through the open
+// pixel square (g - 1/2, g + 1/2)^2 of a vertex g it does not end at (the library guarantees it
+// for the half-open pixel, which contains the open square). Separating axes in doubled
+// coordinates: the closed segment misses the open square exactly when their x or y extents
+// overlap at most in a point, or all four corners lie on one closed side of the segment's line.
+inline bool segment_enters_open_pixel(GP a, GP b, GP g) {
+  const GP A{2 * a.x, 2 * a.y}, B{2 * b.x, 2 * b.y}, G{2 * g.x, 2 * g.y};
+  if (std::max(A.x, B.x) <= G.x - 1 || std::min(A.x, B.x) >= G.x + 1) return false;
+  if (std::max(A.y, B.y) <= G.y - 1 || std::min(A.y, B.y) >= G.y + 1) return false;
+  int pos = 0, neg = 0;
+  for (const GP c : {GP{G.x - 1, G.y - 1}, GP{G.x + 1, G.y - 1}, GP{G.x + 1, G.y + 1}, GP{G.x - 1, G.y + 1}}) {
+    const int s = sgn(orient3(A, B, c));
+    pos += s > 0, neg += s < 0;
+  }
+  return pos > 0 && neg > 0;
+}
+
+inline void validate_snap_rounding(const PlanarMap& map, const std::vector<GP>& g, Validity& v) {
+  std::vector<std::size_t> by_x(g.size());
+  for (std::size_t i = 0; i < by_x.size(); ++i) by_x[i] = i;
+  std::sort(by_x.begin(), by_x.end(), [&](std::size_t x, std::size_t y) { return g[x] < g[y]; });
+  for (std::size_t e = 0; e < map.edges.size() && v.problems.size() < 20; ++e) {
+    const MapEdge& me = map.edges[e];
+    const GP a = g[me.v0], b = g[me.v1];
+    const long long x0 = std::min(a.x, b.x), x1 = std::max(a.x, b.x), y0 = std::min(a.y, b.y), y1 = std::max(a.y, b.y);
+    auto it = std::lower_bound(by_x.begin(), by_x.end(), x0 - 1, [&](std::size_t i, long long x) { return g[i].x < x; });
+    for (; it != by_x.end() && g[*it].x <= x1 + 1; ++it) {
+      if (*it == me.v0 || *it == me.v1 || g[*it].y < y0 - 1 || g[*it].y > y1 + 1) continue;
+      if (segment_enters_open_pixel(a, b, g[*it]))
+        v.problems.push_back("edge " + std::to_string(e) + " passes through the pixel of vertex " + std::to_string(*it));
+    }
+  }
+}
+
 inline Validity validate_map_edges(const PlanarMap& map) {
   Validity v;
   std::vector<GP> g(map.vertices.size());
@@ -221,6 +256,7 @@ inline Validity validate_map_edges(const PlanarMap& map) {
       if (bad) v.problems.push_back("edges " + std::to_string(order[i]) + " and " + std::to_string(order[j]) + " meet improperly");
     }
   }
+  if (v.problems.empty()) validate_snap_rounding(map, g, v);
   return v;
 }
 
