@@ -13,13 +13,94 @@
 namespace kerf::detail {
 
 /// `Seg` is any type with `Point a, b`. Segments are registered in every cell their box touches.
-/// Layout: the (cell, segment) pairs sorted by cell, and an open-addressing table from each
-/// occupied cell to its run of pairs, so a query costs one probe per cell and reads contiguous
-/// memory (a node-based hash map of vectors cost more than the distance tests it served).
+/// Layout: each cell's run of segment indices (in index order) stored contiguously, so a query
+/// reads contiguous memory (a node-based hash map of vectors cost more than the distance tests
+/// it served). Where the segments' cells span a rectangle of at most a few cells per segment,
+/// the runs are found by a dense table over that rectangle (built by counting, no sorting);
+/// otherwise by an open-addressing table from each occupied cell to its run.
 template <class Seg>
 class SegmentGrid {
  public:
   SegmentGrid(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), stamp_(segs_.size(), 0) {
+    if (segs_.empty()) return;
+    std::int64_t x0 = INT64_MAX, y0 = INT64_MAX, x1 = INT64_MIN, y1 = INT64_MIN;
+    for (const Seg& s : segs_) {
+      x0 = std::min(x0, cell_of(std::min(s.a.x, s.b.x))), x1 = std::max(x1, cell_of(std::max(s.a.x, s.b.x)));
+      y0 = std::min(y0, cell_of(std::min(s.a.y, s.b.y))), y1 = std::max(y1, cell_of(std::max(s.a.y, s.b.y)));
+    }
+    const double span = (static_cast<double>(x1) - static_cast<double>(x0) + 1) * (static_cast<double>(y1) - static_cast<double>(y0) + 1);
+    if (span <= 4.0 * static_cast<double>(segs_.size()) + 64) {
+      build_dense(x0, y0, x1, y1);
+    } else {
+      build_hashed();
+    }
+  }
+  const std::vector<Seg>& segs() const { return segs_; }
+
+  /// Calls f(index) once for every segment whose cells meet the box of ab grown by r.
+  template <class F>
+  void near(Point a, Point b, double r, F&& f) const {
+    if (segs_.empty()) return;
+    ++query_;
+    auto run = [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t j = begin; j < end; ++j) {
+        const std::uint32_t i = items_[j];
+        if (stamp_[i] != query_) stamp_[i] = query_, f(i);
+      }
+    };
+    const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
+    if (dense_) {
+      // Cells outside the table's rectangle hold nothing. (Compared as doubles: a far query box
+      // must not overflow the cell index.)
+      const double fx0 = std::floor(qx0 / cell_), fx1 = std::floor(qx1 / cell_), fy0 = std::floor(qy0 / cell_), fy1 = std::floor(qy1 / cell_);
+      if (!(fx1 >= static_cast<double>(x0_) && fx0 <= static_cast<double>(x1_) && fy1 >= static_cast<double>(y0_) && fy0 <= static_cast<double>(y1_))) return;
+      auto clamp = [](double v, std::int64_t lo, std::int64_t hi) {  // v may lie far outside [lo, hi]
+        return v <= static_cast<double>(lo) ? lo : v >= static_cast<double>(hi) ? hi : static_cast<std::int64_t>(v);
+      };
+      const std::int64_t cx0 = clamp(fx0, x0_, x1_), cx1 = clamp(fx1, x0_, x1_), cy0 = clamp(fy0, y0_, y1_), cy1 = clamp(fy1, y0_, y1_);
+      for (std::int64_t x = cx0; x <= cx1; ++x)
+        for (std::int64_t y = cy0; y <= cy1; ++y) {
+          const std::size_t c = static_cast<std::size_t>((x - x0_) * height_ + (y - y0_));
+          run(start_[c], start_[c + 1]);
+        }
+      return;
+    }
+    cells(qx0, qy0, qx1, qy1, [&](std::uint64_t k) {
+      for (std::size_t h = hash(k) & mask_; table_[h].end != 0; h = (h + 1) & mask_) {
+        if (table_[h].key != k) continue;
+        run(table_[h].begin, table_[h].end);
+        return;
+      }
+    });
+  }
+
+ private:
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t begin = 0, end = 0;  // end == 0: empty (every run has at least one item)
+  };
+  static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
+  std::int64_t cell_of(double v) const { return static_cast<std::int64_t>(std::floor(v / cell_)); }
+
+  void build_dense(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
+    dense_ = true;
+    x0_ = x0, y0_ = y0, x1_ = x1, y1_ = y1, height_ = y1 - y0 + 1;
+    const auto ncells = static_cast<std::size_t>((x1 - x0 + 1) * height_);
+    start_.assign(ncells + 1, 0);
+    auto each_cell = [&](const Seg& s, auto&& f) {
+      const std::int64_t cx0 = cell_of(std::min(s.a.x, s.b.x)), cx1 = cell_of(std::max(s.a.x, s.b.x));
+      const std::int64_t cy0 = cell_of(std::min(s.a.y, s.b.y)), cy1 = cell_of(std::max(s.a.y, s.b.y));
+      for (std::int64_t x = cx0; x <= cx1; ++x)
+        for (std::int64_t y = cy0; y <= cy1; ++y) f(static_cast<std::size_t>((x - x0_) * height_ + (y - y0_)));
+    };
+    for (const Seg& s : segs_) each_cell(s, [&](std::size_t c) { ++start_[c + 1]; });
+    for (std::size_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
+    items_.resize(start_[ncells]);
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::uint32_t i = 0; i < segs_.size(); ++i) each_cell(segs_[i], [&](std::size_t c) { items_[fill[c]++] = i; });
+  }
+
+  void build_hashed() {
     std::vector<std::pair<std::uint64_t, std::uint32_t>> pairs;
     pairs.reserve(segs_.size() * 2);
     for (std::uint32_t i = 0; i < segs_.size(); ++i) {
@@ -47,30 +128,6 @@ class SegmentGrid {
       j = e;
     }
   }
-  const std::vector<Seg>& segs() const { return segs_; }
-
-  /// Calls f(index) once for every segment whose cells meet the box of ab grown by r.
-  template <class F>
-  void near(Point a, Point b, double r, F&& f) const {
-    ++query_;
-    cells(std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r, std::max(a.y, b.y) + r, [&](std::uint64_t k) {
-      for (std::size_t h = hash(k) & mask_; table_[h].end != 0; h = (h + 1) & mask_) {
-        if (table_[h].key != k) continue;
-        for (std::uint32_t j = table_[h].begin; j < table_[h].end; ++j) {
-          const std::uint32_t i = items_[j];
-          if (stamp_[i] != query_) stamp_[i] = query_, f(i);
-        }
-        return;
-      }
-    });
-  }
-
- private:
-  struct Slot {
-    std::uint64_t key = 0;
-    std::uint32_t begin = 0, end = 0;  // end == 0: empty (every run has at least one item)
-  };
-  static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
 
   template <class F>
   void cells(double x0, double y0, double x1, double y1, F&& f) const {
@@ -83,6 +140,11 @@ class SegmentGrid {
   std::vector<Seg> segs_;
   double cell_;
   std::vector<std::uint32_t> items_;
+  // Dense: cell (x, y) of the rectangle [x0_, x1_] x [y0_, y1_] holds items_[start_[c], start_[c + 1]).
+  bool dense_ = false;
+  std::int64_t x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1, height_ = 0;
+  std::vector<std::uint32_t> start_;
+  // Hashed: occupied cells only.
   std::vector<Slot> table_;
   std::size_t mask_ = 0;
   mutable std::vector<std::uint32_t> stamp_;

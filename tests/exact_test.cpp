@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // White-box tests of the exact grid predicates the planar map builds on (src/exact.h).
 #include "exact.h"
+#include "segment_grid.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 namespace kerf::detail {
 namespace {
@@ -95,10 +97,55 @@ TEST(ExactPredicates, PixelsMetNearAChordAreWithinItsTube) {
       for (std::int64_t gy = std::min(p.y, q.y) - 1; gy <= std::max(p.y, q.y) + 1; ++gy) {
         if (!segment_meets_pixel(p, q, {gx, gy})) continue;
         ++checked;
-        ASSERT_TRUE(segment_meets_square(a, b, {gx, gy}, 3));
+        const IPoint g{gx, gy};
+        ASSERT_TRUE(segment_meets_square(a, b, g, 3));
+        // ... hence within L-infinity distance 3 of ab's line (the tube step 4 collects), and
+        // projected on b - a within |dx| + |dy| of pq's projections (the stretch step 5 tests).
+        const i128 l1 = std::abs(b.x - a.x) + std::abs(b.y - a.y);
+        const i128 o = orient(a, b, g);
+        ASSERT_LE(o < 0 ? -o : o, 3 * l1);
+        const i128 pp = dot(a, b, p), pq = dot(a, b, q), pg = dot(a, b, g);
+        ASSERT_GE(pg, std::min(pp, pq) - l1);
+        ASSERT_LE(pg, std::max(pp, pq) + l1);
       }
   }
   EXPECT_GT(checked, 10000);
+}
+
+// SegmentGrid (src/segment_grid.h) reports every segment whose box meets the query box, once:
+// compact sets use the dense table, spread-out ones the hashed cells; both against brute force,
+// including queries far outside the segments and degenerate (point) segments.
+TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
+  struct S {
+    Point a, b;
+  };
+  std::mt19937 rng(5);
+  for (const double spread : {10.0, 1e6}) {  // one cluster, then clusters far apart
+    std::uniform_real_distribution<double> u(0, 10), pick(0, 1);
+    std::vector<S> segs;
+    for (int i = 0; i < 400; ++i) {
+      const double ox = pick(rng) < 0.5 ? 0 : spread, oy = pick(rng) < 0.5 ? 0 : -spread;
+      const Point a{ox + u(rng), oy + u(rng)};
+      const Point b = i % 10 == 0 ? a : Point{a.x + u(rng) / 5 - 1, a.y + u(rng) / 5 - 1};
+      segs.push_back({a, b});
+    }
+    const SegmentGrid<S> grid(segs, 0.7);
+    for (int q = 0; q < 2000; ++q) {
+      const double ox = pick(rng) < 0.5 ? 0 : spread, oy = pick(rng) < 0.5 ? 0 : -spread;
+      const double far = q % 50 == 0 ? 1e12 : 0;  // far outside every cell
+      const Point a{ox + far + 14 * pick(rng) - 2, oy + 14 * pick(rng) - 2}, b{a.x + pick(rng), a.y - pick(rng)};
+      const double r = 2 * pick(rng);
+      std::multiset<std::uint32_t> got;
+      grid.near(a, b, r, [&](std::uint32_t i) { got.insert(i); });
+      for (std::uint32_t i = 0; i < segs.size(); ++i) {
+        const S& s = segs[i];
+        const bool meets = std::min(s.a.x, s.b.x) <= std::max(a.x, b.x) + r && std::max(s.a.x, s.b.x) >= std::min(a.x, b.x) - r &&
+                           std::min(s.a.y, s.b.y) <= std::max(a.y, b.y) + r && std::max(s.a.y, s.b.y) >= std::min(a.y, b.y) - r;
+        if (meets) ASSERT_EQ(got.count(i), 1u) << "spread " << spread << " query " << q << " segment " << i;
+        else ASSERT_LE(got.count(i), 1u);
+      }
+    }
+  }
 }
 
 }  // namespace
