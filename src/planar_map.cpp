@@ -479,7 +479,8 @@ void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
     const auto [a, b] = seg(i);
     items[i] = {IBox::around(a, b), i};
   }
-  std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.box.x0 < y.box.x0 || (x.box.x0 == y.box.x0 && x.i < y.i); });
+  const auto by_left = [](const Item& x, const Item& y) { return x.box.x0 < y.box.x0 || (x.box.x0 == y.box.x0 && x.i < y.i); };
+  if (!std::is_sorted(items.begin(), items.end(), by_left)) std::sort(items.begin(), items.end(), by_left);
   for (std::size_t p = 0; p < n; ++p) {
     const IBox& u = items[p].box;
     for (std::size_t q = p + 1; q < n && items[q].box.x0 <= u.x1; ++q) {
@@ -1020,9 +1021,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       for (const Frag& f : frags) {
         uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
       }
-      std::sort(uniq.begin(), uniq.end(), [](const auto& x, const auto& y) {
-        return x.first < y.first || (x.first == y.first && x.second < y.second);
-      });
+      const auto by_ends = [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second < y.second); };
+      std::sort(uniq.begin(), uniq.end(), by_ends);
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
       // the chord's own box).
@@ -1049,8 +1049,13 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         if (rerouted_chord[i] && !drifted[i] && !rerouted_chord[j]) involved[j] = 1;
         if (rerouted_chord[j] && !drifted[j] && !rerouted_chord[i]) involved[i] = 1;
       }
+      const auto fragments_end = static_cast<std::ptrdiff_t>(uniq.size());
       for (std::uint32_t i = 0; i < chords.size(); ++i)
         if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
+      // All sorted by lower end point, hence by the boxes' left sides: the sweep below then
+      // finds its input in order and does not sort it again.
+      std::sort(uniq.begin() + fragments_end, uniq.end(), by_ends);
+      std::inplace_merge(uniq.begin(), uniq.begin() + fragments_end, uniq.end(), by_ends);
       auto useg = [&](std::uint32_t i) { return uniq[i]; };
       for_overlapping_pairs(uniq.size(), useg, [&](std::uint32_t i, std::uint32_t j) {
         const auto &x = uniq[i], &y = uniq[j];
