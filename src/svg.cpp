@@ -1013,6 +1013,17 @@ Expected<Art> Reader::run() {
   if (!resolve_style(root, Ctx{ctx}, ctx)) return art_;  // display:none on the root
   visit_children(root, ctx);
   if (error_) return *error_;
+  if (art_.curves.empty()) {
+    bool defs = false;
+    for (const pugi::xml_node c : root.children()) {
+      bool svg_ns = false;
+      defs = defs || (local_name(c, svg_ns) == "defs" && svg_ns && c.first_child());
+    }
+    warn("empty-drawing", "root",
+         std::string("the document draws no curves") +
+             (defs ? " (what its <defs> hold is drawn only where a <use> refers to it)" : ""),
+         loc(root));
+  }
   if (dropped_dots_ > 0)
     warn("dropped-dots", "dots",
          std::to_string(dropped_dots_) + " subpath(s) of zero length (dots) have no geometry to cut and were dropped", {});

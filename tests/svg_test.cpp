@@ -189,6 +189,19 @@ TEST(Svg, SkippedContentIsNamedInWarnings) {
   EXPECT_TRUE(has_warning(a, "ignored-attribute", "clip-path"));
 }
 
+TEST(Svg, ADocumentThatDrawsNothingSaysSo) {
+  // Content only in <defs> (as in SVG font files): nothing is drawn, and the warning says why.
+  Art a = read_ok(R"~(<defs><path id="p" d="M0 0 L5 5"/></defs>)~");
+  EXPECT_TRUE(a.curves.empty());
+  EXPECT_TRUE(has_warning(a, "empty-drawing", "<defs>"));
+  Art b = read_ok(R"~(<g display="none"><path d="M0 0 L5 5"/></g>)~");
+  EXPECT_TRUE(has_warning(b, "empty-drawing", "draws no curves"));
+  EXPECT_FALSE(has_warning(b, "empty-drawing", "<defs>"));
+  Art c = read_ok(R"~(<defs><path id="p" d="M0 0 L5 5"/></defs><use href="#p"/>)~");
+  EXPECT_EQ(c.curves.size(), 1u);
+  EXPECT_FALSE(has_warning(c, "empty-drawing", ""));
+}
+
 TEST(Svg, MalformedPathDataKeepsThePrefixAndWarnsWithPosition) {
   Art a = read_ok("<path d=\"M0 0 L10 0 L10 10 L x\"/>");
   ASSERT_EQ(a.curves.size(), 1u);
