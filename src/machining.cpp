@@ -125,12 +125,14 @@ class Attributor {
   std::vector<CurveSpan> spans(const std::vector<Point>& pts) {
     // Each point goes to its nearest boundary edge; along a run the position (edge index plus
     // the fraction along the edge) orders the curve parameter, so only the first and last point
-    // per run need the exact parameter on the curve.
-    struct Ends {
-      double lo = INFINITY, hi = -INFINITY;
-      Point at_lo, at_hi;
+    // per run need the exact parameter on the curve. A run around a whole closed curve (its
+    // seam at both ends) is a circle: there the points span the circle minus its largest gap,
+    // which may pass through the seam.
+    struct Hit {
+      double pos;
+      Point p;
     };
-    std::map<std::size_t, Ends> ends;
+    std::map<std::size_t, std::vector<Hit>> hits;
     for (const Point& p : pts) {
       const BSeg* s = nullptr;
       if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) continue;
@@ -143,16 +145,32 @@ class Attributor {
         const Vec2 d = s->b - s->a;
         const double len2 = dot(d, d);
         const double pos = k + (len2 > 0 ? std::clamp(dot(p - s->a, d) / len2, 0.0, 1.0) : 0.0);
-        Ends& e = ends[r];
-        if (pos < e.lo) e.lo = pos, e.at_lo = p;
-        if (pos > e.hi) e.hi = pos, e.at_hi = p;
+        hits[r].push_back({pos, p});
         break;
       }
     }
     acc_.clear();
-    for (const auto& [r, e] : ends) {
-      const double a = parameter(piece_.runs[r], e.at_lo), b = parameter(piece_.runs[r], e.at_hi);
-      acc_[r] = {std::min(a, b), std::max(a, b)};
+    for (auto& [r, hv] : hits) {
+      const Run& run = piece_.runs[r];
+      const auto n = static_cast<double>((run.ring == 0 ? piece_.outer : piece_.holes[run.ring - 1]).size());
+      std::stable_sort(hv.begin(), hv.end(), [](const Hit& x, const Hit& y) { return x.pos < y.pos; });
+      std::size_t first = 0, last = hv.size() - 1;
+      while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;  // the first point at each end
+      bool wraps = false;
+      if (run.vertex_count >= n + 1 && hv.size() > 1) {  // the whole ring: a circle of length n
+        double gap = hv.front().pos + n - hv.back().pos;  // through the seam
+        for (std::size_t i = 1; i < hv.size(); ++i)
+          if (hv[i].pos - hv[i - 1].pos > gap) gap = hv[i].pos - hv[i - 1].pos, first = i, last = i - 1, wraps = true;
+        if (wraps)
+          while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;
+      }
+      const double a = parameter(run, hv[first].p), b = parameter(run, hv[last].p);
+      if (!wraps) {
+        acc_.push_back({run.curve, {std::min(a, b), std::max(a, b)}});
+      } else {  // from a to the run's end and from its start to b, through the seam
+        acc_.push_back({run.curve, {std::min(a, run.t1), std::max(a, run.t1)}});
+        acc_.push_back({run.curve, {std::min(run.t0, b), std::max(run.t0, b)}});
+      }
     }
     return merged();
   }
@@ -161,7 +179,7 @@ class Attributor {
   // The recorded stretches, merged per curve (closed curves may wrap through their start).
   std::vector<CurveSpan> merged() const {
     std::map<std::uint32_t, std::vector<std::pair<double, double>>> per;
-    for (const auto& [r, lh] : acc_) per[piece_.runs[r].curve].push_back(lh);
+    for (const auto& [c, lh] : acc_) per[c].push_back(lh);
     std::vector<CurveSpan> out;
     for (auto& [c, v] : per) {
       std::sort(v.begin(), v.end());
@@ -209,7 +227,7 @@ class Attributor {
   const Art& art_;
   const Piece& piece_;
   Grid grid_;
-  std::map<std::size_t, std::pair<double, double>> acc_;  // run index -> parameter range
+  std::vector<std::pair<std::uint32_t, std::pair<double, double>>> acc_;  // (curve, parameter range)
 };
 
 // ---- Concave curvature on the art. ----

@@ -68,6 +68,22 @@ TEST(Machining, LCornerDepthLocationAndCurve) {
   EXPECT_TRUE(of_kind(fine, "unreachable").empty());
 }
 
+// The same L drawn from its inner corner: the corner is the closed curve's seam, so the finding's
+// curve span wraps through it (t0 > t1) and stays near the corner instead of naming the whole
+// curve (it did, before spans on a run around a whole ring took the largest gap into account).
+TEST(Machining, FindingAtTheSeamOfAClosedCurveWraps) {
+  const FabResult f = fab(R"~(<path id="L" d="M10 10 V20 H0 V0 H20 V10 Z"/>)~");
+  ASSERT_EQ(f.pieces.size(), 1u);
+  const auto u = of_kind(check(f), "unreachable");
+  ASSERT_EQ(u.size(), 1u);
+  ASSERT_EQ(u[0].curves.size(), 1u);
+  const CurveSpan& c = u[0].curves[0];
+  const double reach = kR / 10 / 6;  // as above; the corner is at t = 0 = 1
+  EXPECT_GT(c.t0, c.t1);
+  EXPECT_GT(c.t0, 1 - reach - 0.002);
+  EXPECT_LT(c.t1, reach + 0.002);
+}
+
 TEST(Machining, LCornerWithFitOffsetIsFoundOnTheCut) {
   const FabResult f = fab(kL, 0.1);
   ASSERT_EQ(f.cuts.size(), 1u);
