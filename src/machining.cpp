@@ -155,15 +155,13 @@ class Attributor {
       const auto n = static_cast<double>((run.ring == 0 ? piece_.outer : piece_.holes[run.ring - 1]).size());
       std::stable_sort(hv.begin(), hv.end(), [](const Hit& x, const Hit& y) { return x.pos < y.pos; });
       std::size_t first = 0, last = hv.size() - 1;
-      while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;  // the first point at each end
       bool wraps = false;
       if (run.vertex_count >= n + 1 && hv.size() > 1) {  // the whole ring: a circle of length n
         double gap = hv.front().pos + n - hv.back().pos;  // through the seam
         for (std::size_t i = 1; i < hv.size(); ++i)
           if (hv[i].pos - hv[i - 1].pos > gap) gap = hv[i].pos - hv[i - 1].pos, first = i, last = i - 1, wraps = true;
-        if (wraps)
-          while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;
       }
+      while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;  // the first point at each end
       const double a = parameter(run, hv[first].p), b = parameter(run, hv[last].p);
       if (!wraps) {
         acc_.push_back({run.curve, {std::min(a, b), std::max(a, b)}});

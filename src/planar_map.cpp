@@ -489,44 +489,31 @@ void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
   }
 }
 
-// Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass.
+// Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass:
+// every pass's counts from one read, and passes whose digit is the same for all keys skipped.
 template <class T, class Key>
 void radix_sort(std::vector<T>& v, std::vector<T>& tmp, int bits, Key&& key) {
   constexpr int kDigit = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+  if (v.empty() || bits <= 0) return;
+  const int passes = (bits + kDigit - 1) / kDigit;
+  std::vector<std::uint32_t> count(kBuckets * static_cast<std::size_t>(passes), 0);
+  for (const T& x : v) {
+    const std::uint64_t k = key(x);
+    for (int p = 0; p < passes; ++p) ++count[kBuckets * p + ((k >> (kDigit * p)) & (kBuckets - 1))];
+  }
   tmp.resize(v.size());
-  std::vector<std::uint32_t> count(kBuckets);
-  for (int shift = 0; shift < bits; shift += kDigit) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (const T& x : v) ++count[(key(x) >> shift) & (kBuckets - 1)];
+  for (int p = 0; p < passes; ++p) {
+    std::uint32_t* c = count.data() + kBuckets * p;
+    if (c[(key(v[0]) >> (kDigit * p)) & (kBuckets - 1)] == v.size()) continue;  // one digit for all
     std::uint32_t sum = 0;
-    for (auto& c : count) sum += std::exchange(c, sum);
-    for (const T& x : v) tmp[count[(key(x) >> shift) & (kBuckets - 1)]++] = x;
+    for (std::size_t b = 0; b < kBuckets; ++b) sum += std::exchange(c[b], sum);
+    for (const T& x : v) tmp[c[(key(x) >> (kDigit * p)) & (kBuckets - 1)]++] = x;
     v.swap(tmp);
   }
 }
 
 int bit_width(std::uint64_t range) { return range == 0 ? 0 : 64 - __builtin_clzll(range); }
-
-// Sorts 64-bit keys below 2^bits: LSD radix, 11 bits a pass, every pass's counts from one read,
-// passes whose digit is the same for all keys skipped.
-void radix_sort_keys(std::vector<std::uint64_t>& v, int bits) {
-  constexpr int kDigit = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
-  const int passes = (bits + kDigit - 1) / kDigit;
-  std::vector<std::uint32_t> count(kBuckets * static_cast<std::size_t>(passes), 0);
-  for (const std::uint64_t x : v)
-    for (int p = 0; p < passes; ++p) ++count[kBuckets * p + ((x >> (kDigit * p)) & (kBuckets - 1))];
-  std::vector<std::uint64_t> tmp(v.size());
-  for (int p = 0; p < passes; ++p) {
-    std::uint32_t* c = count.data() + kBuckets * p;
-    if (c[(v[0] >> (kDigit * p)) & (kBuckets - 1)] == v.size()) continue;  // one digit for all
-    std::uint32_t sum = 0;
-    for (std::size_t b = 0; b < kBuckets; ++b) sum += std::exchange(c[b], sum);
-    for (const std::uint64_t x : v) tmp[c[(x >> (kDigit * p)) & (kBuckets - 1)]++] = x;
-    v.swap(tmp);
-  }
-}
 
 // Sorts grid points as operator< does (x, then y) and removes repeats. Radix passes over the
 // offsets from the minimum: linear for the coordinate ranges of drawings. Where both offsets fit
@@ -545,7 +532,8 @@ void sort_unique_points(std::vector<IPoint>& v) {
     std::vector<std::uint64_t> keys(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
       keys[i] = static_cast<std::uint64_t>(v[i].x - box.x0) << by | static_cast<std::uint64_t>(v[i].y - box.y0);
-    radix_sort_keys(keys, bx + by);
+    std::vector<std::uint64_t> tmp;
+    radix_sort(keys, tmp, bx + by, [](std::uint64_t k) { return k; });
     const std::uint64_t ymask = by == 0 ? 0 : ~std::uint64_t{0} >> (64 - by);
     v.clear();
     for (std::size_t i = 0; i < keys.size(); ++i)
@@ -1152,20 +1140,19 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::vector<std::uint32_t> first(hot.size() + 1, 0);
       for (std::uint64_t vv : pair_of) ++first[(vv >> 32) + 1];
       for (std::size_t v = 0; v < hot.size(); ++v) first[v + 1] += first[v];
-      std::vector<Key>& sorted = keys;
       std::size_t k = 0;
       for_each_fragment(frags.size(), [&](const Frag& f) {  // first[v] becomes v's end
         const std::uint64_t vv = pair_of[k++];
-        sorted[first[vv >> 32]++] = key_of(f, vv);
+        keys[first[vv >> 32]++] = key_of(f, vv);
       });
       std::uint32_t begin = 0;
       for (std::size_t v = 0; v < hot.size(); ++v) {
         const std::uint32_t end = first[v];
         if (end - begin > 32) {
-          std::stable_sort(sorted.begin() + begin, sorted.begin() + end, by_pair);
+          std::stable_sort(keys.begin() + begin, keys.begin() + end, by_pair);
         } else {
           for (std::uint32_t i = begin + 1; i < end; ++i)  // insertion sort
-            for (std::uint32_t j = i; j > begin && by_pair(sorted[j], sorted[j - 1]); --j) std::swap(sorted[j], sorted[j - 1]);
+            for (std::uint32_t j = i; j > begin && by_pair(keys[j], keys[j - 1]); --j) std::swap(keys[j], keys[j - 1]);
         }
         begin = end;
       }

@@ -65,7 +65,8 @@ class SegmentGrid {
         }
       return;
     }
-    cells(qx0, qy0, qx1, qy1, [&](std::uint64_t k) {
+    cells(qx0, qy0, qx1, qy1, [&](std::int64_t x, std::int64_t y) {
+      const std::uint64_t k = key(x, y);
       for (std::size_t h = hash(k) & mask_; table_[h].end != 0; h = (h + 1) & mask_) {
         if (table_[h].key != k) continue;
         run(table_[h].begin, table_[h].end);
@@ -88,10 +89,7 @@ class SegmentGrid {
     const auto ncells = static_cast<std::size_t>((x1 - x0 + 1) * height_);
     start_.assign(ncells + 1, 0);
     auto each_cell = [&](const Seg& s, auto&& f) {
-      const std::int64_t cx0 = cell_of(std::min(s.a.x, s.b.x)), cx1 = cell_of(std::max(s.a.x, s.b.x));
-      const std::int64_t cy0 = cell_of(std::min(s.a.y, s.b.y)), cy1 = cell_of(std::max(s.a.y, s.b.y));
-      for (std::int64_t x = cx0; x <= cx1; ++x)
-        for (std::int64_t y = cy0; y <= cy1; ++y) f(static_cast<std::size_t>((x - x0_) * height_ + (y - y0_)));
+      segment_cells(s, [&](std::int64_t x, std::int64_t y) { f(static_cast<std::size_t>((x - x0_) * height_ + (y - y0_))); });
     };
     for (const Seg& s : segs_) each_cell(s, [&](std::size_t c) { ++start_[c + 1]; });
     for (std::size_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
@@ -103,11 +101,8 @@ class SegmentGrid {
   void build_hashed() {
     std::vector<std::pair<std::uint64_t, std::uint32_t>> pairs;
     pairs.reserve(segs_.size() * 2);
-    for (std::uint32_t i = 0; i < segs_.size(); ++i) {
-      const Seg& s = segs_[i];
-      cells(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y),
-            [&](std::uint64_t k) { pairs.push_back({k, i}); });
-    }
+    for (std::uint32_t i = 0; i < segs_.size(); ++i)
+      segment_cells(segs_[i], [&](std::int64_t x, std::int64_t y) { pairs.push_back({key(x, y), i}); });
     std::sort(pairs.begin(), pairs.end());
     items_.resize(pairs.size());
     std::size_t occupied = 0;
@@ -129,12 +124,20 @@ class SegmentGrid {
     }
   }
 
+  static std::uint64_t key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu);
+  }
+  // f(cx, cy) for every cell the box [x0, x1] x [y0, y1] meets.
   template <class F>
   void cells(double x0, double y0, double x1, double y1, F&& f) const {
-    const auto cx0 = static_cast<std::int64_t>(std::floor(x0 / cell_)), cx1 = static_cast<std::int64_t>(std::floor(x1 / cell_));
-    const auto cy0 = static_cast<std::int64_t>(std::floor(y0 / cell_)), cy1 = static_cast<std::int64_t>(std::floor(y1 / cell_));
+    const std::int64_t cx0 = cell_of(x0), cx1 = cell_of(x1), cy0 = cell_of(y0), cy1 = cell_of(y1);
     for (std::int64_t x = cx0; x <= cx1; ++x)
-      for (std::int64_t y = cy0; y <= cy1; ++y) f((static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu));
+      for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
+  }
+  // f(cx, cy) for every cell segment s is registered in (those its box meets).
+  template <class F>
+  void segment_cells(const Seg& s, F&& f) const {
+    cells(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y), f);
   }
 
   std::vector<Seg> segs_;
