@@ -39,7 +39,7 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   r.map = std::move(s.map);
   r.removed = std::move(s.removed);
   r.timings_ms.emplace_back("sanitize", sw.lap());
-  r.pieces = extract_pieces(r.map, r.art, r.lines, o.pieces);
+  r.pieces = extract_pieces(r.map, r.art, r.lines, o.pieces, r.removed);
   r.timings_ms.emplace_back("pieces", sw.lap());
   if (o.fit) {
     auto off = offset_pieces(r.pieces, o.offset);

@@ -85,23 +85,72 @@ int winding(const std::vector<Point>& ring, Point p) {
 
 bool in_ring(const std::vector<Point>& ring, Point p) { return winding(ring, p) != 0; }
 
-// A point strictly inside the piece (inside its outer ring, outside its holes), found by stepping
-// inwards from edge midpoints; used only to decide fill, which is not topology.
-Point interior_point(const Piece& pc) {
-  const auto& r = pc.outer;
-  for (double frac : {0.25, 0.05, 0.01, 1e-3, 1e-5}) {
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      const Point a = r[i], b = r[(i + 1) % r.size()];
-      const Vec2 d = b - a;
-      const double len = length(d);
-      if (len == 0) continue;
-      const Vec2 inward{-d.y / len, d.x / len};  // left of a CCW edge
-      const Point p = midpoint(a, b) + (frac * len) * inward;
-      if (!in_ring(r, p)) continue;
-      bool in_hole = false;
-      for (const auto& h : pc.holes) in_hole = in_hole || in_ring(h, p);
-      if (!in_hole) return p;
+// Distance from p to the nearest edge of the piece's rings.
+double depth(const Piece& pc, Point p) {
+  double d2 = INFINITY;
+  auto ring = [&](const std::vector<Point>& r) {
+    for (std::size_t i = 0, n = r.size(); i < n; ++i) {
+      const Point a = r[i], b = r[(i + 1) % n];
+      const Vec2 ab = b - a, ap = p - a;
+      const double L = dot(ab, ab);
+      const double t = L > 0 ? std::clamp(dot(ap, ab) / L, 0.0, 1.0) : 0.0;
+      const Vec2 e = ap - t * ab;
+      d2 = std::min(d2, dot(e, e));
     }
+  };
+  ring(pc.outer);
+  for (const auto& h : pc.holes) ring(h);
+  return std::sqrt(d2);
+}
+
+// A point strictly inside the piece (inside its outer ring, outside its holes) where the fill is
+// sampled; fill is not topology, so doubles suffice. Candidates step inwards from the midpoints
+// of the longest outer edges by several fractions of their length. Candidates inside a region
+// `absorbed` (a sliver or small piece sanitize merged into this face) are avoided: the face's
+// own part decides its fill. Of the rest the deepest (farthest from every ring; a point on the
+// boundary never wins) is taken.
+Point interior_point(const Piece& pc, const std::vector<const std::vector<Point>*>& absorbed) {
+  const auto& r = pc.outer;
+  const std::size_t n = r.size();
+  std::vector<std::size_t> edges(n);
+  for (std::size_t i = 0; i < n; ++i) edges[i] = i;
+  auto len = [&](std::size_t i) { return distance(r[i], r[(i + 1) % n]); };
+  const std::size_t k = std::min<std::size_t>(n, 8);
+  std::partial_sort(edges.begin(), edges.begin() + static_cast<std::ptrdiff_t>(k), edges.end(),
+                    [&](std::size_t a, std::size_t b) { return len(a) > len(b) || (len(a) == len(b) && a < b); });
+  auto candidate = [&](std::size_t i, double frac, Point& p) {
+    const Point a = r[i], b = r[(i + 1) % n];
+    const Vec2 d = b - a;
+    const double L = length(d);
+    if (L == 0) return false;
+    p = midpoint(a, b) + (frac * L) * Vec2{-d.y / L, d.x / L};  // left of a CCW edge
+    if (!in_ring(r, p)) return false;
+    for (const auto& h : pc.holes)
+      if (in_ring(h, p)) return false;
+    return true;
+  };
+  auto own = [&](Point p) {
+    for (const auto* ring : absorbed)
+      if (in_ring(*ring, p)) return false;
+    return true;
+  };
+  constexpr double fracs[] = {0.25, 0.05, 0.01, 1e-3, 1e-5};
+  for (bool avoid : {true, false}) {
+    Point best{};
+    double best_depth = 0;
+    for (double frac : fracs)
+      for (std::size_t j = 0; j < k; ++j) {
+        Point p;
+        if (!candidate(edges[j], frac, p) || (avoid && !own(p))) continue;
+        const double dp = depth(pc, p);
+        if (dp > best_depth) best_depth = dp, best = p;
+      }
+    if (best_depth > 0) return best;
+    for (double frac : fracs)
+      for (std::size_t i = 0; i < n; ++i) {
+        Point p;
+        if (candidate(i, frac, p) && (!avoid || own(p)) && depth(pc, p) > 0) return p;
+      }
   }
   return r.front();
 }
@@ -183,7 +232,7 @@ double ring_area(const std::vector<Point>& ring) {
 }
 
 std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
-                                  const PieceOptions& options) {
+                                  const PieceOptions& options, std::span<const Removal> merged) {
   std::vector<Piece> pieces;
   detail::FaceRings face_rings(map);
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
@@ -244,14 +293,40 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
 
   // Fill: topmost shape with a visible fill containing an interior point of the piece.
   std::vector<int> polyline_of(art.curves.size(), -1);
-  for (std::size_t i = 0; i < lines.polylines.size(); ++i) polyline_of[lines.polylines[i].curve] = static_cast<int>(i);
+  for (std::size_t i = 0; i < lines.polylines.size(); ++i)
+    if (!lines.polylines[i].connector) polyline_of[lines.polylines[i].curve] = static_cast<int>(i);  // not a snap connector of it
   std::vector<Box> shape_box(art.shapes.size());
   for (std::size_t s = 0; s < art.shapes.size(); ++s)
     for (std::uint32_t c = art.shapes[s].first_curve; c < art.shapes[s].first_curve + art.shapes[s].curve_count; ++c)
       if (polyline_of[c] >= 0)
         for (const Point& p : lines.polylines[static_cast<std::size_t>(polyline_of[c])].points) shape_box[s].add(p);
+  // The merged removals' rings, by the left edge of their boxes, to find those over a piece.
+  struct Absorbed {
+    Box box;
+    const std::vector<Point>* ring;
+  };
+  std::vector<Absorbed> absorbed;
+  double widest = 0;
+  for (const Removal& m : merged)
+    if (m.merged)
+      for (const auto& ring : m.paths)
+        if (ring.size() >= 3) {
+          Box b;
+          for (const Point& q : ring) b.add(q);
+          widest = std::max(widest, b.max_x - b.min_x);
+          absorbed.push_back({b, &ring});
+        }
+  std::sort(absorbed.begin(), absorbed.end(), [](const Absorbed& a, const Absorbed& b) { return a.box.min_x < b.box.min_x; });
+  std::vector<const std::vector<Point>*> over;
   for (Piece& pc : pieces) {
-    const Point p = interior_point(pc);
+    Box pb;
+    for (const Point& q : pc.outer) pb.add(q);
+    over.clear();
+    auto it = std::lower_bound(absorbed.begin(), absorbed.end(), pb.min_x - widest,
+                               [](const Absorbed& a, double x) { return a.box.min_x < x; });
+    for (; it != absorbed.end() && it->box.min_x <= pb.max_x; ++it)
+      if (it->box.max_x >= pb.min_x && it->box.max_y >= pb.min_y && it->box.min_y <= pb.max_y) over.push_back(it->ring);
+    const Point p = interior_point(pc, over);
     for (std::size_t s = art.shapes.size(); s-- > 0;) {
       const ArtShape& sh = art.shapes[s];
       if (!sh.style.fill || sh.style.fill->a == 0 || !shape_box[s].contains(p)) continue;

@@ -80,6 +80,21 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+// True when every control point of the chain lies on the line through its first point and the
+// farthest control point from it (decided in doubles: exact for the axis-parallel and
+// small-integer coordinates such degenerate fills come with).
+bool collinear(const std::vector<Segment>& segs) {
+  const Point o = segs.front().start();
+  Point far = o;
+  for (const Segment& s : segs)
+    for (int i = 0; i <= s.degree(); ++i)
+      if (distance(s.p[i], o) > distance(far, o)) far = s.p[i];
+  for (const Segment& s : segs)
+    for (int i = 0; i <= s.degree(); ++i)
+      if (cross(far - o, s.p[i] - o) != 0) return false;
+  return true;
+}
+
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -608,6 +623,18 @@ bool Reader::emit(const pugi::xml_node& n, const Ctx& ctx, const std::string& el
       Segment& last = c.segments.back();
       last.p[last.degree()] = c.segments.front().start();
       for (int i = last.degree() + 1; i < 4; ++i) last.p[i] = last.p[last.degree()];
+    }
+    // SVG fills an open subpath as if a straight line joined its end to its start. That line
+    // bounds the filled region, so it is a cut: it becomes the curve's last segment, marked
+    // implied. Skipped where the subpath lies on one line (no area to fill, nothing to bound).
+    if (!c.closed && sh.style.fill && sh.style.fill->a > 0 && !(c.segments.back().end() == c.segments.front().start()) &&
+        !collinear(c.segments)) {
+      c.segments.push_back(Segment::line(c.segments.back().end(), c.segments.front().start()));
+      c.closed = true;
+      c.implied_close = true;
+      warn("implied-close", "fill",
+           "open subpath(s) of filled shapes closed with the straight line SVG fills them with; each line is a cut",
+           loc(n, id));
     }
     segments_ += c.segments.size();
     if (segments_ > opt_.max_segments) {

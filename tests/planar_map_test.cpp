@@ -31,8 +31,89 @@ FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
   return r ? std::move(r).value() : FabResult{};
 }
 
-// The invariants every map and piece set must satisfy.
-void expect_valid(const FabResult& f, const std::string& what = "") {
+// Crossing parity of p with respect to a closed polygon (first point not repeated).
+bool crosses_odd(const std::vector<Point>& ring, Point p) {
+  bool in = false;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Point a = ring[i], b = ring[(i + 1) % n];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
+  }
+  return in;
+}
+
+// Winding number of p with respect to a polyline closed by the line from its end to its start.
+int winding_of(const std::vector<Point>& pts, Point p) {
+  int w = 0;
+  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
+    const Point a = pts[i], b = pts[(i + 1) % n];
+    const double c = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+    if (a.y <= p.y && b.y > p.y && c > 0) ++w;
+    if (a.y > p.y && b.y <= p.y && c < 0) --w;
+  }
+  return w;
+}
+
+// The fill is a property of the whole piece: every boundary of a filled region is an edge of the
+// map, so at points well inside a piece (next to the middle of its longest outer edges) the
+// topmost filled shape containing the point, decided here independently from the art's own
+// polylines, is the piece's fill. Pieces that absorbed a merged sliver or small piece are
+// sampled only outside the absorbed region.
+std::size_t expect_uniform_fill(const FabResult& f, const std::string& what) {
+  std::vector<const Polyline*> own(f.art.curves.size(), nullptr);
+  for (const Polyline& pl : f.lines.polylines)
+    if (!pl.connector) own[pl.curve] = &pl;
+  auto fill_at = [&](Point p) -> std::optional<Color> {
+    for (std::size_t s = f.art.shapes.size(); s-- > 0;) {
+      const ArtShape& sh = f.art.shapes[s];
+      if (!sh.style.fill || sh.style.fill->a == 0) continue;
+      int w = 0;
+      for (std::uint32_t c = sh.first_curve; c < sh.first_curve + sh.curve_count; ++c)
+        if (own[c]) w += winding_of(own[c]->points, p);
+      if (sh.style.fill_rule == FillRule::EvenOdd ? w % 2 != 0 : w != 0) return sh.style.fill;
+    }
+    return std::nullopt;
+  };
+  auto edge_distance = [](const std::vector<Point>& ring, Point p) {
+    double d = INFINITY;
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+      const Point a = ring[i], b = ring[(i + 1) % n];
+      const Vec2 ab = b - a, ap = p - a;
+      const double t = std::clamp(dot(ap, ab) / std::max(dot(ab, ab), 1e-300), 0.0, 1.0);
+      d = std::min(d, length(p - (a + t * ab)));
+    }
+    return d;
+  };
+  std::size_t checked = 0;
+  for (const Piece& pc : f.pieces) {
+    const auto n = pc.outer.size();
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    auto len = [&](std::size_t i) { return distance(pc.outer[i], pc.outer[(i + 1) % n]); };
+    std::partial_sort(order.begin(), order.begin() + std::min<std::size_t>(3, n), order.end(),
+                      [&](std::size_t a, std::size_t b) { return len(a) > len(b); });
+    for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k) {
+      const Point a = pc.outer[order[k]], b = pc.outer[(order[k] + 1) % n];
+      const double eps = std::min(1e-4, 0.25 * len(order[k]));
+      const Vec2 u = (1 / len(order[k])) * (b - a);
+      const Point p = Point{(a.x + b.x) / 2, (a.y + b.y) / 2} + eps * Vec2{-u.y, u.x};  // left of a CCW ring
+      bool inside = crosses_odd(pc.outer, p) && edge_distance(pc.outer, p) > 0.5 * eps;
+      for (const auto& h : pc.holes) inside = inside && !crosses_odd(h, p) && edge_distance(h, p) > 0.5 * eps;
+      for (const Removal& r : f.removed)
+        for (const auto& path : r.paths)
+          if (r.merged && path.size() >= 3 && (crosses_odd(path, p) || edge_distance(path, p) <= eps)) inside = false;
+      if (!inside) continue;
+      ++checked;
+      const auto want = fill_at(p);
+      EXPECT_EQ(want.has_value(), pc.fill.has_value()) << what << ": piece " << pc.id << " at " << p.x << "," << p.y;
+      if (want && pc.fill) EXPECT_EQ(want->hex(), pc.fill->hex()) << what << ": piece " << pc.id;
+    }
+  }
+  return checked;
+}
+
+// The invariants every map and piece set must satisfy. Returns the number of fill samples.
+std::size_t expect_valid(const FabResult& f, const std::string& what = "") {
+  const std::size_t fill_samples = expect_uniform_fill(f, what);
   EXPECT_EQ(f.map.euler_defect(), 0) << what;
   for (const auto& p : test::validate_map_edges(f.map).problems) ADD_FAILURE() << what << ": " << p;
   const auto v = test::validate_pieces(f.pieces, f.map.quantum_mm);
@@ -50,11 +131,12 @@ void expect_valid(const FabResult& f, const std::string& what = "") {
       return h;
     }(), 1e-6 * (1 + p.area)) << what;
     for (const Run& r : p.runs) {
-      ASSERT_LT(r.curve, f.art.curves.size());
+      EXPECT_LT(r.curve, f.art.curves.size()) << what;
       EXPECT_TRUE(r.t0 >= 0 && r.t0 <= 1 && r.t1 >= 0 && r.t1 <= 1) << what;
       EXPECT_LE(r.ring, p.holes.size());
     }
   }
+  return fill_samples;
 }
 
 TEST(PlanarMap, TwoOverlappingSquaresMakeThreePieces) {
@@ -246,6 +328,24 @@ TEST(PlanarMap, FillFollowsTopmostFilledShape) {
   EXPECT_EQ(fab_ok(doc(R"~(<rect x="10" y="10" width="60" height="60" fill="red"/><path d="M 80 5 L 95 5 L 95 20 Z" fill="none"/>)~"), o).pieces.size(), 1u);
 }
 
+// The seed system's icons lost their pieces where a filled subpath was left open: the region SVG
+// fills is bounded by the closing line, so that line is a cut.
+TEST(PlanarMap, FilledOpenSubpathIsBoundedByItsClosingLine) {
+  const auto f = fab_ok(doc(R"~(<rect x="0" y="0" width="50" height="50"/>
+                               <path fill="red" stroke="none" d="M 10 10 L 40 10 L 40 40 L 10 40"/>)~"));
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 2u);
+  const Piece& red = f.pieces[0].fill ? f.pieces[0] : f.pieces[1];
+  const Piece& rest = f.pieces[0].fill ? f.pieces[1] : f.pieces[0];
+  ASSERT_TRUE(red.fill.has_value());
+  EXPECT_EQ(red.fill->hex(), "#ff0000");
+  EXPECT_NEAR(red.area, 900, 1e-6);
+  EXPECT_FALSE(rest.fill.has_value());
+  EXPECT_NEAR(rest.area, 2500 - 900, 1e-6);
+  ASSERT_EQ(rest.holes.size(), 1u);
+  EXPECT_TRUE(std::any_of(f.art.warnings.begin(), f.art.warnings.end(), [](const Warning& w) { return w.code == "implied-close"; }));
+}
+
 TEST(PlanarMap, SanitizeRemovesTailsAndTinyFacesAndReportsThem) {
   // A box with an overshooting cut (tails), and a tiny triangle where three lines nearly meet.
   const std::string art = R"~(<rect x="10" y="10" width="80" height="80"/>
@@ -357,14 +457,14 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     if (test::in_ci()) FAIL() << "corpus missing";
     GTEST_SKIP() << "corpus missing";
   }
-  std::size_t files = 0, pieces = 0, crossings = 0, removed = 0, junctions = 0;
+  std::size_t files = 0, pieces = 0, crossings = 0, removed = 0, junctions = 0, fill_samples = 0;
   FabOptions o;
   o.flatten_tolerance_mm = 0.005;
   for (const auto& f : test::files_under(dir, ".svg")) {
     const std::string text = test::read_file(f);
     auto r = fabricate(text, o);
     if (!r) continue;  // reading errors are counted by the corpus reading test
-    expect_valid(*r, f);
+    fill_samples += expect_valid(*r, f);
     ++files;
     pieces += r->pieces.size();
     crossings += r->map_stats.crossings;
@@ -372,8 +472,10 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     junctions += r->junctions.size();
   }
   std::cout << "  corpus planar maps (gap " << o.snap.gap_mm << " mm): " << files << " files, " << pieces << " pieces, "
-            << crossings << " crossings, " << junctions << " junctions, " << removed << " removals\n";
+            << crossings << " crossings, " << junctions << " junctions, " << removed << " removals, " << fill_samples
+            << " fill samples\n";
   EXPECT_GT(files, 1000u);
+  EXPECT_GT(fill_samples, pieces);  // the fill check saw most pieces (up to three samples each)
   EXPECT_GT(pieces, 10000u);
 }
 

@@ -132,8 +132,10 @@ TEST(Svg, BasicShapes) {
   }
   EXPECT_TRUE(a.curves[4].closed);
   EXPECT_EQ(a.curves[4].segments.size(), 3u);
-  EXPECT_FALSE(a.curves[5].closed);
-  EXPECT_EQ(a.curves[5].segments.size(), 2u);
+  // An open polyline is filled (black by default) as if closed: its closing line is added.
+  EXPECT_TRUE(a.curves[5].closed);
+  EXPECT_TRUE(a.curves[5].implied_close);
+  EXPECT_EQ(a.curves[5].segments.size(), 3u);
   EXPECT_TRUE(has_warning(a, "path-data", "odd number"));
   EXPECT_TRUE(has_warning(a, "invalid-attribute", "negative"));
 }
@@ -202,8 +204,38 @@ TEST(Svg, ADocumentThatDrawsNothingSaysSo) {
   EXPECT_FALSE(has_warning(c, "empty-drawing", ""));
 }
 
+TEST(Svg, FilledOpenSubpathsAreClosedByTheLineSvgFillsThemWith) {
+  Art a = read_ok(R"~(<path fill="red" d="M0 0 L10 0 L10 10 M20 0 L30 0 L30 10 Z"/>
+                      <path fill="none" stroke="black" d="M0 20 L10 20 L10 30"/>
+                      <path fill="red" fill-opacity="0" d="M0 40 L10 40 L10 50"/>
+                      <path fill="red" d="M0 60 L10 60 L5 60"/>
+                      <path fill="red" d="M0 70 L10 70 L10 80 L0 70"/>)~");
+  ASSERT_EQ(a.curves.size(), 6u);
+  // Filled and open: the closing line is its last segment, from the end back to the start.
+  EXPECT_TRUE(a.curves[0].closed);
+  EXPECT_TRUE(a.curves[0].implied_close);
+  ASSERT_EQ(a.curves[0].segments.size(), 3u);
+  EXPECT_EQ(a.curves[0].segments[2].degree(), 1);
+  EXPECT_EQ(a.curves[0].segments[2].start(), (Point{10, 10}));
+  EXPECT_EQ(a.curves[0].segments[2].end(), (Point{0, 0}));
+  // Closed by Z: not implied.
+  EXPECT_TRUE(a.curves[1].closed);
+  EXPECT_FALSE(a.curves[1].implied_close);
+  // Not filled (none, or fully transparent): stays open.
+  for (std::size_t c : {2u, 3u}) {
+    EXPECT_FALSE(a.curves[c].closed);
+    EXPECT_EQ(a.curves[c].segments.size(), 2u);
+  }
+  // On one line (no area to fill) or already ending at its start: nothing to add.
+  EXPECT_FALSE(a.curves[4].implied_close);
+  EXPECT_EQ(a.curves[4].segments.size(), 2u);
+  EXPECT_FALSE(a.curves[5].implied_close);
+  EXPECT_EQ(a.curves[5].segments.size(), 3u);
+  EXPECT_TRUE(has_warning(a, "implied-close", "straight line"));
+}
+
 TEST(Svg, MalformedPathDataKeepsThePrefixAndWarnsWithPosition) {
-  Art a = read_ok("<path d=\"M0 0 L10 0 L10 10 L x\"/>");
+  Art a = read_ok("<path fill=\"none\" d=\"M0 0 L10 0 L10 10 L x\"/>");
   ASSERT_EQ(a.curves.size(), 1u);
   EXPECT_EQ(a.curves[0].segments.size(), 2u);
   ASSERT_TRUE(has_warning(a, "path-data", "offset 20"));

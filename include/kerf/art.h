@@ -57,6 +57,10 @@ struct ArtCurve {
   /// True when the subpath was closed (Z, or a closed basic shape). A closed curve ends exactly
   /// at its start point (kerf adds the closing line when Z needs one).
   bool closed = false;
+  /// True when the subpath was open but its shape is filled: SVG fills it as if closed by a
+  /// straight line, so the reader adds that line as the last segment (a cut that bounds the
+  /// fill, though not stroked) and sets `closed`.
+  bool implied_close = false;
 };
 
 /// A document read into millimetres.

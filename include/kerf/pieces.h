@@ -8,8 +8,10 @@
 #include <kerf/art.h>
 #include <kerf/flatten.h>
 #include <kerf/planar_map.h>
+#include <kerf/sanitize.h>
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,9 +50,12 @@ struct PieceOptions {
 /// Every bounded face of `map` as a Piece. The fill follows Live Paint: the fill of the topmost
 /// (last painted) shape with a visible fill whose interior, under its fill rule, contains the
 /// piece; shapes with fill none or fully transparent are skipped. `lines` must be the linework
-/// the map was built from (the shapes' regions are taken from its polylines).
+/// the map was built from (the shapes' regions are taken from its polylines). Every boundary of
+/// a filled region is an edge of the map (filled curves are closed, see ArtCurve), so the fill
+/// is the same all over a face. `merged` are the removals `sanitize` merged into neighbouring
+/// faces: a face that absorbed them takes the fill of its own part, sampled outside them.
 std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
-                                  const PieceOptions& options = {});
+                                  const PieceOptions& options = {}, std::span<const Removal> merged = {});
 
 /// The piece's rings as the original Bézier curves: for each ring, a closed chain of art
 /// segments split at the run boundaries (the curve parameters where the boundary changes
