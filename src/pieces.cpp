@@ -184,20 +184,51 @@ std::vector<Segment> curve_between(const ArtCurve& c, double a, double b) {
 
 }  // namespace
 
-// Refines a normalised curve parameter (interpolated along a polyline chord) on the true curve:
-// the parameter of the point of the same segment nearest to `p`, when that is closer to `p`.
-double refine(const ArtCurve& c, double T, Point p) {
-  const auto n = static_cast<double>(c.segments.size());
-  const double x = std::clamp(T, 0.0, 1.0) * n;
-  const auto k = static_cast<std::size_t>(std::min(std::floor(x), n - 1));
-  const Segment& s = c.segments[k];
-  const double t = x - static_cast<double>(k);
-  const Nearest near = nearest(s, p);
-  // Only a local refinement: a far parameter with a nearer point (a self-overlapping curve)
-  // is not the one this run follows.
-  if (near.distance < distance(eval(s, t), p) && std::abs(near.t - t) < 0.25) return (static_cast<double>(k) + near.t) / n;
-  return T;
+namespace {
+
+// The vertices of each curve's own polyline: their normalised parameters, computed as the planar
+// map computes them (EdgeSource), ascending along the curve, and their provenance.
+struct Knots {
+  std::vector<double> T;
+  std::vector<Provenance> at;
+};
+std::vector<Knots> vertex_params(const Art& art, const Linework& lines) {
+  std::vector<Knots> knots(art.curves.size());
+  for (const Polyline& pl : lines.polylines) {
+    if (pl.connector || pl.provenance.empty() || pl.curve >= knots.size()) continue;
+    const double nseg = static_cast<double>(pl.provenance.back().segment + 1);
+    Knots& k = knots[pl.curve];
+    k.T.clear();
+    for (const Provenance& pr : pl.provenance) k.T.push_back((pr.segment + pr.t) / nseg);
+    k.at = pl.provenance;
+  }
+  return knots;
 }
+
+// A run's end parameter T was interpolated along the polyline chord the end vertex p lies on;
+// this puts it on the true curve: the parameter of the point nearest p on the stretch of curve
+// that chord flattens (the chord is within the tolerance of exactly that stretch). Searching only
+// there keeps the branch the run follows where the curve loops back through p. Vertices of the
+// polyline are on the curve already and keep their parameter.
+double refine(const ArtCurve& c, const Knots& knots, double T, Point p) {
+  const auto& K = knots.T;
+  if (K.size() < 2 || c.segments.empty()) return T;
+  const auto it = std::lower_bound(K.begin(), K.end(), T);
+  if (it == K.end() || *it == T || it == K.begin()) return T;
+  const auto i = static_cast<std::size_t>(it - K.begin());
+  // The chord from vertex i-1 to i lies in one segment: it ends there or at the next one's start.
+  const Provenance pa = knots.at[i - 1], pb = knots.at[i];
+  if (pa.segment >= c.segments.size()) return T;
+  const double a = pa.t, b = pb.segment == pa.segment ? pb.t : 1.0;
+  if (!(b > a) || !(K[i] > K[i - 1])) return T;
+  const Segment& s = c.segments[pa.segment];
+  const Nearest near = nearest(subsegment(s, a, b), p);
+  const double here = distance(eval(s, a + (T - K[i - 1]) / (K[i] - K[i - 1]) * (b - a)), p);
+  const double n = static_cast<double>(c.segments.size());
+  return near.distance < here ? (pa.segment + a + near.t * (b - a)) / n : T;
+}
+
+}  // namespace
 
 std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art) {
   std::vector<std::vector<Segment>> rings(1 + piece.holes.size());
@@ -206,7 +237,7 @@ std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& ar
     const Point from = ring[r.first_vertex % ring.size()];
     const Point to = ring[(r.first_vertex + r.vertex_count - 1) % ring.size()];
     const ArtCurve& curve = art.curves[r.curve];
-    const double t0 = refine(curve, r.t0, from), t1 = refine(curve, r.t1, to);
+    const double t0 = r.t0, t1 = r.t1;
     std::vector<Segment> segs;
     if (t1 >= t0) {
       segs = curve_between(curve, t0, t1);
@@ -235,6 +266,7 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
                                   const PieceOptions& options, std::span<const Removal> merged) {
   std::vector<Piece> pieces;
   detail::FaceRings face_rings(map);
+  const auto knots = vertex_params(art, lines);
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
     Piece pc;
     pc.face = f;
@@ -269,20 +301,28 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
         const HalfEdge h = rings[ri][k];
         const EdgeSource& s = pick(h >> 1);
         const double a = h & 1 ? s.t1 : s.t0, b = h & 1 ? s.t0 : s.t1;
-        if (!runs.empty() && runs.back().curve == s.curve && std::abs(runs.back().t1 - a) <= 1e-9 &&
-            (runs.back().t1 - runs.back().t0 >= 0) == (b - a >= 0)) {
+        if (!runs.empty() && runs.back().curve == s.curve && runs.back().connector == s.connector &&
+            std::abs(runs.back().t1 - a) <= 1e-9 && (runs.back().t1 - runs.back().t0 >= 0) == (b - a >= 0)) {
           runs.back().t1 = b;
           ++runs.back().vertex_count;
         } else {
-          runs.push_back({ri, s.curve, a, b, k, 2});
+          runs.push_back({ri, s.curve, a, b, k, 2, s.connector});
         }
       }
-      if (runs.size() > 1 && runs.front().curve == runs.back().curve &&
+      if (runs.size() > 1 && runs.front().curve == runs.back().curve && runs.front().connector == runs.back().connector &&
           std::abs(runs.back().t1 - runs.front().t0) <= 1e-9 &&
           (runs.back().t1 - runs.back().t0 >= 0) == (runs.front().t1 - runs.front().t0 >= 0)) {
         runs.back().t1 = runs.front().t1;
         runs.back().vertex_count += runs.front().vertex_count - 1;
         runs.erase(runs.begin());
+      }
+      // Run ends on the true curves (connectors have no parameter to refine).
+      const std::vector<Point>& ring = ri == 0 ? pc.outer : pc.holes.back();
+      for (Run& run : runs) {
+        if (run.connector) continue;
+        const ArtCurve& c = art.curves[run.curve];
+        run.t0 = refine(c, knots[run.curve], run.t0, ring[run.first_vertex % n]);
+        run.t1 = refine(c, knots[run.curve], run.t1, ring[(run.first_vertex + run.vertex_count - 1) % n]);
       }
       pc.runs.insert(pc.runs.end(), runs.begin(), runs.end());
     }

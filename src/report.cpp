@@ -128,8 +128,10 @@ std::string fab_report_json(const FabResult& fab) {
     for (const auto& h : p.holes) holes.push_back(ring_json(h));
     jp["holes"] = std::move(holes);
     Json runs = Json::array();
-    for (const Run& r : p.runs)
+    for (const Run& r : p.runs) {
       runs.push_back(Json{{"ring", r.ring}, {"curve", art.curves[r.curve].id}, {"t0", r.t0}, {"t1", r.t1}});
+      if (r.connector) runs.back()["connector"] = true;  // a snap junction's line from the curve's end
+    }
     jp["runs"] = std::move(runs);
     if (!fab.cuts.empty() || !fab.issues.empty()) {
       Json cuts = Json::array();

@@ -284,27 +284,75 @@ TEST(PlanarMap, RunsNameTheBoundingCurves) {
   }
 }
 
-TEST(PlanarMap, TrimmedBeziersMeetAtIdenticalPointsAndFollowThePolygon) {
-  const auto f = fab_ok(doc(R"~(<circle cx="50" cy="50" r="35"/><path d="M 0 40 C 30 10 70 90 100 45"/><ellipse cx="50" cy="55" rx="10" ry="20"/>)~"));
-  expect_valid(f);
+// A point of an art curve at a normalised parameter.
+Point curve_at(const ArtCurve& c, double T) {
+  const auto n = static_cast<double>(c.segments.size());
+  const double x = std::clamp(T, 0.0, 1.0) * n;
+  const auto k = static_cast<std::size_t>(std::min(std::floor(x), n - 1));
+  return eval(c.segments[k], x - static_cast<double>(k));
+}
+
+// Runs' contract: each end parameter is a point of the curve within the flattening tolerance
+// (plus grid rounding) of the ring vertex where the run ends. piece_curves' contract: each ring a
+// closed chain of segments meeting at identical points, every point of it within twice that of
+// the piece's polygon (the curve is within the tolerance; moving its ends onto the ring vertices
+// adds at most the same again).
+void expect_curves_follow_polygon(const FabResult& f, const std::string& what = "") {
+  const double tol = f.lines.tolerance_mm, grid = 2 * f.map.quantum_mm;
+  for (const auto& p : f.pieces)
+    for (const kerf::Run& run : p.runs) {
+      if (run.connector) continue;
+      const auto& ring = run.ring == 0 ? p.outer : p.holes[run.ring - 1];
+      const ArtCurve& c = f.art.curves[run.curve];
+      EXPECT_LE(distance(curve_at(c, run.t0), ring[run.first_vertex % ring.size()]), tol + grid) << what << ": piece " << p.id;
+      EXPECT_LE(distance(curve_at(c, run.t1), ring[(run.first_vertex + run.vertex_count - 1) % ring.size()]), tol + grid)
+          << what << ": piece " << p.id;
+    }
   for (const auto& p : f.pieces) {
     const auto rings = piece_curves(p, f.art);
-    ASSERT_EQ(rings.size(), 1 + p.holes.size());
+    ASSERT_EQ(rings.size(), 1 + p.holes.size()) << what;
     for (std::size_t r = 0; r < rings.size(); ++r) {
       const auto& ring = rings[r];
       const auto& poly = r == 0 ? p.outer : p.holes[r - 1];
-      ASSERT_FALSE(ring.empty());
-      for (std::size_t k = 0; k < ring.size(); ++k) EXPECT_EQ(ring[k].end(), ring[(k + 1) % ring.size()].start());
-      // Every curve point is near the polygon: within the flattening tolerance plus rounding.
+      ASSERT_FALSE(ring.empty()) << what;
+      for (std::size_t k = 0; k < ring.size(); ++k) EXPECT_EQ(ring[k].end(), ring[(k + 1) % ring.size()].start()) << what;
       for (const auto& s : ring)
         for (double t : {0.25, 0.5, 0.75}) {
           const Point q = eval(s, t);
           double d = 1e300;
           for (std::size_t i = 0; i < poly.size(); ++i) d = std::min(d, distance_to_segment(q, poly[i], poly[(i + 1) % poly.size()]));
-          EXPECT_LE(d, f.lines.tolerance_mm + 2e-6);
+          EXPECT_LE(d, 2 * (tol + grid)) << what << ": piece " << p.id << " ring " << r;
         }
     }
   }
+}
+
+// Where snapping joined a stroke to a curve, the connector is its own straight run: the stroke's
+// last Bézier is not stretched to the connector's far end.
+TEST(PlanarMap, TrimmedBeziersKeepSnapConnectorsStraight) {
+  FabOptions o;
+  o.snap.gap_mm = 0.5;
+  auto r = fabricate(doc(R"~(<rect x="0" y="0" width="50" height="50"/><path d="M 0.4 25 C 20 5 30 45 49.6 25"/>)~"), o);
+  ASSERT_TRUE(r);
+  expect_valid(*r);
+  ASSERT_EQ(r->junctions.size(), 2u);
+  ASSERT_EQ(r->pieces.size(), 2u);
+  expect_curves_follow_polygon(*r);
+  std::size_t connector_runs = 0;
+  for (const auto& p : r->pieces)
+    for (const kerf::Run& run : p.runs)
+      if (run.connector) {
+        ++connector_runs;
+        EXPECT_EQ(run.t0, run.t1);
+        EXPECT_EQ(run.vertex_count, 2u);
+      }
+  EXPECT_EQ(connector_runs, 4u);  // two connectors, each bounding both pieces
+}
+
+TEST(PlanarMap, TrimmedBeziersMeetAtIdenticalPointsAndFollowThePolygon) {
+  const auto f = fab_ok(doc(R"~(<circle cx="50" cy="50" r="35"/><path d="M 0 40 C 30 10 70 90 100 45"/><ellipse cx="50" cy="55" rx="10" ry="20"/>)~"));
+  expect_valid(f);
+  expect_curves_follow_polygon(f);
 }
 
 TEST(PlanarMap, FillFollowsTopmostFilledShape) {
@@ -465,6 +513,7 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     auto r = fabricate(text, o);
     if (!r) continue;  // reading errors are counted by the corpus reading test
     fill_samples += expect_valid(*r, f);
+    expect_curves_follow_polygon(*r, f);
     ++files;
     pieces += r->pieces.size();
     crossings += r->map_stats.crossings;

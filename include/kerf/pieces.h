@@ -17,15 +17,21 @@
 
 namespace kerf {
 
-/// A maximal stretch of a piece boundary along one art curve. `ring` 0 is the outer ring,
-/// 1.. the holes. `t0` -> `t1` is the traversal direction along the ring, in the curve's
-/// normalised parameter (see EdgeSource); t1 < t0 where the ring runs against the curve.
+/// A maximal stretch of a piece boundary along one art curve (or one snap connector). `ring` 0
+/// is the outer ring, 1.. the holes. `t0` -> `t1` is the traversal direction along the ring, in
+/// the curve's normalised parameter (see EdgeSource); t1 < t0 where the ring runs against the
+/// curve. The end parameters are on the true curve: the point nearest the run's end vertex on
+/// the stretch of curve the vertex's polyline chord flattens, so within the flattening tolerance
+/// (+ grid rounding) of that vertex.
 struct Run {
   std::uint32_t ring = 0;
   std::uint32_t curve = 0;  ///< index into Art::curves
   double t0 = 0, t1 = 0;
   std::uint32_t first_vertex = 0;  ///< index into the ring where the run starts
   std::uint32_t vertex_count = 0;  ///< ring vertices covered, including both ends
+  /// Along a junction connector from snapping (a straight line from the end of `curve` at
+  /// parameter t0 = t1), not along the drawn curve.
+  bool connector = false;
 };
 
 /// One fabrication piece. Rings are exact grid points (valid as doubles), without repeating the
@@ -58,10 +64,12 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
                                   const PieceOptions& options = {}, std::span<const Removal> merged = {});
 
 /// The piece's rings as the original Bézier curves: for each ring, a closed chain of art
-/// segments split at the run boundaries (the curve parameters where the boundary changes
-/// curve, refined on the true curve by nearest point), with each run's ends replaced by the
-/// ring's own vertices so consecutive runs meet at identical points. Each chain stays within the flattening tolerance (+ grid rounding) of the
-/// ring's polygon. Rings are listed as in the piece: outer first, then holes.
+/// segments split at the runs' end parameters, with each run's ends replaced by the ring's own
+/// vertices so consecutive runs meet at identical points; a connector run is a straight line.
+/// Each chain stays within twice the flattening tolerance (+ grid rounding) of the ring's
+/// polygon: the curve is within the tolerance, and moving a run's end onto its vertex (at most
+/// the tolerance away) shifts the end segment by at most as much. Rings are listed as in the
+/// piece: outer first, then holes.
 std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& art);
 
 /// Signed area of a ring (shoelace), in mm².
