@@ -85,11 +85,13 @@ int winding(const std::vector<Point>& ring, Point p) {
 
 bool in_ring(const std::vector<Point>& ring, Point p) { return winding(ring, p) != 0; }
 
-// Distance from p to the nearest edge of the piece's rings.
-double depth(const Piece& pc, Point p) {
+// Distance from p to the nearest edge of the piece's rings, or 0 once it is known to be at most
+// `floor`.
+double depth(const Piece& pc, Point p, double floor) {
   double d2 = INFINITY;
+  const double f2 = floor * floor;
   auto ring = [&](const std::vector<Point>& r) {
-    for (std::size_t i = 0, n = r.size(); i < n; ++i) {
+    for (std::size_t i = 0, n = r.size(); i < n && d2 > f2; ++i) {
       const Point a = r[i], b = r[(i + 1) % n];
       const Vec2 ab = b - a, ap = p - a;
       const double L = dot(ab, ab);
@@ -100,28 +102,30 @@ double depth(const Piece& pc, Point p) {
   };
   ring(pc.outer);
   for (const auto& h : pc.holes) ring(h);
-  return std::sqrt(d2);
+  return d2 > f2 ? std::sqrt(d2) : 0.0;
 }
 
 // A point strictly inside the piece (inside its outer ring, outside its holes) where the fill is
 // sampled; fill is not topology, so doubles suffice. Candidates step inwards from the midpoints
-// of the longest outer edges by several fractions of their length. Candidates inside a region
+// of the 8 longest outer edges by several fractions of their length. Candidates inside a region
 // `absorbed` (a sliver or small piece sanitize merged into this face) are avoided: the face's
 // own part decides its fill. Of the rest the deepest (farthest from every ring; a point on the
-// boundary never wins) is taken.
+// boundary never wins) is taken. A candidate's depth is at most its step (its distance to its
+// own edge), so candidates are tried by decreasing step until no step can beat the best depth.
 Point interior_point(const Piece& pc, const std::vector<const std::vector<Point>*>& absorbed) {
   const auto& r = pc.outer;
   const std::size_t n = r.size();
+  std::vector<double> len(n);
+  for (std::size_t i = 0; i < n; ++i) len[i] = distance(r[i], r[(i + 1) % n]);
   std::vector<std::size_t> edges(n);
   for (std::size_t i = 0; i < n; ++i) edges[i] = i;
-  auto len = [&](std::size_t i) { return distance(r[i], r[(i + 1) % n]); };
   const std::size_t k = std::min<std::size_t>(n, 8);
   std::partial_sort(edges.begin(), edges.begin() + static_cast<std::ptrdiff_t>(k), edges.end(),
-                    [&](std::size_t a, std::size_t b) { return len(a) > len(b) || (len(a) == len(b) && a < b); });
+                    [&](std::size_t a, std::size_t b) { return len[a] > len[b] || (len[a] == len[b] && a < b); });
   auto candidate = [&](std::size_t i, double frac, Point& p) {
     const Point a = r[i], b = r[(i + 1) % n];
     const Vec2 d = b - a;
-    const double L = length(d);
+    const double L = len[i];
     if (L == 0) return false;
     p = midpoint(a, b) + (frac * L) * Vec2{-d.y / L, d.x / L};  // left of a CCW edge
     if (!in_ring(r, p)) return false;
@@ -135,21 +139,30 @@ Point interior_point(const Piece& pc, const std::vector<const std::vector<Point>
     return true;
   };
   constexpr double fracs[] = {0.25, 0.05, 0.01, 1e-3, 1e-5};
+  struct Candidate {
+    double step;
+    std::size_t edge;
+    double frac;
+  };
+  std::vector<Candidate> cands;
+  for (double frac : fracs)
+    for (std::size_t j = 0; j < k; ++j) cands.push_back({frac * len[edges[j]], edges[j], frac});
+  std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.step > b.step; });
   for (bool avoid : {true, false}) {
     Point best{};
     double best_depth = 0;
-    for (double frac : fracs)
-      for (std::size_t j = 0; j < k; ++j) {
-        Point p;
-        if (!candidate(edges[j], frac, p) || (avoid && !own(p))) continue;
-        const double dp = depth(pc, p);
-        if (dp > best_depth) best_depth = dp, best = p;
-      }
+    for (const Candidate& c : cands) {
+      if (c.step <= best_depth) break;
+      Point p;
+      if (!candidate(c.edge, c.frac, p) || (avoid && !own(p))) continue;
+      const double dp = depth(pc, p, best_depth);
+      if (dp > best_depth) best_depth = dp, best = p;
+    }
     if (best_depth > 0) return best;
     for (double frac : fracs)
       for (std::size_t i = 0; i < n; ++i) {
         Point p;
-        if (candidate(i, frac, p) && (!avoid || own(p)) && depth(pc, p) > 0) return p;
+        if (candidate(i, frac, p) && (!avoid || own(p)) && depth(pc, p, 0) > 0) return p;
       }
   }
   return r.front();
@@ -186,22 +199,18 @@ std::vector<Segment> curve_between(const ArtCurve& c, double a, double b) {
 
 namespace {
 
-// The vertices of each curve's own polyline: their normalised parameters, computed as the planar
-// map computes them (EdgeSource), ascending along the curve, and their provenance.
+// The vertices of each curve's own polyline, in order along the curve; their normalised
+// parameters are computed as the planar map computes them (EdgeSource).
 struct Knots {
-  std::vector<double> T;
-  std::vector<Provenance> at;
+  const std::vector<Provenance>* at = nullptr;
+  double nseg = 1;
+  double T(std::size_t i) const { return ((*at)[i].segment + (*at)[i].t) / nseg; }
 };
 std::vector<Knots> vertex_params(const Art& art, const Linework& lines) {
   std::vector<Knots> knots(art.curves.size());
-  for (const Polyline& pl : lines.polylines) {
-    if (pl.connector || pl.provenance.empty() || pl.curve >= knots.size()) continue;
-    const double nseg = static_cast<double>(pl.provenance.back().segment + 1);
-    Knots& k = knots[pl.curve];
-    k.T.clear();
-    for (const Provenance& pr : pl.provenance) k.T.push_back((pr.segment + pr.t) / nseg);
-    k.at = pl.provenance;
-  }
+  for (const Polyline& pl : lines.polylines)
+    if (!pl.connector && !pl.provenance.empty() && pl.curve < knots.size())
+      knots[pl.curve] = {&pl.provenance, static_cast<double>(pl.provenance.back().segment + 1)};
   return knots;
 }
 
@@ -211,19 +220,25 @@ std::vector<Knots> vertex_params(const Art& art, const Linework& lines) {
 // there keeps the branch the run follows where the curve loops back through p. Vertices of the
 // polyline are on the curve already and keep their parameter.
 double refine(const ArtCurve& c, const Knots& knots, double T, Point p) {
-  const auto& K = knots.T;
-  if (K.size() < 2 || c.segments.empty()) return T;
-  const auto it = std::lower_bound(K.begin(), K.end(), T);
-  if (it == K.end() || *it == T || it == K.begin()) return T;
-  const auto i = static_cast<std::size_t>(it - K.begin());
+  if (!knots.at || knots.at->size() < 2 || c.segments.empty()) return T;
+  // First vertex with parameter >= T.
+  std::size_t lo = 0, hi = knots.at->size();
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (knots.T(mid) < T) lo = mid + 1;
+    else hi = mid;
+  }
+  const std::size_t i = lo;
+  if (i == knots.at->size() || i == 0 || knots.T(i) == T) return T;
   // The chord from vertex i-1 to i lies in one segment: it ends there or at the next one's start.
-  const Provenance pa = knots.at[i - 1], pb = knots.at[i];
+  const Provenance pa = (*knots.at)[i - 1], pb = (*knots.at)[i];
   if (pa.segment >= c.segments.size()) return T;
   const double a = pa.t, b = pb.segment == pa.segment ? pb.t : 1.0;
-  if (!(b > a) || !(K[i] > K[i - 1])) return T;
+  const double Ta = knots.T(i - 1), Tb = knots.T(i);
+  if (!(b > a) || !(Tb > Ta)) return T;
   const Segment& s = c.segments[pa.segment];
   const Nearest near = nearest(subsegment(s, a, b), p);
-  const double here = distance(eval(s, a + (T - K[i - 1]) / (K[i] - K[i - 1]) * (b - a)), p);
+  const double here = distance(eval(s, a + (T - Ta) / (Tb - Ta) * (b - a)), p);
   const double n = static_cast<double>(c.segments.size());
   return near.distance < here ? (pa.segment + a + near.t * (b - a)) / n : T;
 }
@@ -267,6 +282,8 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
   std::vector<Piece> pieces;
   detail::FaceRings face_rings(map);
   const auto knots = vertex_params(art, lines);
+  std::vector<std::uint32_t> share(art.curves.size(), 0);  // per ring: edges' sources per curve
+  std::vector<std::uint32_t> touched;                       // the curves counted in `share`
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
     Piece pc;
     pc.face = f;
@@ -282,12 +299,9 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       // Runs: consecutive half-edges along one curve with continuous parameters. Where an edge
       // has several sources (coincident art), the curve that bounds most of this ring is
       // preferred, so a piece drawn as its own closed path gets that path as its run.
-      std::unordered_map<std::uint32_t, std::uint32_t> share;
       for (HalfEdge h : rings[ri])
-        for (const EdgeSource& s : map.sources_of(h >> 1)) {
-          ++share[s.curve];
-          pc.curves.push_back(s.curve);
-        }
+        for (const EdgeSource& s : map.sources_of(h >> 1))
+          if (share[s.curve]++ == 0) touched.push_back(s.curve);
       auto pick = [&](std::uint32_t e) -> const EdgeSource& {
         const auto sources = map.sources_of(e);
         const EdgeSource* best = &sources.front();
@@ -325,6 +339,9 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
         run.t1 = refine(c, knots[run.curve], run.t1, ring[(run.first_vertex + run.vertex_count - 1) % n]);
       }
       pc.runs.insert(pc.runs.end(), runs.begin(), runs.end());
+      pc.curves.insert(pc.curves.end(), touched.begin(), touched.end());
+      for (std::uint32_t c : touched) share[c] = 0;
+      touched.clear();
     }
     std::sort(pc.curves.begin(), pc.curves.end());
     pc.curves.erase(std::unique(pc.curves.begin(), pc.curves.end()), pc.curves.end());
@@ -383,20 +400,28 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
   if (options.filled_only)
     pieces.erase(std::remove_if(pieces.begin(), pieces.end(), [](const Piece& p) { return !p.fill; }), pieces.end());
   // Deterministic ids: by the outer ring's lowest vertex.
-  std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) {
-    auto key = [](const Piece& p) {
-      Point m = p.outer.front();
-      for (const Point& q : p.outer)
-        if (q.x < m.x || (q.x == m.x && q.y < m.y)) m = q;
-      return m;
-    };
-    const Point ka = key(a), kb = key(b);
-    if (ka.x != kb.x) return ka.x < kb.x;
-    if (ka.y != kb.y) return ka.y < kb.y;
+  struct Key {
+    Point m;
+    std::uint32_t face, index;
+  };
+  std::vector<Key> keys;
+  keys.reserve(pieces.size());
+  for (std::uint32_t i = 0; i < pieces.size(); ++i) {
+    Point m = pieces[i].outer.front();
+    for (const Point& q : pieces[i].outer)
+      if (q.x < m.x || (q.x == m.x && q.y < m.y)) m = q;
+    keys.push_back({m, pieces[i].face, i});
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    if (a.m.x != b.m.x) return a.m.x < b.m.x;
+    if (a.m.y != b.m.y) return a.m.y < b.m.y;
     return a.face < b.face;
   });
-  for (std::uint32_t i = 0; i < pieces.size(); ++i) pieces[i].id = i + 1;
-  return pieces;
+  std::vector<Piece> sorted;
+  sorted.reserve(pieces.size());
+  for (const Key& k : keys) sorted.push_back(std::move(pieces[k.index]));
+  for (std::uint32_t i = 0; i < sorted.size(); ++i) sorted[i].id = i + 1;
+  return sorted;
 }
 
 }  // namespace kerf
