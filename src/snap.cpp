@@ -114,26 +114,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     return Error{ErrorKind::InvalidArgument,
                  "the snapping gap must exceed twice the flattening tolerance (so flattening cannot decide a near miss)", {}};
 
-  // Chords and the spatial index.
-  std::vector<Chord> chords;
-  double total = 0;
-  for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
-    const auto& pts = lines.polylines[l].points;
-    for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
-      chords.push_back({l, i, pts[i], pts[i + 1]});
-      total += distance(pts[i], pts[i + 1]);
-    }
-  }
-  const double mean = chords.empty() ? gap : total / static_cast<double>(chords.size());
-  const ChordIndex index(std::move(chords), std::max(gap, 2 * mean));
-  const auto& all = index.chords();
-  std::vector<std::uint32_t> cand;
-
-  auto target_ok = [&](const End& e, const Chord& c) {
-    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, gap);
-  };
-
-  // Open ends, with outward tangents; classify each.
+  // Open ends, with outward tangents (classified below).
   std::vector<End> ends;
   for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
     const Polyline& pl = lines.polylines[l];
@@ -148,6 +129,50 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       ends.push_back({l, at_start, p, (1 / length(d)) * d});
     }
   }
+  if (ends.empty()) {  // nothing to snap: every curve closed
+    out.lines = std::move(lines);
+    return out;
+  }
+
+  // Chords and the spatial index. Only chords that come within the gap of some end can be a
+  // candidate of any query below (every query is a disk of radius gap around an end, and every
+  // test on a candidate is exact), so only those are indexed: cells of size gap around the ends
+  // mark where they may be; a chord whose box spans many cells is kept without looking.
+  std::unordered_map<std::uint64_t, char> near_end;
+  auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / gap)); };
+  auto key = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x) << 32) ^ static_cast<std::uint32_t>(y); };
+  for (const End& e : ends)
+    for (std::int64_t x = cell(e.p.x - gap); x <= cell(e.p.x + gap); ++x)
+      for (std::int64_t y = cell(e.p.y - gap); y <= cell(e.p.y + gap); ++y) near_end[key(x, y)] = 1;
+  auto may_be_near = [&](Point a, Point b) {
+    const std::int64_t x0 = cell(std::min(a.x, b.x)), x1 = cell(std::max(a.x, b.x));
+    const std::int64_t y0 = cell(std::min(a.y, b.y)), y1 = cell(std::max(a.y, b.y));
+    if ((x1 - x0 + 1) * (y1 - y0 + 1) > 64) return true;
+    for (std::int64_t x = x0; x <= x1; ++x)
+      for (std::int64_t y = y0; y <= y1; ++y)
+        if (near_end.count(key(x, y))) return true;
+    return false;
+  };
+  std::vector<Chord> chords;
+  double total = 0;
+  std::size_t chord_count = 0;
+  for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
+    const auto& pts = lines.polylines[l].points;
+    for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
+      total += distance(pts[i], pts[i + 1]);
+      ++chord_count;
+      if (may_be_near(pts[i], pts[i + 1])) chords.push_back({l, i, pts[i], pts[i + 1]});
+    }
+  }
+  const double mean = chord_count == 0 ? gap : total / static_cast<double>(chord_count);
+  const ChordIndex index(std::move(chords), std::max(gap, 2 * mean));
+  const auto& all = index.chords();
+  std::vector<std::uint32_t> cand;
+
+  auto target_ok = [&](const End& e, const Chord& c) {
+    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, gap);
+  };
+
   const double on_curve = kGridQuantumMm / 4;  // closer than this, the planar map connects it
   std::vector<char> free_end(ends.size(), 1);
   for (std::size_t i = 0; i < ends.size(); ++i) {
