@@ -12,7 +12,8 @@
 
 namespace kerf::detail {
 
-/// `Seg` is any type with `Point a, b`. Segments are registered in every cell their box touches.
+/// `Seg` is any type with `Point a, b`. Segments are registered in every cell they meet (see
+/// segment_cells).
 /// Layout: each cell's run of segment indices (in index order) stored contiguously, so a query
 /// reads contiguous memory (a node-based hash map of vectors cost more than the distance tests
 /// it served). Where the segments' cells span a rectangle of at most a few cells per segment,
@@ -37,7 +38,8 @@ class SegmentGrid {
   }
   const std::vector<Seg>& segs() const { return segs_; }
 
-  /// Calls f(index) once for every segment whose cells meet the box of ab grown by r.
+  /// Calls f(index) once for every segment whose cells meet the box of ab grown by r: every
+  /// segment that meets that box, and perhaps some near it.
   template <class F>
   void near(Point a, Point b, double r, F&& f) const {
     if (segs_.empty()) return;
@@ -134,10 +136,34 @@ class SegmentGrid {
     for (std::int64_t x = cx0; x <= cx1; ++x)
       for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
   }
-  // f(cx, cy) for every cell segment s is registered in (those its box meets).
+  // f(cx, cy) for every cell segment s is registered in: those its box meets, or for a long
+  // slanted segment (whose box would span many more cells than the segment crosses) the cells
+  // along it, column by column (or row by row) over its longer extent, each with one more cell
+  // on either side so that rounding cannot lose a cell it passes through. Either way every cell
+  // the segment meets is included, which is all `near` needs.
   template <class F>
   void segment_cells(const Seg& s, F&& f) const {
-    cells(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y), f);
+    const double xa = std::min(s.a.x, s.b.x), xb = std::max(s.a.x, s.b.x), ya = std::min(s.a.y, s.b.y), yb = std::max(s.a.y, s.b.y);
+    const std::int64_t cx0 = cell_of(xa), cx1 = cell_of(xb), cy0 = cell_of(ya), cy1 = cell_of(yb);
+    const std::int64_t w = cx1 - cx0 + 1, h = cy1 - cy0 + 1;
+    if (w <= 3 || h <= 3) {
+      cells(xa, ya, xb, yb, f);
+      return;
+    }
+    const bool by_column = w >= h;
+    // Along the major axis u from p to q; v is the other coordinate.
+    auto u = [&](Point pt) { return by_column ? pt.x : pt.y; };
+    auto v = [&](Point pt) { return by_column ? pt.y : pt.x; };
+    const Point p = u(s.a) <= u(s.b) ? s.a : s.b, q = u(s.a) <= u(s.b) ? s.b : s.a;
+    const double slope = (v(q) - v(p)) / (u(q) - u(p));  // u(q) > u(p): the extent spans > 3 cells
+    const std::int64_t c0 = by_column ? cx0 : cy0, c1 = by_column ? cx1 : cy1;
+    const std::int64_t lo_lim = by_column ? cy0 : cx0, hi_lim = by_column ? cy1 : cx1;
+    for (std::int64_t c = c0; c <= c1; ++c) {
+      const double lo = std::max(u(p), static_cast<double>(c) * cell_), hi = std::min(u(q), static_cast<double>(c + 1) * cell_);
+      const double v0 = v(p) + (lo - u(p)) * slope, v1 = v(p) + (hi - u(p)) * slope;
+      const std::int64_t r0 = std::max(lo_lim, cell_of(std::min(v0, v1)) - 1), r1 = std::min(hi_lim, cell_of(std::max(v0, v1)) + 1);
+      for (std::int64_t r = r0; r <= r1; ++r) by_column ? f(c, r) : f(r, c);
+    }
   }
 
   std::vector<Seg> segs_;

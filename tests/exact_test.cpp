@@ -112,9 +112,26 @@ TEST(ExactPredicates, PixelsMetNearAChordAreWithinItsTube) {
   EXPECT_GT(checked, 10000);
 }
 
-// SegmentGrid (src/segment_grid.h) reports every segment whose box meets the query box, once:
+// Whether segment ab meets the closed box [x0, x1] x [y0, y1] (Liang-Barsky clipping).
+bool segment_meets_box(Point a, Point b, double x0, double y0, double x1, double y1) {
+  double t0 = 0, t1 = 1;
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  for (const auto& [p, q] : {std::pair{-dx, a.x - x0}, {dx, x1 - a.x}, {-dy, a.y - y0}, {dy, y1 - a.y}}) {
+    if (p == 0) {
+      if (q < 0) return false;
+    } else {
+      const double t = q / p;
+      if (p < 0) t0 = std::max(t0, t);
+      else t1 = std::min(t1, t);
+    }
+  }
+  return t0 <= t1;
+}
+
+// SegmentGrid (src/segment_grid.h) reports every segment that meets the query box, once:
 // compact sets use the dense table, spread-out ones the hashed cells; both against brute force,
-// including queries far outside the segments and degenerate (point) segments.
+// including queries far outside the segments, degenerate (point) segments, and long slanted
+// segments (registered along their cells, not over their whole box).
 TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
   struct S {
     Point a, b;
@@ -126,7 +143,8 @@ TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
     for (int i = 0; i < 400; ++i) {
       const double ox = pick(rng) < 0.5 ? 0 : spread, oy = pick(rng) < 0.5 ? 0 : -spread;
       const Point a{ox + u(rng), oy + u(rng)};
-      const Point b = i % 10 == 0 ? a : Point{a.x + u(rng) / 5 - 1, a.y + u(rng) / 5 - 1};
+      const double reach = i % 7 == 0 ? 12 : 1;  // every seventh long: many cells either way
+      const Point b = i % 10 == 0 ? a : Point{a.x + reach * (u(rng) / 5 - 1), a.y + reach * (u(rng) / 5 - 1)};
       segs.push_back({a, b});
     }
     const SegmentGrid<S> grid(segs, 0.7);
@@ -139,8 +157,8 @@ TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
       grid.near(a, b, r, [&](std::uint32_t i) { got.insert(i); });
       for (std::uint32_t i = 0; i < segs.size(); ++i) {
         const S& s = segs[i];
-        const bool meets = std::min(s.a.x, s.b.x) <= std::max(a.x, b.x) + r && std::max(s.a.x, s.b.x) >= std::min(a.x, b.x) - r &&
-                           std::min(s.a.y, s.b.y) <= std::max(a.y, b.y) + r && std::max(s.a.y, s.b.y) >= std::min(a.y, b.y) - r;
+        const bool meets = segment_meets_box(s.a, s.b, std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r,
+                                             std::max(a.y, b.y) + r);
         if (meets) ASSERT_EQ(got.count(i), 1u) << "spread " << spread << " query " << q << " segment " << i;
         else ASSERT_LE(got.count(i), 1u);
       }
