@@ -105,7 +105,9 @@ std::size_t expect_uniform_fill(const FabResult& f, const std::string& what) {
       ++checked;
       const auto want = fill_at(p);
       EXPECT_EQ(want.has_value(), pc.fill.has_value()) << what << ": piece " << pc.id << " at " << p.x << "," << p.y;
-      if (want && pc.fill) EXPECT_EQ(want->hex(), pc.fill->hex()) << what << ": piece " << pc.id;
+      if (want && pc.fill) {
+        EXPECT_EQ(want->hex(), pc.fill->hex()) << what << ": piece " << pc.id;
+      }
     }
   }
   return checked;
