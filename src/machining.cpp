@@ -59,17 +59,9 @@ void for_edges(const std::vector<Region>& rs, F&& f) {
   for (const Region& r : rs) for_edges(r, f);
 }
 
-// A grid over the regions' edges with cells of `cell` mm, or of the mean edge length where that
-// is larger (a drawing metres across has edges of centimetres: far smaller cells would register
-// each edge in hundreds of cells and scan as many per query).
 Grid boundary_grid(const std::vector<Region>& rs, double cell) {
   std::vector<BSeg> segs;
-  double total = 0;
-  for_edges(rs, [&](Point a, Point b, std::uint32_t ri, std::uint32_t i) {
-    segs.push_back({a, b, ri, i});
-    total += distance(a, b);
-  });
-  if (!segs.empty()) cell = std::max(cell, total / static_cast<double>(segs.size()));
+  for_edges(rs, [&](Point a, Point b, std::uint32_t ri, std::uint32_t i) { segs.push_back({a, b, ri, i}); });
   return Grid(std::move(segs), cell);
 }
 

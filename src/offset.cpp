@@ -152,14 +152,8 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     ring_segments(cuts[c].outer, c, 0, csegs);
     for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), csegs);
   }
-  // Cells about as large as the queries (4 delta) but no smaller than the mean segment:
-  // a drawing metres across flattened to a micrometre has chords of centimetres, and cells far
-  // smaller than its segments would register each in hundreds of cells and query as many.
-  double total = 0;
-  for (const auto* v : {&psegs, &csegs})
-    for (const Seg& sg : *v) total += distance(sg.a, sg.b);
-  const double mean = psegs.size() + csegs.size() > 0 ? total / static_cast<double>(psegs.size() + csegs.size()) : 0;
-  const double cell = std::max({4 * delta, 0.5, mean});
+  // Cells about as large as the queries (the grid widens them to the mean segment length).
+  const double cell = std::max(4 * delta, 0.5);
   const SegIndex pidx(psegs, cell);
   const SegIndex cidx(csegs, cell);
   rep.min_boundary_distance = INFINITY;
