@@ -199,42 +199,39 @@ std::vector<Segment> curve_between(const ArtCurve& c, double a, double b) {
 
 namespace {
 
-// The vertices of each curve's own polyline, in order along the curve; their normalised
-// parameters are computed as the planar map computes them (EdgeSource).
-struct Knots {
-  const std::vector<Provenance>* at = nullptr;
-  double nseg = 1;
-  double T(std::size_t i) const { return ((*at)[i].segment + (*at)[i].t) / nseg; }
-};
-std::vector<Knots> vertex_params(const Art& art, const Linework& lines) {
-  std::vector<Knots> knots(art.curves.size());
+// Each curve's own polyline (not a snap connector leaving it), or null for a curve without one.
+std::vector<const Polyline*> own_polylines(const Art& art, const Linework& lines) {
+  std::vector<const Polyline*> own(art.curves.size(), nullptr);
   for (const Polyline& pl : lines.polylines)
-    if (!pl.connector && !pl.provenance.empty() && pl.curve < knots.size())
-      knots[pl.curve] = {&pl.provenance, static_cast<double>(pl.provenance.back().segment + 1)};
-  return knots;
+    if (!pl.connector && pl.curve < own.size()) own[pl.curve] = &pl;
+  return own;
 }
 
 // A run's end parameter T was interpolated along the polyline chord the end vertex p lies on;
 // this puts it on the true curve: the parameter of the point nearest p on the stretch of curve
 // that chord flattens (the chord is within the tolerance of exactly that stretch). Searching only
 // there keeps the branch the run follows where the curve loops back through p. Vertices of the
-// polyline are on the curve already and keep their parameter.
-double refine(const ArtCurve& c, const Knots& knots, double T, Point p) {
-  if (!knots.at || knots.at->size() < 2 || c.segments.empty()) return T;
+// polyline are on the curve already and keep their parameter. `pl` is the curve's own polyline.
+double refine(const ArtCurve& c, const Polyline* pl, double T, Point p) {
+  if (!pl || pl->provenance.size() < 2 || c.segments.empty()) return T;
+  const std::vector<Provenance>& at = pl->provenance;
+  // Vertex parameters exactly as the planar map computes them (EdgeSource).
+  const double nseg = static_cast<double>(at.back().segment + 1);
+  auto knot = [&](std::size_t i) { return (at[i].segment + at[i].t) / nseg; };
   // First vertex with parameter >= T.
-  std::size_t lo = 0, hi = knots.at->size();
+  std::size_t lo = 0, hi = at.size();
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
-    if (knots.T(mid) < T) lo = mid + 1;
+    if (knot(mid) < T) lo = mid + 1;
     else hi = mid;
   }
   const std::size_t i = lo;
-  if (i == knots.at->size() || i == 0 || knots.T(i) == T) return T;
+  if (i == at.size() || i == 0 || knot(i) == T) return T;
   // The chord from vertex i-1 to i lies in one segment: it ends there or at the next one's start.
-  const Provenance pa = (*knots.at)[i - 1], pb = (*knots.at)[i];
+  const Provenance pa = at[i - 1], pb = at[i];
   if (pa.segment >= c.segments.size()) return T;
   const double a = pa.t, b = pb.segment == pa.segment ? pb.t : 1.0;
-  const double Ta = knots.T(i - 1), Tb = knots.T(i);
+  const double Ta = knot(i - 1), Tb = knot(i);
   if (!(b > a) || !(Tb > Ta)) return T;
   const Segment& s = c.segments[pa.segment];
   const Nearest near = nearest(subsegment(s, a, b), p);
@@ -252,12 +249,11 @@ std::vector<std::vector<Segment>> piece_curves(const Piece& piece, const Art& ar
     const Point from = ring[r.first_vertex % ring.size()];
     const Point to = ring[(r.first_vertex + r.vertex_count - 1) % ring.size()];
     const ArtCurve& curve = art.curves[r.curve];
-    const double t0 = r.t0, t1 = r.t1;
     std::vector<Segment> segs;
-    if (t1 >= t0) {
-      segs = curve_between(curve, t0, t1);
+    if (r.t1 >= r.t0) {
+      segs = curve_between(curve, r.t0, r.t1);
     } else {
-      segs = curve_between(curve, t1, t0);
+      segs = curve_between(curve, r.t1, r.t0);
       std::reverse(segs.begin(), segs.end());
       for (auto& s : segs) s = reversed(s);
     }
@@ -281,7 +277,7 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
                                   const PieceOptions& options, std::span<const Removal> merged) {
   std::vector<Piece> pieces;
   detail::FaceRings face_rings(map);
-  const auto knots = vertex_params(art, lines);
+  const auto own = own_polylines(art, lines);
   std::vector<std::uint32_t> share(art.curves.size(), 0);  // per ring: edges' sources per curve
   std::vector<std::uint32_t> touched;                       // the curves counted in `share`
   for (std::uint32_t f = 1; f < map.faces.size(); ++f) {
@@ -335,8 +331,8 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       for (Run& run : runs) {
         if (run.connector) continue;
         const ArtCurve& c = art.curves[run.curve];
-        run.t0 = refine(c, knots[run.curve], run.t0, ring[run.first_vertex % n]);
-        run.t1 = refine(c, knots[run.curve], run.t1, ring[(run.first_vertex + run.vertex_count - 1) % n]);
+        run.t0 = refine(c, own[run.curve], run.t0, ring[run.first_vertex % n]);
+        run.t1 = refine(c, own[run.curve], run.t1, ring[(run.first_vertex + run.vertex_count - 1) % n]);
       }
       pc.runs.insert(pc.runs.end(), runs.begin(), runs.end());
       pc.curves.insert(pc.curves.end(), touched.begin(), touched.end());
@@ -349,14 +345,11 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
   }
 
   // Fill: topmost shape with a visible fill containing an interior point of the piece.
-  std::vector<int> polyline_of(art.curves.size(), -1);
-  for (std::size_t i = 0; i < lines.polylines.size(); ++i)
-    if (!lines.polylines[i].connector) polyline_of[lines.polylines[i].curve] = static_cast<int>(i);  // not a snap connector of it
   std::vector<Box> shape_box(art.shapes.size());
   for (std::size_t s = 0; s < art.shapes.size(); ++s)
     for (std::uint32_t c = art.shapes[s].first_curve; c < art.shapes[s].first_curve + art.shapes[s].curve_count; ++c)
-      if (polyline_of[c] >= 0)
-        for (const Point& p : lines.polylines[static_cast<std::size_t>(polyline_of[c])].points) shape_box[s].add(p);
+      if (own[c])
+        for (const Point& p : own[c]->points) shape_box[s].add(p);
   // The merged removals' rings, by the left edge of their boxes, to find those over a piece.
   struct Absorbed {
     Box box;
@@ -389,7 +382,7 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
       if (!sh.style.fill || sh.style.fill->a == 0 || !shape_box[s].contains(p)) continue;
       int w = 0;
       for (std::uint32_t c = sh.first_curve; c < sh.first_curve + sh.curve_count; ++c)
-        if (polyline_of[c] >= 0) w += winding(lines.polylines[static_cast<std::size_t>(polyline_of[c])].points, p);
+        if (own[c]) w += winding(own[c]->points, p);
       const bool inside = sh.style.fill_rule == FillRule::EvenOdd ? (w % 2 != 0) : w != 0;
       if (inside) {
         pc.fill = sh.style.fill;
