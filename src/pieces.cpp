@@ -91,14 +91,7 @@ double depth(const Piece& pc, Point p, double floor) {
   double d2 = INFINITY;
   const double f2 = floor * floor;
   auto ring = [&](const std::vector<Point>& r) {
-    for (std::size_t i = 0, n = r.size(); i < n && d2 > f2; ++i) {
-      const Point a = r[i], b = r[(i + 1) % n];
-      const Vec2 ab = b - a, ap = p - a;
-      const double L = dot(ab, ab);
-      const double t = L > 0 ? std::clamp(dot(ap, ab) / L, 0.0, 1.0) : 0.0;
-      const Vec2 e = ap - t * ab;
-      d2 = std::min(d2, dot(e, e));
-    }
+    for (std::size_t i = 0, n = r.size(); i < n && d2 > f2; ++i) d2 = std::min(d2, squared_distance_to_segment(p, r[i], r[(i + 1) % n]));
   };
   ring(pc.outer);
   for (const auto& h : pc.holes) ring(h);

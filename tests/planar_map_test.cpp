@@ -5,6 +5,7 @@
 
 #include "map_check.h"
 #include "test_util.h"
+#include "winding.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -29,16 +30,6 @@ FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
   auto r = fabricate(svg, o);
   EXPECT_TRUE(r) << (r ? "" : r.error().describe());
   return r ? std::move(r).value() : FabResult{};
-}
-
-// Crossing parity of p with respect to a closed polygon (first point not repeated).
-bool crosses_odd(const std::vector<Point>& ring, Point p) {
-  bool in = false;
-  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
-    const Point a = ring[i], b = ring[(i + 1) % n];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y)) in = !in;
-  }
-  return in;
 }
 
 // Winding number of p with respect to a polyline closed by the line from its end to its start.
@@ -75,12 +66,7 @@ std::size_t expect_uniform_fill(const FabResult& f, const std::string& what) {
   };
   auto edge_distance = [](const std::vector<Point>& ring, Point p) {
     double d = INFINITY;
-    for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
-      const Point a = ring[i], b = ring[(i + 1) % n];
-      const Vec2 ab = b - a, ap = p - a;
-      const double t = std::clamp(dot(ap, ab) / std::max(dot(ab, ab), 1e-300), 0.0, 1.0);
-      d = std::min(d, length(p - (a + t * ab)));
-    }
+    for (std::size_t i = 0, n = ring.size(); i < n; ++i) d = std::min(d, distance_to_segment(p, ring[i], ring[(i + 1) % n]));
     return d;
   };
   std::size_t checked = 0;
@@ -96,11 +82,11 @@ std::size_t expect_uniform_fill(const FabResult& f, const std::string& what) {
       const double eps = std::min(1e-4, 0.25 * len(order[k]));
       const Vec2 u = (1 / len(order[k])) * (b - a);
       const Point p = Point{(a.x + b.x) / 2, (a.y + b.y) / 2} + eps * Vec2{-u.y, u.x};  // left of a CCW ring
-      bool inside = crosses_odd(pc.outer, p) && edge_distance(pc.outer, p) > 0.5 * eps;
-      for (const auto& h : pc.holes) inside = inside && !crosses_odd(h, p) && edge_distance(h, p) > 0.5 * eps;
+      bool inside = detail::inside_ring(pc.outer, p) && edge_distance(pc.outer, p) > 0.5 * eps;
+      for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, p) && edge_distance(h, p) > 0.5 * eps;
       for (const Removal& r : f.removed)
         for (const auto& path : r.paths)
-          if (r.merged && path.size() >= 3 && (crosses_odd(path, p) || edge_distance(path, p) <= eps)) inside = false;
+          if (r.merged && path.size() >= 3 && (detail::inside_ring(path, p) || edge_distance(path, p) <= eps)) inside = false;
       if (!inside) continue;
       ++checked;
       const auto want = fill_at(p);
