@@ -4,6 +4,7 @@
 
 #include <kerf/machining.h>
 #include <kerf/detail/poly.h>
+#include <kerf/rectangle_fit.h>
 #include <kerf/tolerance.h>
 
 #include "morphology_cycles.h"
@@ -371,72 +372,6 @@ Point curve_point(const ArtCurve& curve, double t) {
 
 // ---- Size. ----
 
-std::vector<Point> convex_hull(std::vector<Point> p) {
-  std::sort(p.begin(), p.end(), [](Point a, Point b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
-  if (p.size() < 3) return p;
-  std::vector<Point> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-struct Fit {
-  bool fits = false;
-  double best_scale = INFINITY;  // smallest max(w / W, h / H) seen
-};
-
-// Does the hull fit a W x H rectangle in some rotation? Branch and bound over the angle: the
-// extents change with the angle at most 2 rho per radian (rho: farthest hull point from the box
-// centre), so an interval whose centre misses by more than that margin cannot fit anywhere.
-Fit fits_stock(const std::vector<Point>& hull, double W, double H) {
-  Box b;
-  for (const Point& p : hull) b.add(p);
-  const Point c = b.centre();
-  double rho = 0;
-  for (const Point& p : hull) rho = std::max(rho, distance(p, c));
-  Fit fit;
-  auto extents = [&](double th, double& w, double& h) {
-    const Vec2 u{std::cos(th), std::sin(th)}, v{-u.y, u.x};
-    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
-    for (const Point& p : hull) {
-      const double pu = dot(p - c, u), pv = dot(p - c, v);
-      u0 = std::min(u0, pu), u1 = std::max(u1, pu), v0 = std::min(v0, pv), v1 = std::max(v1, pv);
-    }
-    w = u1 - u0, h = v1 - v0;
-  };
-  std::vector<std::pair<double, double>> todo;  // (centre, half-width) of angle intervals
-  const int n0 = 180;
-  for (int i = 0; i < n0; ++i) todo.push_back({(i + 0.5) * kPi / n0, 0.5 * kPi / n0});
-  for (int budget = 100000; !todo.empty() && budget > 0; --budget) {
-    const auto [th, e] = todo.back();
-    todo.pop_back();
-    double w, h;
-    extents(th, w, h);
-    const double sc = std::max(w / W, h / H);
-    fit.best_scale = std::min(fit.best_scale, sc);
-    if (w <= W && h <= H) {
-      fit.fits = true;
-      return fit;
-    }
-    if (w - 2 * rho * e > W || h - 2 * rho * e > H) continue;
-    if (e < 1e-9) {  // undecidable at double precision: within 2e-9 rho mm of fitting
-      fit.fits = true;
-      return fit;
-    }
-    todo.push_back({th - e / 2, e / 2});
-    todo.push_back({th + e / 2, e / 2});
-  }
-  return fit;
-}
-
 // A straight split of an oversize cut into two sides that each fit W x H: lines in 32
 // directions, 31 offsets each across the cut's extent; each side is judged by the convex hull
 // of its vertices and the line's crossings (the hull of a polygon cut by a half-plane), the
@@ -473,7 +408,7 @@ std::vector<Point> suggest_split(const Region& cut, double W, double H) {
       std::sort(along.begin(), along.end());
       double len = 0;
       for (std::size_t j = 0; j + 1 < along.size(); j += 2) len += along[j + 1] - along[j];
-      if (!(len < best) || !fits_stock(convex_hull(left), W, H).fits || !fits_stock(convex_hull(right), W, H).fits) continue;
+      if (!(len < best) || !fit_rectangle(convex_hull(left), W, H).fits() || !fit_rectangle(convex_hull(right), W, H).fits()) continue;
       best = len;
       const Point base = c + sv * n;
       out = {base + along.front() * u, base + along.back() * u};
@@ -651,9 +586,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
 
     // Size.
     if (stock.width_mm > 0 && stock.height_mm > 0 && cut.outer.size() >= 3) {
-      const Fit f = fits_stock(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
-      if (!f.fits) {
-        MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.best_scale, 1.0);
+      const RectangleFit f = fit_rectangle(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
+      if (!f.fits()) {
+        MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.scale, 1.0);
         is.curves = attribute(cut.piece, cut.outer);
         is.region = C;
         is.split = suggest_split(C[0], stock.width_mm, stock.height_mm);
