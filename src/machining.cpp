@@ -513,14 +513,14 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       Point where = d.outer.front();
       std::vector<Point> blame;
       DistanceWalk to_d(dgrid, 2 * r);
-      auto consider = [&](Point p) {
-        const double dk = to_d(p) - r;
+      auto consider = [&](Point p, double dk) {
         if (dk > band) blame.push_back(p);
         if (dk > depth) depth = dk, where = p;
       };
-      for (const Point& p : boundary_samples(d, step)) consider(p);
       // The cut's own corners within 8 band of d: near d's boundary (through a grid of its
       // edges: the nearest edge lies in the searched cells whenever it is that close) or inside.
+      // They are considered after d's boundary samples, but measured first: the deepest points
+      // are usually among them, and their depth lets most samples go unmeasured (below).
       std::optional<Grid> d_edges;
       auto near_d = [&](Point p) {
         if (!d_edges) d_edges.emplace(boundary_grid({d}, std::max(8 * band, 0.05)));
@@ -528,10 +528,36 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         d_edges->near(p, p, 8 * band, [&](std::uint32_t k) { d2 = std::min(d2, squared_distance_to_segment(p, d_edges->segs()[k].a, d_edges->segs()[k].b)); });
         return std::sqrt(d2) <= 8 * band;
       };
+      std::vector<std::pair<Point, double>> corners;
+      double top = 0;  // the deepest corner, or 0: a sample shallower than that changes nothing
       for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {
         // contains(d, p) where p is not on d's boundary is the crossing parity alone.
-        if (db.contains(p) && (near_d(p) || detail::inside_region(d, p))) consider(p);
+        if (db.contains(p) && (near_d(p) || detail::inside_region(d, p))) {
+          corners.push_back({p, to_d(p) - r});
+          top = std::max(top, corners.back().second);
+        }
       });
+      // A sample p within s of the last measured sample q has depth within s of q's (the depth
+      // is 1-Lipschitz). Where that interval lies below `top` (so p cannot be the deepest point
+      // or the first to reach it) and on one side of `band` (so whether p is blamed is known),
+      // p is not measured: the result is the one measuring every sample gives. The margin
+      // covers the rounding of the measured distances.
+      constexpr double margin = 1e-9;
+      bool measured = false;
+      Point q;
+      double dq = 0;
+      for (const Point& p : boundary_samples(d, step)) {
+        if (measured) {
+          const double s = distance(p, q), hi = dq + s + margin, lo = dq - s - margin;
+          if ((hi < top || hi <= 0) && (lo > band || hi <= band)) {
+            if (lo > band) blame.push_back(p);
+            continue;
+          }
+        }
+        q = p, dq = to_d(p) - r, measured = true;
+        consider(p, dq);
+      }
+      for (const auto& [p, dk] : corners) consider(p, dk);
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
       is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
@@ -569,7 +595,8 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         std::vector<Point> blame;
         DistanceWalk to_e(egrid, 2 * rf);
         for (const Point& p : boundary_samples(t, step)) {
-          if (!E->empty()) depth = std::max(depth, to_e(p) - rf);
+          // Only whether some sample is deeper than rf matters, not how deep.
+          if (!E->empty() && !(depth > rf)) depth = std::max(depth, to_e(p) - rf);
           blame.push_back(p);
         }
         if (!(depth > rf)) continue;
