@@ -49,7 +49,9 @@ target_include_directories(kerf PUBLIC
 target_compile_features(kerf PUBLIC cxx_std_20)
 # Deterministic floating point: no fused multiply-add contraction (same output on every build).
 target_compile_options(kerf PRIVATE -ffp-contract=off)
+find_package(Threads REQUIRED)  # the checks' optional worker threads (CheckOptions::threads)
 target_link_libraries(kerf
+  PUBLIC Threads::Threads
   PRIVATE pugixml::pugixml $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:kerf_warnings>)
 if(KERF_LIBFUZZER)
   target_compile_options(kerf PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers

@@ -8,6 +8,7 @@
 #include <kerf/tolerance.h>
 
 #include "morphology_cycles.h"
+#include "parallel.h"
 #include "segment_grid.h"
 #include "winding.h"
 
@@ -478,10 +479,24 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     return it->second.spans(pts);
   };
 
+  // Every cut is checked on its own (on options.threads threads), into its own slots, merged
+  // in cut order below: the report does not depend on the thread count.
   std::vector<std::vector<Region>> unreachable(cuts.size());  // full closing \ cut, per cut
-  for (std::size_t ci = 0; ci < cuts.size(); ++ci) {
+  std::vector<std::vector<MachiningIssue>> found(cuts.size());
+  std::vector<std::optional<Error>> failed(cuts.size());
+  auto check_cut = [&](std::size_t ci, std::vector<MachiningIssue>& issues) -> std::optional<Error> {
     const Cut& cut = cuts[ci];
     const std::vector<Region> C{to_region(cut)};
+    // This cut's own attributor (the shared ones below are not safe across threads).
+    std::optional<Attributor> attributor;
+    auto attribute_here = [&](const std::vector<Point>& pts) {
+      if (!attributor) {
+        auto pc = by_id.find(cut.piece);
+        if (pc == by_id.end()) return std::vector<CurveSpan>{};
+        attributor.emplace(art, *pc->second);
+      }
+      return attributor->spans(pts);
+    };
 
     // Unreachable material: closing \ cut, where it stands out of the strip the approximation
     // leaves along the cut. The closing is erode(dilate(C)) by the matched pair of disk
@@ -561,9 +576,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
       is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
-      is.curves = attribute(cut.piece, blame);
+      is.curves = attribute_here(blame);
       is.region = {d};
-      rep.issues.push_back(std::move(is));
+      issues.push_back(std::move(is));
     }
     if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included
       std::vector<std::vector<Point>> ucycles;
@@ -605,9 +620,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
         is.width = width;
-        is.curves = attribute(cut.piece, blame);
+        is.curves = attribute_here(blame);
         is.region = {t};
-        rep.issues.push_back(std::move(is));
+        issues.push_back(std::move(is));
       }
     }
 
@@ -616,18 +631,24 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       const RectangleFit f = fit_rectangle(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
       if (!f.fits()) {
         MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.scale, 1.0);
-        is.curves = attribute(cut.piece, cut.outer);
+        is.curves = attribute_here(cut.outer);
         is.region = C;
         is.split = suggest_split(C[0], stock.width_mm, stock.height_mm);
-        rep.issues.push_back(std::move(is));
+        issues.push_back(std::move(is));
       }
     }
     if (options.min_area_mm2 > 0 && cut.area < options.min_area_mm2) {
       MachiningIssue is = make_issue("undersize", "warning", cut.piece, bounds_of(C[0]).centre(), cut.area, options.min_area_mm2);
-      is.curves = attribute(cut.piece, cut.outer);
+      is.curves = attribute_here(cut.outer);
       is.region = C;
-      rep.issues.push_back(std::move(is));
+      issues.push_back(std::move(is));
     }
+    return std::nullopt;
+  };
+  detail::parallel_for(cuts.size(), options.threads, [&](std::size_t ci) { failed[ci] = check_cut(ci, found[ci]); });
+  for (std::size_t ci = 0; ci < cuts.size(); ++ci) {
+    if (failed[ci]) return *failed[ci];
+    rep.issues.insert(rep.issues.end(), std::make_move_iterator(found[ci].begin()), std::make_move_iterator(found[ci].end()));
   }
 
   // Concave curvature on the art, on each piece's side of each curve it is bounded by.

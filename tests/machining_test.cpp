@@ -299,7 +299,9 @@ TEST(Machining, BoxesPyCutSheets) {
     ++files;
     for (double bit : {1.0, kBit}) {
       const double r = bit / 2;
-      auto rep = check_machinability(f->art, f->pieces, {}, Tool{bit}, {}, {});
+      CheckOptions co;
+      co.threads = 0;  // one per hardware thread (the report does not depend on it: below)
+      auto rep = check_machinability(f->art, f->pieces, {}, Tool{bit}, {}, co);
       ASSERT_TRUE(rep) << file;
       for (const auto& i : rep->issues) {
         if (i.kind != "unreachable") continue;
@@ -314,6 +316,62 @@ TEST(Machining, BoxesPyCutSheets) {
   }
   EXPECT_GT(files, 10u);
   EXPECT_GT(wide, 0u);  // finger slots of about the material thickness
+}
+
+// The report is the same on any number of threads: every cut is checked on its own and the
+// findings are merged in cut order. Every check on (fragile, stock with splits, compensation),
+// on Boxes.py sheets and on an L with the square that fills its notch.
+TEST(Machining, ReportDoesNotDependOnTheThreadCount) {
+  std::vector<FabResult> inputs;
+  inputs.push_back(fab(std::string(kL) + R"~(<rect id="sq" x="10" y="10" width="10" height="10"/>)~", 0.1));
+  const std::string dir = test::corpus_dir();
+  if (!dir.empty()) {
+    const auto files = test::files_under(dir + "/fabrication-boxespy", ".svg");
+    for (std::size_t k = 0; k < files.size() && k < 12; k += 4) {
+      FabOptions fo;
+      fo.fit = true;
+      auto f = fabricate(test::read_file(files[k]), fo);
+      ASSERT_TRUE(f) << files[k];
+      inputs.push_back(std::move(*f));
+    }
+  }
+  std::size_t issues = 0;
+  for (const FabResult& f : inputs) {
+    CheckOptions co;
+    co.min_feature_mm = 1;
+    co.compensate = true;
+    co.fit_mm = 0.1;
+    co.min_area_mm2 = 50;
+    const Stock stock{60, 40, 3};
+    co.threads = 1;
+    const MachiningReport one = check(f, kBit, co, stock);
+    for (unsigned threads : {2u, 5u}) {
+      co.threads = threads;
+      const MachiningReport many = check(f, kBit, co, stock);
+      ASSERT_EQ(many.issues.size(), one.issues.size()) << threads;
+      for (std::size_t i = 0; i < one.issues.size(); ++i) {
+        const MachiningIssue &a = one.issues[i], &b = many.issues[i];
+        EXPECT_EQ(a.kind, b.kind);
+        EXPECT_EQ(a.piece, b.piece);
+        EXPECT_EQ(a.at.x, b.at.x);
+        EXPECT_EQ(a.at.y, b.at.y);
+        EXPECT_EQ(a.measured, b.measured);
+        EXPECT_EQ(a.width, b.width);
+        ASSERT_EQ(a.curves.size(), b.curves.size());
+        for (std::size_t c = 0; c < a.curves.size(); ++c) {
+          EXPECT_EQ(a.curves[c].curve, b.curves[c].curve);
+          EXPECT_EQ(a.curves[c].t0, b.curves[c].t0);
+          EXPECT_EQ(a.curves[c].t1, b.curves[c].t1);
+        }
+        EXPECT_EQ(a.split.size(), b.split.size());
+        EXPECT_EQ(a.region.size(), b.region.size());
+      }
+      ASSERT_EQ(many.compensated.size(), one.compensated.size());
+      for (std::size_t c = 0; c < one.compensated.size(); ++c) EXPECT_EQ(many.compensated[c].outer, one.compensated[c].outer);
+    }
+    issues += one.issues.size();
+  }
+  EXPECT_GT(issues, 10u);
 }
 
 }  // namespace
