@@ -4,6 +4,7 @@
 
 #include <kerf/planar_map.h>
 
+#include "box_grid.h"
 #include "exact.h"
 
 #include <algorithm>
@@ -16,7 +17,10 @@
 
 namespace kerf {
 
+using detail::BoxGrid;
+using detail::CellGrid;
 using detail::i128;
+using detail::IBox;
 using detail::IPoint;
 
 namespace {
@@ -28,183 +32,6 @@ struct Frag {
   double ta, tb;
   std::uint32_t chord = 0;  // the (deduplicated) input chord it came from
   bool connector = false;
-};
-
-// Uniform grid of square cells over integer coordinates, for broad-phase queries. Items are
-// registered in every cell their bounding box overlaps. Cells live in an open-addressing table,
-// each holding a singly linked list of its entries: building is linear, with no sorting.
-class CellGrid {
- public:
-  // The cell side is the power of two nearest to `cell` (at least 1), so a cell index is a shift.
-  explicit CellGrid(std::int64_t cell) : shift_(shift_for(cell)) {}
-
-  std::int64_t cell_size() const { return std::int64_t{1} << shift_; }
-  std::int64_t cell_of(std::int64_t v) const { return v >> shift_; }  // arithmetic: floor(v / size)
-  static std::uint64_t key(std::int64_t cx, std::int64_t cy) {
-    return (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu);
-  }
-
-  // Calls f(key) for each cell overlapping the box [x0, x1] x [y0, y1].
-  template <class F>
-  void for_box(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1, F&& f) const {
-    const std::int64_t cx1 = cell_of(x1), cy0 = cell_of(y0), cy1 = cell_of(y1);
-    for (std::int64_t cx = cell_of(x0); cx <= cx1; ++cx)
-      for (std::int64_t cy = cy0; cy <= cy1; ++cy) f(key(cx, cy));
-  }
-
-  // Reserve for about n entries in about `cells` distinct cells before adding (the table of
-  // cells grows when it fills up).
-  void reserve(std::size_t n, std::size_t cells) {
-    std::size_t cap = 64;
-    while (cap < 2 * cells) cap *= 2;
-    slots_.assign(cap, Slot{});
-    mask_ = cap - 1;
-    item_.reserve(n);
-    next_.reserve(n);
-  }
-  void add(std::uint32_t item, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
-    for_box(x0, y0, x1, y1, [&](std::uint64_t k) {
-      if (2 * (used_ + 1) > slots_.size()) grow();
-      Slot& s = slot_for(k);
-      item_.push_back(item);
-      next_.push_back(s.head);
-      s.head = static_cast<std::uint32_t>(item_.size());  // 1-based: 0 ends a list
-    });
-  }
-
-  // Calls f(item) for every entry of cell k.
-  template <class F>
-  void items(std::uint64_t k, F&& f) const {
-    for (std::size_t h = hash(k) & mask_;; h = (h + 1) & mask_) {
-      const Slot& s = slots_[h];
-      if (s.head == 0) return;
-      if (s.key == k) {
-        for (std::uint32_t e = s.head; e != 0; e = next_[e - 1]) f(item_[e - 1]);
-        return;
-      }
-    }
-  }
-  // Calls f(key, first entry) for every non-empty cell; entries continue with next_entry().
-  template <class F>
-  void cells(F&& f) const {
-    for (const Slot& s : slots_)
-      if (s.head != 0) f(s.key, s.head);
-  }
-  std::uint32_t entry_item(std::uint32_t e) const { return item_[e - 1]; }
-  std::uint32_t next_entry(std::uint32_t e) const { return next_[e - 1]; }
-
- private:
-  struct Slot {
-    std::uint64_t key = 0;
-    std::uint32_t head = 0;  // 0: empty slot
-  };
-  static std::size_t hash(std::uint64_t k) {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdull;
-    k ^= k >> 33;
-    return static_cast<std::size_t>(k);
-  }
-  Slot& slot_for(std::uint64_t k) {
-    for (std::size_t h = hash(k) & mask_;; h = (h + 1) & mask_) {
-      Slot& s = slots_[h];
-      if (s.head == 0) {
-        s.key = k;
-        ++used_;
-        return s;
-      }
-      if (s.key == k) return s;
-    }
-  }
-  void grow() {
-    std::vector<Slot> old = std::move(slots_);
-    slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Slot{});
-    mask_ = slots_.size() - 1;
-    used_ = 0;
-    for (const Slot& s : old)
-      if (s.head != 0) slot_for(s.key).head = s.head;
-  }
-
-  static int shift_for(std::int64_t cell) {
-    int k = 0;
-    while (k < 62 && (std::int64_t{3} << k) < 2 * cell) ++k;  // 2^k nearest to cell on a log scale (about)
-    return k;
-  }
-
-  int shift_;
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0, used_ = 0;
-  std::vector<std::uint32_t> item_, next_;
-};
-
-struct IBox {
-  std::int64_t x0, y0, x1, y1;
-  static constexpr IBox none() { return {INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN}; }
-  // The box of segment ab, grown by `pad` grid steps.
-  static IBox around(IPoint a, IPoint b, std::int64_t pad = 0) {
-    return {std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad};
-  }
-  void add(IPoint p) { x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y); }
-  bool overlaps(const IBox& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
-  bool contains(IPoint p) const { return x0 <= p.x && p.x <= x1 && y0 <= p.y && p.y <= y1; }
-  bool contains(const IBox& o) const { return x0 <= o.x0 && o.x1 <= x1 && y0 <= o.y0 && o.y1 <= y1; }
-};
-
-// The bounding boxes of n segments, each grown by `pad` grid steps, in a uniform cell grid: the
-// broad phase for pair enumeration and for point and box queries.
-class BoxGrid {
- public:
-  template <class GetSeg>
-  BoxGrid(std::size_t n, std::int64_t cell, std::int64_t pad, GetSeg&& seg) : grid_(cell), box_(n) {
-    grid_.reserve(2 * n, 2 * n);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const auto [a, b] = seg(i);
-      const IBox bx = IBox::around(a, b, pad);
-      box_[i] = bx;
-      grid_.add(i, bx.x0, bx.y0, bx.x1, bx.y1);
-    }
-  }
-  const IBox& box(std::uint32_t i) const { return box_[i]; }
-
-  // Calls f(i, j) (i < j) once for every pair of overlapping boxes: a pair is visited only in
-  // the cell holding the lower-left corner of the boxes' intersection.
-  template <class F>
-  void pairs(F&& f) const {
-    std::vector<std::uint32_t> members;
-    grid_.cells([&](std::uint64_t key, std::uint32_t head) {
-      members.clear();
-      for (std::uint32_t e = head; e != 0; e = grid_.next_entry(e)) members.push_back(grid_.entry_item(e));
-      for (std::size_t p = 0; p < members.size(); ++p)
-        for (std::size_t q = p + 1; q < members.size(); ++q) {
-          const std::uint32_t i = members[p], j = members[q];
-          const IBox &u = box_[i], &v = box_[j];
-          if (!u.overlaps(v)) continue;
-          const std::int64_t x0 = std::max(u.x0, v.x0), y0 = std::max(u.y0, v.y0);
-          if (CellGrid::key(grid_.cell_of(x0), grid_.cell_of(y0)) != key) continue;  // visited in another cell
-          f(std::min(i, j), std::max(i, j));
-        }
-    });
-  }
-  // Calls f(i) for every box containing p.
-  template <class F>
-  void containing(IPoint p, F&& f) const {
-    grid_.items(CellGrid::key(grid_.cell_of(p.x), grid_.cell_of(p.y)), [&](std::uint32_t i) {
-      if (box_[i].contains(p)) f(i);
-    });
-  }
-  // Calls f(i) for every box overlapping b; a box spanning several cells may be reported more
-  // than once.
-  template <class F>
-  void overlapping(const IBox& b, F&& f) const {
-    grid_.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t k) {
-      grid_.items(k, [&](std::uint32_t i) {
-        if (box_[i].overlaps(b)) f(i);
-      });
-    });
-  }
-
- private:
-  CellGrid grid_;
-  std::vector<IBox> box_;
 };
 
 // Grid points to their index in a sorted vector of distinct points (open addressing).
@@ -694,11 +521,14 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   std::size_t negatives = 0;
   for (std::uint32_t c = 0; c < cycles.size(); ++c) negatives += area2[c] <= 0;
   const bool use_grid = comps > 1 && negatives * positives.size() > 4096;
+  // Cells of the median box's size: the grid's levels take the few large boxes (the outer ring
+  // around thousands of small faces), so a mean they dominate must not size the cells.
   std::int64_t pos_cell = 16;
   if (use_grid) {
-    double sum = 0;
-    for (const Pos& p : positives) sum += static_cast<double>(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
-    pos_cell = std::max<std::int64_t>(16, static_cast<std::int64_t>(sum / static_cast<double>(positives.size())));
+    std::vector<std::int64_t> extent;
+    for (const Pos& p : positives) extent.push_back(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
+    std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
+    pos_cell = std::max<std::int64_t>(16, extent[extent.size() / 2]);
   }
   const BoxGrid pos_grid(use_grid ? positives.size() : 0, pos_cell, 0, [&](std::uint32_t k) {
     return std::pair{IPoint{positives[k].box.x0, positives[k].box.y0}, IPoint{positives[k].box.x1, positives[k].box.y1}};

@@ -16,6 +16,7 @@ add_executable(kerf_tests
   morphology_test.cpp
   machining_test.cpp
   rectangle_fit_test.cpp
+  box_grid_test.cpp
   exact_test.cpp)
 target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
 # exact_test.cpp tests internal predicates: the library's private headers.
