@@ -467,18 +467,6 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   // sampled exactly, except on ridges between two far walls).
   const double step = std::max(options.max_deviation_mm / 2, 2 * tol);
 
-  // One attributor per piece (it indexes the piece's boundary), built on first use.
-  std::map<std::uint32_t, Attributor> attributors;
-  auto attribute = [&](std::uint32_t piece, const std::vector<Point>& pts) {
-    auto it = attributors.find(piece);
-    if (it == attributors.end()) {
-      auto pc = by_id.find(piece);
-      if (pc == by_id.end()) return std::vector<CurveSpan>{};
-      it = attributors.emplace(piece, Attributor(art, *pc->second)).first;
-    }
-    return it->second.spans(pts);
-  };
-
   // Every cut is checked on its own (on options.threads threads), into its own slots, merged
   // in cut order below: the report does not depend on the thread count.
   std::vector<std::vector<Region>> unreachable(cuts.size());  // full closing \ cut, per cut
@@ -681,17 +669,25 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // fills the shallow concave corners where the removal meets its old boundary, so the
     // removal reaches a few arc tolerances beyond 2δ (docs/machining.md).
     const double reach = gap + 4 * tol;
+    // Both passes run per cut on options.threads threads, into per-cut slots merged in order.
     std::vector<std::vector<Region>> grown_u(cuts.size());
     std::vector<Box> grown_box(cuts.size());
-    for (std::size_t a = 0; a < cuts.size(); ++a) {
-      if (unreachable[a].empty()) continue;
+    std::vector<std::optional<Error>> comp_failed(cuts.size());
+    detail::parallel_for(cuts.size(), options.threads, [&](std::size_t a) {
+      if (unreachable[a].empty()) return;
       auto g = dilate(unreachable[a], reach, tol, DiskBound::Outside);
-      if (!g) return g.error();
+      if (!g) {
+        comp_failed[a] = g.error();
+        return;
+      }
       grown_u[a] = std::move(*g);
       grown_box[a] = bounds_of(grown_u[a]);
-    }
-    std::vector<Cut> out;
-    for (std::size_t b = 0; b < cuts.size(); ++b) {
+    });
+    for (const auto& e : comp_failed)
+      if (e) return *e;
+    std::vector<std::vector<Cut>> out(cuts.size());
+    std::vector<std::vector<MachiningIssue>> comp_found(cuts.size());
+    auto compensate_cut = [&](std::size_t b) -> std::optional<Error> {
       const Cut& cut = cuts[b];
       const std::vector<Region> C{to_region(cut)};
       const Box cb = bounds_of(C[0]);
@@ -699,8 +695,8 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       for (std::size_t a = 0; a < cuts.size(); ++a)
         if (cuts[a].piece != cut.piece && overlaps(grown_box[a], cb)) cutter.insert(cutter.end(), grown_u[a].begin(), grown_u[a].end());
       if (cutter.empty()) {
-        out.push_back(cut);
-        continue;
+        out[b].push_back(cut);
+        return std::nullopt;
       }
       auto kept = difference(C, cutter);
       if (!kept) return kept.error();
@@ -711,8 +707,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       if (!inner) return inner.error();
       auto deep = difference(*inner, *kept);
       if (!deep) return deep.error();
-      for (Region& k : *kept) out.push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
+      for (Region& k : *kept) out[b].push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
+      if (deep->empty()) return std::nullopt;
       const Grid cgrid = boundary_grid(C, 0.5);
+      std::optional<Attributor> attributor;  // this cut's own (not shared across threads)
       for (const Region& d : *deep) {
         double depth = 0;
         Point where = d.outer.front();
@@ -723,12 +721,22 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           if (dc > depth) depth = dc, where = p;
         }
         MachiningIssue is = make_issue("compensated", "info", cut.piece, where, depth, gap);
-        is.curves = attribute(cut.piece, pts);
+        if (auto pc = by_id.find(cut.piece); pc != by_id.end()) {
+          if (!attributor) attributor.emplace(art, *pc->second);
+          is.curves = attributor->spans(pts);
+        }
         is.region = {d};
-        rep.issues.push_back(std::move(is));
+        comp_found[b].push_back(std::move(is));
       }
+      return std::nullopt;
+    };
+    detail::parallel_for(cuts.size(), options.threads, [&](std::size_t b) { comp_failed[b] = compensate_cut(b); });
+    rep.compensated.clear();
+    for (std::size_t b = 0; b < cuts.size(); ++b) {
+      if (comp_failed[b]) return *comp_failed[b];
+      rep.compensated.insert(rep.compensated.end(), std::make_move_iterator(out[b].begin()), std::make_move_iterator(out[b].end()));
+      rep.issues.insert(rep.issues.end(), std::make_move_iterator(comp_found[b].begin()), std::make_move_iterator(comp_found[b].end()));
     }
-    rep.compensated = std::move(out);
   }
 
   std::stable_sort(rep.issues.begin(), rep.issues.end(), [](const MachiningIssue& a, const MachiningIssue& b) { return a.piece < b.piece; });
