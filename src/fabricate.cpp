@@ -48,7 +48,7 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
     r.issues = std::move(off->issues);
     r.timings_ms.emplace_back("offset", sw.lap());
     // Every run validates its own output; what validation finds is reported, never hidden.
-    const OffsetReport rep = validate_offsets(r.pieces, r.cuts, o.offset.fit_mm);
+    const OffsetReport rep = validate_offsets(r.pieces, r.cuts, o.offset.fit_mm, o.offset.threads);
     r.issues.insert(r.issues.end(), rep.issues.begin(), rep.issues.end());
     r.timings_ms.emplace_back("validate", sw.lap());
   }

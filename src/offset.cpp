@@ -6,12 +6,14 @@
 #include <kerf/planar_map.h>
 
 #include "exact.h"
+#include "parallel.h"
 #include "segment_grid.h"
 #include "winding.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <unordered_map>
 
 namespace kerf {
@@ -110,8 +112,16 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     return Error{ErrorKind::InvalidArgument, "the fit offset must be a positive finite number of mm", {}};
   if (!(options.miter_limit >= kSqrt2) || !std::isfinite(options.miter_limit))
     return Error{ErrorKind::InvalidArgument, "the miter limit must be a finite ratio >= sqrt(2)", {}};
-  Offsets out;
-  for (const Piece& pc : pieces) {
+  // Each piece on its own (on options.threads threads), into its own slot, merged in order.
+  struct One {
+    std::vector<Cut> cuts;
+    std::vector<OffsetIssue> issues;
+    std::optional<Error> error;
+  };
+  std::vector<One> one(pieces.size());
+  detail::parallel_for(pieces.size(), options.threads, [&](std::size_t k) {
+    const Piece& pc = pieces[k];
+    One& o = one[k];
     // Raw mitered offsets of all rings; the cut is where their winding number is positive.
     std::vector<std::vector<Point>> raw;
     std::size_t capped = 0;
@@ -120,20 +130,29 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
       if (ring.size() >= 3) raw.push_back(raw_offset(ring, delta, options.miter_limit, capped));
     }
     if (capped > 0)
-      out.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
+      o.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
     auto regions = detail::positive_regions(raw);
-    if (!regions) return regions.error();
+    if (!regions) {
+      o.error = regions.error();
+      return;
+    }
     const std::size_t made = regions->size();
-    for (Region& reg : *regions) out.cuts.push_back({pc.id, std::move(reg.outer), std::move(reg.holes), reg.area});
+    for (Region& reg : *regions) o.cuts.push_back({pc.id, std::move(reg.outer), std::move(reg.holes), reg.area});
     if (made == 0)
-      out.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
+      o.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
     else if (made > 1)
-      out.issues.push_back({"split", "info", pc.id, out.cuts[out.cuts.size() - made].outer.front(), static_cast<double>(made), 1});
+      o.issues.push_back({"split", "info", pc.id, o.cuts.front().outer.front(), static_cast<double>(made), 1});
+  });
+  Offsets out;
+  for (One& o : one) {
+    if (o.error) return *o.error;
+    out.cuts.insert(out.cuts.end(), std::make_move_iterator(o.cuts.begin()), std::make_move_iterator(o.cuts.end()));
+    out.issues.insert(out.issues.end(), o.issues.begin(), o.issues.end());
   }
   return out;
 }
 
-OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm) {
+OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm, unsigned threads) {
   OffsetReport rep;
   rep.fit_mm = fit_mm;
   rep.cuts = cuts.size();
@@ -148,65 +167,98 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     for (std::size_t h = 0; h < p.holes.size(); ++h) ring_segments(p.holes[h], p.id, static_cast<std::uint32_t>(h + 1), psegs);
   }
   std::vector<Seg> csegs;
+  std::vector<std::size_t> first_of(cuts.size() + 1, 0);  // cut c's segments: [first_of[c], first_of[c + 1])
   for (std::uint32_t c = 0; c < cuts.size(); ++c) {
+    first_of[c] = csegs.size();
     ring_segments(cuts[c].outer, c, 0, csegs);
     for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), csegs);
   }
+  first_of[cuts.size()] = csegs.size();
   // Cells about as large as the queries (the grid widens them to the mean segment length).
   const double cell = std::max(4 * delta, 0.5);
   const SegIndex pidx(psegs, cell);
   const SegIndex cidx(csegs, cell);
   rep.min_boundary_distance = INFINITY;
   rep.min_neighbour_gap = INFINITY;
-  auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
-    if (rep.issues.size() < 1000) rep.issues.push_back({kind, sev, piece, at, measured, limit});
+  constexpr std::size_t kMaxIssues = 1000;
+  // What one cut's segments find; the cuts run on `threads` threads and merge in cut order, so
+  // the report (issues in segment order, capped) is the serial one.
+  struct Found {
+    double min_boundary_distance = INFINITY, min_neighbour_gap = INFINITY;
+    std::size_t neighbour_pairs = 0;
+    std::vector<OffsetIssue> issues;
   };
-  for (const Seg& s : csegs) {
-    const Cut& cut = cuts[s.owner];
-    auto it = by_id.find(cut.piece);
-    if (it == by_id.end()) {
-      issue("outside-piece", "error", cut.piece, s.a, 0, 0);
-      continue;
-    }
-    const Piece& pc = *it->second;
-    // Inside the piece: the ring's first vertex is inside the outer ring and outside every hole.
-    // One vertex per ring suffices: a ring with a vertex outside crosses or touches the piece's
-    // boundary, which the distance check below reports as outside too (distance 0).
-    if (s.index == 0) {
-      bool inside = detail::inside_ring(pc.outer, s.a);
-      for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, s.a);
-      if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
-    }
-    // Distance to its own piece's boundary (only segments within 2 delta can be too close).
-    double dmin = INFINITY;
-    pidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
-      const Seg& p = pidx.segs()[k];
-      if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
-    });
-    if (dmin < rep.min_boundary_distance) rep.min_boundary_distance = dmin;
-    if (dmin == 0) issue("outside-piece", "error", pc.id, s.a, 0, 0);
-    if (dmin < delta - slack) issue("too-close", "error", pc.id, s.a, dmin, delta);
-    // Other cuts: at least 2 delta away, never crossing; own ring: simple.
-    cidx.near(s.a, s.b, 2 * delta, [&](std::uint32_t k) {
-      const Seg& o = cidx.segs()[k];
-      if (o.owner == s.owner) {
-        if (o.ring == s.ring && (o.index == s.index || (o.index + 1) % o.count == s.index || (s.index + 1) % s.count == o.index))
-          return;
-        if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)) ||
-            seg_seg_distance(s.a, s.b, o.a, o.b) == 0)
-          issue("self-intersection", "error", cut.piece, s.a, 0, 0);
-        return;
+  std::vector<Found> found(cuts.size());
+  detail::parallel_for(cuts.size(), threads, [&](std::size_t c) {
+    Found& fd = found[c];
+    SegIndex::Visits pseen = pidx.visits(), cseen = cidx.visits();
+    auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
+      if (fd.issues.size() < kMaxIssues) fd.issues.push_back({kind, sev, piece, at, measured, limit});
+    };
+    for (std::size_t si = first_of[c]; si < first_of[c + 1]; ++si) {
+      const Seg& s = csegs[si];
+      const Cut& cut = cuts[s.owner];
+      auto it = by_id.find(cut.piece);
+      if (it == by_id.end()) {
+        issue("outside-piece", "error", cut.piece, s.a, 0, 0);
+        continue;
       }
-      const double d = seg_seg_distance(s.a, s.b, o.a, o.b);
-      if (cuts[o.owner].piece == cut.piece) return;  // parts of one split piece
-      ++rep.neighbour_pairs;
-      rep.min_neighbour_gap = std::min(rep.min_neighbour_gap, d);
-      if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)))
-        issue("overlap", "error", cut.piece, s.a, 0, 0);
-      else if (d < 2 * delta - 2 * slack)
-        issue("neighbour-gap", "error", cut.piece, s.a, d, 2 * delta);
-    });
+      const Piece& pc = *it->second;
+      // Inside the piece: the ring's first vertex is inside the outer ring and outside every hole.
+      // One vertex per ring suffices: a ring with a vertex outside crosses or touches the piece's
+      // boundary, which the distance check below reports as outside too (distance 0).
+      if (s.index == 0) {
+        bool inside = detail::inside_ring(pc.outer, s.a);
+        for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, s.a);
+        if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
+      }
+      // Distance to its own piece's boundary (only segments within 2 delta can be too close).
+      double dmin = INFINITY;
+      pidx.near(
+          s.a, s.b, 2 * delta,
+          [&](std::uint32_t k) {
+            const Seg& p = pidx.segs()[k];
+            if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
+          },
+          pseen);
+      if (dmin < fd.min_boundary_distance) fd.min_boundary_distance = dmin;
+      if (dmin == 0) issue("outside-piece", "error", pc.id, s.a, 0, 0);
+      if (dmin < delta - slack) issue("too-close", "error", pc.id, s.a, dmin, delta);
+      // Other cuts: at least 2 delta away, never crossing; own ring: simple.
+      cidx.near(
+          s.a, s.b, 2 * delta,
+          [&](std::uint32_t k) {
+            const Seg& o = cidx.segs()[k];
+            if (o.owner == s.owner) {
+              if (o.ring == s.ring && (o.index == s.index || (o.index + 1) % o.count == s.index || (s.index + 1) % s.count == o.index))
+                return;
+              if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)) ||
+                  seg_seg_distance(s.a, s.b, o.a, o.b) == 0)
+                issue("self-intersection", "error", cut.piece, s.a, 0, 0);
+              return;
+            }
+            const double d = seg_seg_distance(s.a, s.b, o.a, o.b);
+            if (cuts[o.owner].piece == cut.piece) return;  // parts of one split piece
+            ++fd.neighbour_pairs;
+            fd.min_neighbour_gap = std::min(fd.min_neighbour_gap, d);
+            if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)))
+              issue("overlap", "error", cut.piece, s.a, 0, 0);
+            else if (d < 2 * delta - 2 * slack)
+              issue("neighbour-gap", "error", cut.piece, s.a, d, 2 * delta);
+          },
+          cseen);
+    }
+  });
+  for (Found& fd : found) {
+    rep.min_boundary_distance = std::min(rep.min_boundary_distance, fd.min_boundary_distance);
+    rep.min_neighbour_gap = std::min(rep.min_neighbour_gap, fd.min_neighbour_gap);
+    rep.neighbour_pairs += fd.neighbour_pairs;
+    for (OffsetIssue& is : fd.issues)
+      if (rep.issues.size() < kMaxIssues) rep.issues.push_back(std::move(is));
   }
+  auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
+    if (rep.issues.size() < kMaxIssues) rep.issues.push_back({kind, sev, piece, at, measured, limit});
+  };
   // Straight stretches away from corners: for the middle m of each piece edge at least 6 delta
   // long, the point q = m + delta * (inward normal) is where the cut must pass, unless another
   // part of the boundary comes within delta of q, or a corner is within 5 delta (mitered and

@@ -25,7 +25,7 @@ namespace kerf::detail {
 template <class Seg>
 class SegmentGrid {
  public:
-  SegmentGrid(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), stamp_(segs_.size(), 0) {
+  SegmentGrid(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), own_{std::vector<std::uint32_t>(segs_.size(), 0), 0} {
     if (segs_.empty()) return;
     double total = 0;
     for (const Seg& s : segs_) total += distance(s.a, s.b);
@@ -44,16 +44,29 @@ class SegmentGrid {
   }
   const std::vector<Seg>& segs() const { return segs_; }
 
+  /// What `near` remembers to report a segment once per query: one per thread when several
+  /// threads query one grid (the grid's own serves the overload without it).
+  struct Visits {
+    std::vector<std::uint32_t> stamp;
+    std::uint32_t query = 0;
+  };
+  Visits visits() const { return {std::vector<std::uint32_t>(segs_.size(), 0), 0}; }
+
   /// Calls f(index) once for every segment whose cells meet the box of ab grown by r: every
-  /// segment that meets that box, and perhaps some near it.
+  /// segment that meets that box, and perhaps some near it. Not safe to call from several
+  /// threads at once; the overload taking Visits is, with one Visits per thread.
   template <class F>
   void near(Point a, Point b, double r, F&& f) const {
+    near(a, b, r, f, own_);
+  }
+  template <class F>
+  void near(Point a, Point b, double r, F&& f, Visits& seen) const {
     if (segs_.empty()) return;
-    ++query_;
+    ++seen.query;
     auto run = [&](std::uint32_t begin, std::uint32_t end) {
       for (std::uint32_t j = begin; j < end; ++j) {
         const std::uint32_t i = items_[j];
-        if (stamp_[i] != query_) stamp_[i] = query_, f(i);
+        if (seen.stamp[i] != seen.query) seen.stamp[i] = seen.query, f(i);
       }
     };
     const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
@@ -182,8 +195,7 @@ class SegmentGrid {
   // Hashed: occupied cells only.
   std::vector<Slot> table_;
   std::size_t mask_ = 0;
-  mutable std::vector<std::uint32_t> stamp_;
-  mutable std::uint32_t query_ = 0;
+  mutable Visits own_;
 };
 
 }  // namespace kerf::detail

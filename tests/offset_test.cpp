@@ -221,6 +221,51 @@ TEST(Offset, ValidatorCatchesBrokenOffsets) {
   EXPECT_TRUE(has(validate_offsets(pieces, bow, fit), "self-intersection"));
 }
 
+// Offsets and their validation are the same on any number of threads (each piece, and each
+// cut's validation, on its own, merged in order), for good offsets and for broken ones.
+TEST(Offset, ResultDoesNotDependOnTheThreadCount) {
+  std::vector<std::pair<std::string, std::vector<Piece>>> inputs;
+  add_random_designs(inputs, 77, 4, 6);
+  inputs.emplace_back("grid", pieces_of(R"~(<rect x="10" y="10" width="40" height="40"/><line x1="30" y1="10" x2="30" y2="50"/><line x1="10" y1="30" x2="50" y2="30"/>)~"));
+  for (const auto& [what, pieces] : inputs) {
+    OffsetOptions o;
+    o.fit_mm = 0.2;
+    o.threads = 1;
+    const auto one = offset_pieces(pieces, o);
+    ASSERT_TRUE(one) << what;
+    for (unsigned threads : {2u, 7u}) {
+      o.threads = threads;
+      const auto many = offset_pieces(pieces, o);
+      ASSERT_TRUE(many) << what;
+      ASSERT_EQ(many->cuts.size(), one->cuts.size()) << what;
+      for (std::size_t c = 0; c < one->cuts.size(); ++c) {
+        EXPECT_EQ(many->cuts[c].piece, one->cuts[c].piece);
+        EXPECT_EQ(many->cuts[c].outer, one->cuts[c].outer);
+        EXPECT_EQ(many->cuts[c].holes, one->cuts[c].holes);
+      }
+      ASSERT_EQ(many->issues.size(), one->issues.size()) << what;
+      for (std::size_t k = 0; k < one->issues.size(); ++k) EXPECT_EQ(many->issues[k].kind, one->issues[k].kind);
+      // Validation of the good cuts and of cuts offset by half the fit (many issues).
+      for (double fit : {0.2, 0.4}) {
+        const OffsetReport a = validate_offsets(pieces, one->cuts, fit, 1), b = validate_offsets(pieces, one->cuts, fit, threads);
+        EXPECT_EQ(a.min_boundary_distance, b.min_boundary_distance);
+        EXPECT_EQ(a.min_neighbour_gap, b.min_neighbour_gap);
+        EXPECT_EQ(a.neighbour_pairs, b.neighbour_pairs);
+        EXPECT_EQ(a.max_fit_deviation, b.max_fit_deviation);
+        ASSERT_EQ(a.issues.size(), b.issues.size()) << what << " fit " << fit;
+        for (std::size_t k = 0; k < a.issues.size(); ++k) {
+          EXPECT_EQ(a.issues[k].kind, b.issues[k].kind);
+          EXPECT_EQ(a.issues[k].at, b.issues[k].at);
+          EXPECT_EQ(a.issues[k].measured, b.issues[k].measured);
+        }
+        if (fit == 0.4) {
+          EXPECT_FALSE(a.ok()) << what;
+        }
+      }
+    }
+  }
+}
+
 // The seed system's offset: every segment moved along its normal and neighbours re-intersected
 // (miter at every corner), without any topology clean-up.
 std::vector<Point> naive_offset(const std::vector<Point>& ring, double d) {

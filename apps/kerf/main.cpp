@@ -143,6 +143,7 @@ int run_fab(const FabArgs& a) {
   opt.checks.min_area_mm2 = a.min_piece_area;
   opt.checks.compensate = a.compensate;
   opt.checks.threads = a.threads;
+  opt.offset.threads = a.threads;
   if (!a.stock.empty() && !parse_stock(a.stock, opt.stock)) return fail("--stock wants WxH or WxHxT in mm, got '" + a.stock + "'");
   if (!opt.check && (a.min_feature > 0 || !a.stock.empty() || a.compensate || a.strict || a.min_piece_area > 0))
     return fail("--min-feature, --stock, --min-piece-area, --compensate and --strict need --bit");
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
   fabc->add_flag("--compensate", fb.compensate,
                  "Round each piece where a neighbour's bit-rounded corner would close the 2x fit gap (needs --fit)");
   fabc->add_flag("--strict", fb.strict, "Exit with status 1 when any error-severity machinability issue exists");
-  fabc->add_option("--threads", fb.threads, "Threads for the machinability checks (0: one per hardware thread); the output does not depend on it")
+  fabc->add_option("--threads", fb.threads, "Threads for fit offsets, their validation and the machinability checks (0: one per hardware thread); the output does not depend on it")
       ->capture_default_str();
 
   try {

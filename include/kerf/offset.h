@@ -24,6 +24,9 @@ struct OffsetOptions {
   /// flat end at this distance instead of a long spike. Convex corners are never capped: their
   /// miter is exact. Must be at least √2 (so right angles are always sharp).
   double miter_limit = 4.0;
+  /// Pieces are offset (and `validate_offsets` checks cuts) on up to this many threads (0: one
+  /// per hardware thread). The result is the same for every value.
+  unsigned threads = 1;
 };
 
 /// One cut: the outline a machine follows for (part of) a piece, a polygon with holes on the
@@ -75,6 +78,7 @@ struct OffsetReport {
 /// straight stretches away from corners; cuts of different pieces ≥ 2δ apart and not
 /// overlapping; cut rings simple. Returns measurements and issues, never a bare bool; it is also
 /// run against deliberately broken offsets in the tests. Slack for output rounding: 2 grid steps.
-OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm);
+OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm,
+                              unsigned threads = 1);
 
 }  // namespace kerf
