@@ -85,6 +85,15 @@ void BM_Checks(benchmark::State& st) {
     benchmark::DoNotOptimize(kerf::check_machinability(in.art, in.pieces, in.cuts, kerf::Tool{3.175}, kerf::Stock{}, {}));
   });
 }
+// The same checks on one thread per hardware thread (CheckOptions::threads = 0): the report is
+// identical; the ratio to BM_Checks is the parallel speed-up on this machine.
+void BM_ChecksAllThreads(benchmark::State& st) {
+  kerf::CheckOptions o;
+  o.threads = 0;
+  stage(st, [&](const Input& in) {
+    benchmark::DoNotOptimize(kerf::check_machinability(in.art, in.pieces, in.cuts, kerf::Tool{3.175}, kerf::Stock{}, o));
+  });
+}
 void BM_WholeFab(benchmark::State& st) {
   stage(st, [](const Input& in) { benchmark::DoNotOptimize(kerf::fabricate(in.text)); });
 }
@@ -99,6 +108,7 @@ KERF_STAGE(BM_Pieces);
 KERF_STAGE(BM_Offset);
 KERF_STAGE(BM_WholeFab);
 BENCHMARK(BM_Checks)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oNLogN)->Iterations(1);
+BENCHMARK(BM_ChecksAllThreads)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oNLogN)->Iterations(1);
 
 }  // namespace
 
