@@ -9,20 +9,23 @@
 #include <cstddef>
 #include <exception>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
 namespace kerf::detail {
 
-/// The thread count a `threads` option asks for: 0 means one per hardware thread.
+/// The thread count a `threads` option asks for: 0 means one per hardware thread; at most
+/// kMaxThreads (an absurd request must not exhaust the system).
+inline constexpr unsigned kMaxThreads = 256;
 inline unsigned resolve_threads(unsigned threads) {
-  if (threads != 0) return threads;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : hw;
+  if (threads == 0) threads = std::thread::hardware_concurrency();
+  return std::clamp(threads, 1u, kMaxThreads);
 }
 
 /// Calls f(i) for every i in [0, n), on up to `threads` threads (the calling thread is one of
-/// them; 0: one per hardware thread), taking indices in increasing order as threads free up.
+/// them; 0: one per hardware thread; fewer when the system will not start more), taking
+/// indices in increasing order as threads free up.
 /// f must only write state of its own index. An exception thrown by a task (std::bad_alloc) is
 /// rethrown here once every thread has stopped (the lowest index among those that threw).
 template <class F>
@@ -50,7 +53,13 @@ void parallel_for(std::size_t n, unsigned threads, F&& f) {
   };
   std::vector<std::thread> pool;
   pool.reserve(workers - 1);
-  for (std::size_t k = 1; k < workers; ++k) pool.emplace_back(work);
+  for (std::size_t k = 1; k < workers; ++k) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {  // no more threads to be had: go on with those started
+      break;
+    }
+  }
   work();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);

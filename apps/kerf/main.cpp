@@ -279,7 +279,8 @@ int main(int argc, char** argv) {
                  "Round each piece where a neighbour's bit-rounded corner would close the 2x fit gap (needs --fit)");
   fabc->add_flag("--strict", fb.strict, "Exit with status 1 when any error-severity machinability issue exists");
   fabc->add_option("--threads", fb.threads, "Threads for fit offsets, their validation and the machinability checks (0: one per hardware thread); the output does not depend on it")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 256u));
 
   try {
     app.parse(argc, argv);

@@ -47,8 +47,8 @@ struct CheckOptions {
   bool compensate = false;
   /// The fit tolerance δ the cuts were offset by (the gap compensation keeps is 2δ).
   double fit_mm = 0;
-  /// Cuts are checked on up to this many threads (0: one per hardware thread). The report is
-  /// the same for every value: each cut's findings are merged in cut order.
+  /// Cuts are checked on up to this many threads (0: one per hardware thread; at most 256).
+  /// The report is the same for every value: each cut's findings are merged in cut order.
   unsigned threads = 1;
 };
 

@@ -25,7 +25,7 @@ struct OffsetOptions {
   /// miter is exact. Must be at least √2 (so right angles are always sharp).
   double miter_limit = 4.0;
   /// Pieces are offset (and `validate_offsets` checks cuts) on up to this many threads (0: one
-  /// per hardware thread). The result is the same for every value.
+  /// per hardware thread; at most 256). The result is the same for every value.
   unsigned threads = 1;
 };
 
