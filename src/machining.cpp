@@ -475,7 +475,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   auto check_cut = [&](std::size_t ci, std::vector<MachiningIssue>& issues) -> std::optional<Error> {
     const Cut& cut = cuts[ci];
     const std::vector<Region> C{to_region(cut)};
-    // This cut's own attributor (the shared ones below are not safe across threads).
+    // This cut's own attributor: an attributor's grid is not safe to share across threads.
     std::optional<Attributor> attributor;
     auto attribute_here = [&](const std::vector<Point>& pts) {
       if (!attributor) {
