@@ -230,6 +230,23 @@ class Attributor {
   std::vector<std::pair<std::uint32_t, std::pair<double, double>>> acc_;  // (curve, parameter range)
 };
 
+// A piece's attributor, built on first use (no spans for a piece id that is not among the
+// pieces). One per task: its grid's query bookkeeping is not safe to share across threads.
+class LazyAttributor {
+ public:
+  LazyAttributor(const Art& art, const Piece* piece) : art_(art), piece_(piece) {}
+  std::vector<CurveSpan> spans(const std::vector<Point>& pts) {
+    if (!piece_) return {};
+    if (!attributor_) attributor_.emplace(art_, *piece_);
+    return attributor_->spans(pts);
+  }
+
+ private:
+  const Art& art_;
+  const Piece* piece_;
+  std::optional<Attributor> attributor_;
+};
+
 // ---- Concave curvature on the art. ----
 
 // Power-basis polynomials, coefficients by ascending degree.
@@ -451,6 +468,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   const std::vector<Cut>& cuts = cuts_in.empty() ? outlines : cuts_in;
   std::map<std::uint32_t, const Piece*> by_id;
   for (const Piece& p : pieces) by_id[p.id] = &p;
+  auto attributor_for = [&](std::uint32_t piece) {
+    auto pc = by_id.find(piece);
+    return LazyAttributor(art, pc == by_id.end() ? nullptr : pc->second);
+  };
 
   MachiningReport rep;
   rep.tool_radius_mm = r;
@@ -471,20 +492,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   // in cut order below: the report does not depend on the thread count.
   std::vector<std::vector<Region>> unreachable(cuts.size());  // full closing \ cut, per cut
   std::vector<std::vector<MachiningIssue>> found(cuts.size());
-  std::vector<std::optional<Error>> failed(cuts.size());
   auto check_cut = [&](std::size_t ci, std::vector<MachiningIssue>& issues) -> std::optional<Error> {
     const Cut& cut = cuts[ci];
     const std::vector<Region> C{to_region(cut)};
-    // This cut's own attributor: an attributor's grid is not safe to share across threads.
-    std::optional<Attributor> attributor;
-    auto attribute_here = [&](const std::vector<Point>& pts) {
-      if (!attributor) {
-        auto pc = by_id.find(cut.piece);
-        if (pc == by_id.end()) return std::vector<CurveSpan>{};
-        attributor.emplace(art, *pc->second);
-      }
-      return attributor->spans(pts);
-    };
+    LazyAttributor attribution = attributor_for(cut.piece);
 
     // Unreachable material: closing \ cut, where it stands out of the strip the approximation
     // leaves along the cut. The closing is erode(dilate(C)) by the matched pair of disk
@@ -564,7 +575,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       if (!(depth > options.max_deviation_mm)) continue;
       MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
       is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
-      is.curves = attribute_here(blame);
+      is.curves = attribution.spans(blame);
       is.region = {d};
       issues.push_back(std::move(is));
     }
@@ -608,7 +619,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
         is.width = width;
-        is.curves = attribute_here(blame);
+        is.curves = attribution.spans(blame);
         is.region = {t};
         issues.push_back(std::move(is));
       }
@@ -619,7 +630,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       const RectangleFit f = fit_rectangle(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
       if (!f.fits()) {
         MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.scale, 1.0);
-        is.curves = attribute_here(cut.outer);
+        is.curves = attribution.spans(cut.outer);
         is.region = C;
         is.split = suggest_split(C[0], stock.width_mm, stock.height_mm);
         issues.push_back(std::move(is));
@@ -627,17 +638,14 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     }
     if (options.min_area_mm2 > 0 && cut.area < options.min_area_mm2) {
       MachiningIssue is = make_issue("undersize", "warning", cut.piece, bounds_of(C[0]).centre(), cut.area, options.min_area_mm2);
-      is.curves = attribute_here(cut.outer);
+      is.curves = attribution.spans(cut.outer);
       is.region = C;
       issues.push_back(std::move(is));
     }
     return std::nullopt;
   };
-  detail::parallel_for(cuts.size(), options.threads, [&](std::size_t ci) { failed[ci] = check_cut(ci, found[ci]); });
-  for (std::size_t ci = 0; ci < cuts.size(); ++ci) {
-    if (failed[ci]) return *failed[ci];
-    rep.issues.insert(rep.issues.end(), std::make_move_iterator(found[ci].begin()), std::make_move_iterator(found[ci].end()));
-  }
+  if (auto e = detail::parallel_try(cuts.size(), options.threads, [&](std::size_t ci) { return check_cut(ci, found[ci]); })) return *e;
+  for (auto& f : found) rep.issues.insert(rep.issues.end(), std::make_move_iterator(f.begin()), std::make_move_iterator(f.end()));
 
   // Concave curvature on the art, on each piece's side of each curve it is bounded by.
   for (const Piece& pc : pieces) {
@@ -672,19 +680,15 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // Both passes run per cut on options.threads threads, into per-cut slots merged in order.
     std::vector<std::vector<Region>> grown_u(cuts.size());
     std::vector<Box> grown_box(cuts.size());
-    std::vector<std::optional<Error>> comp_failed(cuts.size());
-    detail::parallel_for(cuts.size(), options.threads, [&](std::size_t a) {
-      if (unreachable[a].empty()) return;
-      auto g = dilate(unreachable[a], reach, tol, DiskBound::Outside);
-      if (!g) {
-        comp_failed[a] = g.error();
-        return;
-      }
-      grown_u[a] = std::move(*g);
-      grown_box[a] = bounds_of(grown_u[a]);
-    });
-    for (const auto& e : comp_failed)
-      if (e) return *e;
+    if (auto e = detail::parallel_try(cuts.size(), options.threads, [&](std::size_t a) -> std::optional<Error> {
+          if (unreachable[a].empty()) return std::nullopt;
+          auto g = dilate(unreachable[a], reach, tol, DiskBound::Outside);
+          if (!g) return g.error();
+          grown_u[a] = std::move(*g);
+          grown_box[a] = bounds_of(grown_u[a]);
+          return std::nullopt;
+        }))
+      return *e;
     std::vector<std::vector<Cut>> out(cuts.size());
     std::vector<std::vector<MachiningIssue>> comp_found(cuts.size());
     auto compensate_cut = [&](std::size_t b) -> std::optional<Error> {
@@ -710,7 +714,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       for (Region& k : *kept) out[b].push_back({cut.piece, std::move(k.outer), std::move(k.holes), k.area});
       if (deep->empty()) return std::nullopt;
       const Grid cgrid = boundary_grid(C, 0.5);
-      std::optional<Attributor> attributor;  // this cut's own (not shared across threads)
+      LazyAttributor attribution = attributor_for(cut.piece);
       for (const Region& d : *deep) {
         double depth = 0;
         Point where = d.outer.front();
@@ -721,19 +725,15 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           if (dc > depth) depth = dc, where = p;
         }
         MachiningIssue is = make_issue("compensated", "info", cut.piece, where, depth, gap);
-        if (auto pc = by_id.find(cut.piece); pc != by_id.end()) {
-          if (!attributor) attributor.emplace(art, *pc->second);
-          is.curves = attributor->spans(pts);
-        }
+        is.curves = attribution.spans(pts);
         is.region = {d};
         comp_found[b].push_back(std::move(is));
       }
       return std::nullopt;
     };
-    detail::parallel_for(cuts.size(), options.threads, [&](std::size_t b) { comp_failed[b] = compensate_cut(b); });
+    if (auto e = detail::parallel_try(cuts.size(), options.threads, compensate_cut)) return *e;
     rep.compensated.clear();
     for (std::size_t b = 0; b < cuts.size(); ++b) {
-      if (comp_failed[b]) return *comp_failed[b];
       rep.compensated.insert(rep.compensated.end(), std::make_move_iterator(out[b].begin()), std::make_move_iterator(out[b].end()));
       rep.issues.insert(rep.issues.end(), std::make_move_iterator(comp_found[b].begin()), std::make_move_iterator(comp_found[b].end()));
     }

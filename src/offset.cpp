@@ -100,6 +100,11 @@ void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uin
   for (std::uint32_t i = 0; i < n; ++i) out.push_back({ring[i], ring[(i + 1) % n], owner, r, i, n});
 }
 
+// Validation keeps at most `cap` issues, the first ones in segment order.
+void add_issue(std::vector<OffsetIssue>& issues, std::size_t cap, OffsetIssue is) {
+  if (issues.size() < cap) issues.push_back(std::move(is));
+}
+
 detail::IPoint grid_point(Point p) {
   return {std::llround(p.x / kGridQuantumMm), std::llround(p.y / kGridQuantumMm)};
 }
@@ -116,10 +121,9 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
   struct One {
     std::vector<Cut> cuts;
     std::vector<OffsetIssue> issues;
-    std::optional<Error> error;
   };
   std::vector<One> one(pieces.size());
-  detail::parallel_for(pieces.size(), options.threads, [&](std::size_t k) {
+  const auto failed = detail::parallel_try(pieces.size(), options.threads, [&](std::size_t k) -> std::optional<Error> {
     const Piece& pc = pieces[k];
     One& o = one[k];
     // Raw mitered offsets of all rings; the cut is where their winding number is positive.
@@ -132,20 +136,18 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     if (capped > 0)
       o.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
     auto regions = detail::positive_regions(raw);
-    if (!regions) {
-      o.error = regions.error();
-      return;
-    }
+    if (!regions) return regions.error();
     const std::size_t made = regions->size();
     for (Region& reg : *regions) o.cuts.push_back({pc.id, std::move(reg.outer), std::move(reg.holes), reg.area});
     if (made == 0)
       o.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
     else if (made > 1)
       o.issues.push_back({"split", "info", pc.id, o.cuts.front().outer.front(), static_cast<double>(made), 1});
+    return std::nullopt;
   });
+  if (failed) return *failed;
   Offsets out;
   for (One& o : one) {
-    if (o.error) return *o.error;
     out.cuts.insert(out.cuts.end(), std::make_move_iterator(o.cuts.begin()), std::make_move_iterator(o.cuts.end()));
     out.issues.insert(out.issues.end(), o.issues.begin(), o.issues.end());
   }
@@ -188,12 +190,17 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     std::size_t neighbour_pairs = 0;
     std::vector<OffsetIssue> issues;
   };
+  // Each thread's own bookkeeping for the two grids' queries (sized to the grids: made once per
+  // thread, not per cut).
+  struct Seen {
+    SegIndex::Visits p, c;
+  };
   std::vector<Found> found(cuts.size());
-  detail::parallel_for(cuts.size(), threads, [&](std::size_t c) {
+  detail::parallel_for(cuts.size(), threads, [&] { return Seen{pidx.visits(), cidx.visits()}; }, [&](std::size_t c, Seen& seen) {
     Found& fd = found[c];
-    SegIndex::Visits pseen = pidx.visits(), cseen = cidx.visits();
+    SegIndex::Visits &pseen = seen.p, &cseen = seen.c;
     auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
-      if (fd.issues.size() < kMaxIssues) fd.issues.push_back({kind, sev, piece, at, measured, limit});
+      add_issue(fd.issues, kMaxIssues, {kind, sev, piece, at, measured, limit});
     };
     for (std::size_t si = first_of[c]; si < first_of[c + 1]; ++si) {
       const Seg& s = csegs[si];
@@ -253,11 +260,10 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     rep.min_boundary_distance = std::min(rep.min_boundary_distance, fd.min_boundary_distance);
     rep.min_neighbour_gap = std::min(rep.min_neighbour_gap, fd.min_neighbour_gap);
     rep.neighbour_pairs += fd.neighbour_pairs;
-    for (OffsetIssue& is : fd.issues)
-      if (rep.issues.size() < kMaxIssues) rep.issues.push_back(std::move(is));
+    for (OffsetIssue& is : fd.issues) add_issue(rep.issues, kMaxIssues, std::move(is));
   }
   auto issue = [&](const char* kind, const char* sev, std::uint32_t piece, Point at, double measured, double limit) {
-    if (rep.issues.size() < kMaxIssues) rep.issues.push_back({kind, sev, piece, at, measured, limit});
+    add_issue(rep.issues, kMaxIssues, {kind, sev, piece, at, measured, limit});
   };
   // Straight stretches away from corners: for the middle m of each piece edge at least 6 delta
   // long, the point q = m + delta * (inward normal) is where the cut must pass, unless another
