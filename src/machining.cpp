@@ -394,45 +394,62 @@ Point curve_point(const ArtCurve& curve, double t) {
 // directions, 31 offsets each across the cut's extent; each side is judged by the convex hull
 // of its vertices and the line's crossings (the hull of a polygon cut by a half-plane), the
 // cut length is the part of the line inside the cut (crossings paired by parity). The shortest
-// line whose sides both fit wins; returns its first and last crossing, or nothing.
+// line whose sides both fit wins (the first in scan order among equal lengths); returns its
+// first and last crossing, or nothing. Lines are measured first and tested shortest first, so
+// the fit tests stop at the winner.
 std::vector<Point> suggest_split(const Region& cut, double W, double H) {
   std::vector<const std::vector<Point>*> rings{&cut.outer};
   for (const auto& h : cut.holes) rings.push_back(&h);
   const Point c = bounds_of(cut).centre();
-  double best = INFINITY;
-  std::vector<Point> out;
   const int dirs = 32, offsets = 31;
+  struct Line {
+    Vec2 n, u;
+    double s;
+  };
+  // One line: its two sides' points and the crossings' positions along it.
+  std::vector<Point> left, right;
+  std::vector<double> along;
+  auto cut_by = [&](const Line& l) {
+    left.clear(), right.clear(), along.clear();
+    for (const auto* ring : rings)
+      for (std::size_t e = 0, m = ring->size(); e < m; ++e) {
+        const Point p = (*ring)[e], q = (*ring)[(e + 1) % m];
+        const double dp = dot(p - c, l.n) - l.s, dq = dot(q - c, l.n) - l.s;
+        (dp < 0 ? left : right).push_back(p);
+        if ((dp < 0) != (dq < 0)) {
+          const Point x = lerp(p, q, dp / (dp - dq));
+          left.push_back(x), right.push_back(x);
+          along.push_back(dot(x - c, l.u));
+        }
+      }
+    std::sort(along.begin(), along.end());
+    return along.size() >= 2 && left.size() >= 3 && right.size() >= 3;
+  };
+  std::vector<Line> lines;
+  std::vector<std::pair<double, std::uint32_t>> by_length;
   for (int i = 0; i < dirs; ++i) {
     const double th = kPi * i / dirs;
     const Vec2 n{std::cos(th), std::sin(th)}, u{-n.y, n.x};  // line: dot(p - c, n) = s
     double lo = INFINITY, hi = -INFINITY;
     for (const Point& p : cut.outer) lo = std::min(lo, dot(p - c, n)), hi = std::max(hi, dot(p - c, n));
     for (int k = 1; k <= offsets; ++k) {
-      const double sv = lo + (hi - lo) * k / (offsets + 1);
-      std::vector<Point> left, right;
-      std::vector<double> along;
-      for (const auto* ring : rings)
-        for (std::size_t e = 0, m = ring->size(); e < m; ++e) {
-          const Point p = (*ring)[e], q = (*ring)[(e + 1) % m];
-          const double dp = dot(p - c, n) - sv, dq = dot(q - c, n) - sv;
-          (dp < 0 ? left : right).push_back(p);
-          if ((dp < 0) != (dq < 0)) {
-            const Point x = lerp(p, q, dp / (dp - dq));
-            left.push_back(x), right.push_back(x);
-            along.push_back(dot(x - c, u));
-          }
-        }
-      if (along.size() < 2 || left.size() < 3 || right.size() < 3) continue;
-      std::sort(along.begin(), along.end());
+      const Line l{n, u, lo + (hi - lo) * k / (offsets + 1)};
+      if (!cut_by(l)) continue;
       double len = 0;
       for (std::size_t j = 0; j + 1 < along.size(); j += 2) len += along[j + 1] - along[j];
-      if (!(len < best) || !fit_rectangle(convex_hull(left), W, H).fits() || !fit_rectangle(convex_hull(right), W, H).fits()) continue;
-      best = len;
-      const Point base = c + sv * n;
-      out = {base + along.front() * u, base + along.back() * u};
+      if (!(len < INFINITY)) continue;
+      by_length.push_back({len, static_cast<std::uint32_t>(lines.size())});
+      lines.push_back(l);
     }
   }
-  return out;
+  std::sort(by_length.begin(), by_length.end());
+  for (const auto& [len, k] : by_length) {
+    cut_by(lines[k]);
+    if (!fits_rectangle(convex_hull(left), W, H) || !fits_rectangle(convex_hull(right), W, H)) continue;
+    const Point base = c + lines[k].s * lines[k].n;
+    return {base + along.front() * lines[k].u, base + along.back() * lines[k].u};
+  }
+  return {};
 }
 
 MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t piece, Point at, double measured, double limit) {
@@ -627,8 +644,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
 
     // Size.
     if (stock.width_mm > 0 && stock.height_mm > 0 && cut.outer.size() >= 3) {
-      const RectangleFit f = fit_rectangle(convex_hull(cut.outer), stock.width_mm, stock.height_mm);
-      if (!f.fits()) {
+      const std::vector<Point> hull = convex_hull(cut.outer);
+      if (!fits_rectangle(hull, stock.width_mm, stock.height_mm)) {
+        const RectangleFit f = fit_rectangle(hull, stock.width_mm, stock.height_mm);
         MachiningIssue is = make_issue("oversize", "error", cut.piece, bounds_of(C[0]).centre(), f.scale, 1.0);
         is.curves = attribution.spans(cut.outer);
         is.region = C;

@@ -47,8 +47,7 @@ RectangleFit fit_rectangle(std::span<const Point> hull, double W, double H) {
   // as θ grows: along a convex polygon p·u is unimodal in the vertex order, so from the previous
   // interval's support the new one is reached by stepping while the next vertex is better.
   std::size_t s[4] = {0, 0, 0, 0};
-  auto dir = [](int j, double th) {
-    const Vec2 u{std::cos(th), std::sin(th)};
+  auto dir = [](int j, Vec2 u) {
     switch (j) {
       case 0: return u;
       case 1: return Vec2{-u.x, -u.y};
@@ -62,8 +61,9 @@ RectangleFit fit_rectangle(std::span<const Point> hull, double W, double H) {
     const double a = cuts[c], b = cuts[c + 1];
     if (!(b > a)) continue;
     const double m = 0.5 * (a + b);
+    const Vec2 um{std::cos(m), std::sin(m)};
     for (int j = 0; j < 4; ++j) {
-      const Vec2 u = dir(j, m);
+      const Vec2 u = dir(j, um);
       if (first) {
         for (std::size_t i = 1; i < k; ++i)
           if (dot(at(i), u) > dot(at(s[j]), u)) s[j] = i;
@@ -95,6 +95,30 @@ RectangleFit fit_rectangle(std::span<const Point> hull, double W, double H) {
   }
   if (best.angle >= std::numbers::pi) best.angle -= std::numbers::pi;
   return best;
+}
+
+bool fits_rectangle(std::span<const Point> hull, double W, double H) {
+  if (hull.size() < 2) return true;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, area2 = 0;
+  double s0 = INFINITY, s1 = -INFINITY, d0 = INFINITY, d1 = -INFINITY;  // along (1, 1) and (1, -1)
+  const Point o = hull[0];
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Vec2 p = hull[i] - o;
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    s0 = std::min(s0, p.x + p.y), s1 = std::max(s1, p.x + p.y), d0 = std::min(d0, p.x - p.y), d1 = std::max(d1, p.x - p.y);
+    if (i + 1 < hull.size()) area2 += cross(p, hull[i + 1] - o);
+  }
+  // fit_rectangle's extents at θ = 0 are differences of these coordinates relative to the first
+  // vertex (cos 0 = 1, sin 0 = 0), taken between supports no farther out than the extremes.
+  if (x1 - x0 <= W && y1 - y0 <= H) return true;
+  // A rectangle holding the hull has at least its area: the scale is at least the square root
+  // of the area ratio, which the margin keeps clear of rounding.
+  if (0.5 * area2 > W * H * (1 + 1e-6)) return false;
+  // Nor when it is longer in some direction than the rectangle's diagonal.
+  const double diag2 = (W * W + H * H) * (1 + 1e-6);
+  const double ext2 = std::max({(x1 - x0) * (x1 - x0), (y1 - y0) * (y1 - y0), 0.5 * (s1 - s0) * (s1 - s0), 0.5 * (d1 - d0) * (d1 - d0)});
+  if (ext2 > diag2) return false;
+  return fit_rectangle(hull, W, H).fits();
 }
 
 }  // namespace kerf

@@ -122,3 +122,37 @@ TEST(RectangleFit, LeastScaleAgreesWithADenseScanOfRotations) {
     EXPECT_LE(least - f.scale, between + 1e-12) << "trial " << trial;
   }
 }
+
+TEST(RectangleFit, QuickAnswersAgreeWithTheCalipers) {
+  // fits_rectangle's bounds (axis-aligned box, area, extents against the diagonal) must give
+  // fit_rectangle's answer, also on shapes scaled to fit exactly and a hair either side of it.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> uni(0, 1);
+  int accepted_by_box = 0, rejected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<Point> pts;
+    const int n = 2 + trial % 25;
+    const double sx = 1 + 49 * uni(rng), sy = sx * (trial % 4 == 0 ? 0.05 : uni(rng));
+    const double rot = trial % 3 == 0 ? 0.0 : std::numbers::pi * uni(rng);
+    for (int i = 0; i < n; ++i) {
+      const double x = sx * uni(rng), y = sy * uni(rng);
+      pts.push_back({x * std::cos(rot) - y * std::sin(rot) - 2, x * std::sin(rot) + y * std::cos(rot) + 9});
+    }
+    const auto hull = convex_hull(pts);
+    double W = 1 + 49 * uni(rng), H = 1 + 49 * uni(rng);
+    if (trial % 5 == 1) {  // at the boundary: the least scale's own sheet, nudged
+      const double s = fit_rectangle(hull, W, H).scale * (1 + (static_cast<int>(trial % 3) - 1) * 1e-12);
+      W *= s, H *= s;
+    }
+    if (!(W > 0 && H > 0)) continue;
+    const bool exact = fit_rectangle(hull, W, H).fits();
+    EXPECT_EQ(fits_rectangle(hull, W, H), exact) << "trial " << trial;
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (const Point& p : hull) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    accepted_by_box += x1 - x0 <= W && y1 - y0 <= H;
+    rejected += !exact;
+  }
+  // Both shortcuts were taken often enough to have been tested.
+  EXPECT_GT(accepted_by_box, 300);
+  EXPECT_GT(rejected, 300);
+}

@@ -36,4 +36,10 @@ struct RectangleFit {
 /// such angle is evaluated. O(k log k) for k hull vertices.
 RectangleFit fit_rectangle(std::span<const Point> hull, double W, double H);
 
+/// fit_rectangle(hull, W, H).fits(), answered without the rotating calipers where a bound
+/// settles it: the hull fits when its axis-aligned box does (θ = 0, which fit_rectangle always
+/// evaluates), and not when its area exceeds W × H or its extent along an axis or a diagonal
+/// exceeds the rectangle's diagonal (with margins far above rounding).
+bool fits_rectangle(std::span<const Point> hull, double W, double H);
+
 }  // namespace kerf
