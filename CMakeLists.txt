@@ -19,7 +19,6 @@ endif()
 include(GNUInstallDirs)
 
 find_package(pugixml REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
 
 # Warnings for kerf's own targets only.
 add_library(kerf_warnings INTERFACE)
@@ -52,7 +51,7 @@ target_compile_options(kerf PRIVATE -ffp-contract=off)
 find_package(Threads REQUIRED)  # the checks' optional worker threads (CheckOptions::threads)
 target_link_libraries(kerf
   PUBLIC Threads::Threads
-  PRIVATE pugixml::pugixml $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:kerf_warnings>)
+  PRIVATE pugixml::pugixml $<BUILD_INTERFACE:kerf_warnings>)
 if(KERF_LIBFUZZER)
   target_compile_options(kerf PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
 endif()

@@ -4,6 +4,7 @@
 #include <kerf/pieces.h>
 
 #include "format.h"
+#include "utf8.h"
 
 #include <algorithm>
 
@@ -84,17 +85,24 @@ std::string art_page(const Art& art, double& line) {
          "\" width=\"" + detail::number(w) + "\" height=\"" + detail::number(h) + "\" fill=\"white\"/>\n";
 }
 
+// Text for an attribute value: markup escaped, and valid XML 1.0 characters only (the bytes
+// come from the input document: a byte that is not UTF-8, a control character or U+FFFE/FFFF
+// would make the file unreadable as XML), each invalid one written as U+FFFD.
 std::string escape(const std::string& s) {
   std::string r;
-  for (char ch : s) {
+  detail::append_utf8(r, s, [](std::string& o, char ch) {
     switch (ch) {
-      case '&': r += "&amp;"; break;
-      case '<': r += "&lt;"; break;
-      case '>': r += "&gt;"; break;
-      case '"': r += "&quot;"; break;
-      default: r += ch;
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') o += detail::kReplacementCharacter;
+        else o += ch;
     }
-  }
+  });
+  for (std::size_t k = 0; (k = r.find("\xEF\xBF", k)) != std::string::npos; k += 3)
+    if (k + 2 < r.size() && (r[k + 2] == '\xBE' || r[k + 2] == '\xBF')) r.replace(k, 3, detail::kReplacementCharacter);
   return r;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/report.h>
 
-#include <nlohmann/json.hpp>
+#include "json_writer.h"
 
 #include <algorithm>
 #include <map>
@@ -9,29 +9,56 @@
 namespace kerf {
 namespace {
 
-using Json = nlohmann::ordered_json;
+using detail::JsonWriter;
 
-Json point_json(Point p) { return Json::array({p.x == 0 ? 0.0 : p.x, p.y == 0 ? 0.0 : p.y}); }
+void point(JsonWriter& w, Point p) { w.begin_array().value(p.x).value(p.y).end_array(); }
 
-Json color_json(const std::optional<Color>& c) { return c ? Json(c->hex()) : Json(nullptr); }
+void ring(JsonWriter& w, const std::vector<Point>& r) {
+  w.begin_array();
+  for (const Point& p : r) point(w, p);
+  w.end_array();
+}
 
-Json warning_json(const Warning& w) {
-  Json j;
-  j["code"] = w.code;
-  j["message"] = w.message;
-  if (w.where.line > 0) {
-    j["line"] = w.where.line;
-    j["column"] = w.where.column;
-  }
-  if (!w.where.element.empty()) j["element"] = w.where.element;
-  return j;
+void color(JsonWriter& w, const std::optional<Color>& c) {
+  if (c) w.value(c->hex());
+  else w.null();
+}
+
+void warning(JsonWriter& w, const Warning& x) {
+  w.begin_object().field("code", x.code).field("message", x.message);
+  if (x.where.line > 0) w.field("line", x.where.line).field("column", x.where.column);
+  if (!x.where.element.empty()) w.field("element", x.where.element);
+  w.end_object();
+}
+
+void warnings(JsonWriter& w, const Art& art) {
+  w.key("warnings").begin_array();
+  for (const auto& x : art.warnings) warning(w, x);
+  w.end_array();
 }
 
 // Curve indices as their ids.
-Json curve_ids(const Art& art, const std::vector<std::uint32_t>& curves) {
-  Json a = Json::array();
-  for (std::uint32_t c : curves) a.push_back(art.curves[c].id);
-  return a;
+void curve_ids(JsonWriter& w, const Art& art, const std::vector<std::uint32_t>& curves) {
+  w.begin_array();
+  for (std::uint32_t c : curves) w.value(art.curves[c].id);
+  w.end_array();
+}
+
+// A cut's members (inside an object the caller opened).
+void cut_members(JsonWriter& w, const Cut& c) {
+  w.key("outer");
+  ring(w, c.outer);
+  w.key("holes").begin_array();
+  for (const auto& h : c.holes) ring(w, h);
+  w.end_array();
+  w.field("area", c.area);
+}
+
+std::string finish(std::string& out, const JsonWriter& w) {
+  assert(w.complete());
+  (void)w;
+  out += '\n';
+  return std::move(out);
 }
 
 }  // namespace
@@ -43,190 +70,176 @@ std::string describe(const Warning& w) {
 }
 
 std::string flatten_report_json(const Art& art, const Linework& lines) {
-  Json j;
-  j["units"] = "mm";
-  j["tolerance"] = lines.tolerance_mm;
-  j["width"] = art.width_mm;
-  j["height"] = art.height_mm;
-  Json curves = Json::array();
+  std::string out;
+  JsonWriter w(out);
+  w.begin_object().field("units", "mm").field("tolerance", lines.tolerance_mm).field("width", art.width_mm).field("height", art.height_mm);
+  w.key("curves").begin_array();
   std::size_t pl = 0;
   for (std::size_t ci = 0; ci < art.curves.size(); ++ci) {
     const ArtCurve& c = art.curves[ci];
     const ArtShape& sh = art.shapes[c.shape];
-    Json jc;
-    jc["id"] = c.id;
-    jc["shape"] = sh.id;
-    jc["element"] = sh.element;
-    jc["closed"] = c.closed;
-    jc["stroke"] = color_json(sh.style.stroke);
-    jc["fill"] = color_json(sh.style.fill);
-    jc["fill_rule"] = sh.style.fill_rule == FillRule::EvenOdd ? "evenodd" : "nonzero";
-    jc["stroke_width"] = sh.style.stroke_width_mm;
-    Json segs = Json::array();
+    w.begin_object().field("id", c.id).field("shape", sh.id).field("element", sh.element).field("closed", c.closed);
+    w.key("stroke");
+    color(w, sh.style.stroke);
+    w.key("fill");
+    color(w, sh.style.fill);
+    w.field("fill_rule", sh.style.fill_rule == FillRule::EvenOdd ? "evenodd" : "nonzero").field("stroke_width", sh.style.stroke_width_mm);
+    w.key("segments").begin_array();
     for (const Segment& s : c.segments) {
-      Json js;
-      js["kind"] = to_string(s.kind);
-      Json pts = Json::array();
-      for (int i = 0; i <= s.degree(); ++i) pts.push_back(point_json(s.p[i]));
-      js["points"] = std::move(pts);
-      segs.push_back(std::move(js));
+      w.begin_object().field("kind", to_string(s.kind)).key("points").begin_array();
+      for (int i = 0; i <= s.degree(); ++i) point(w, s.p[i]);
+      w.end_array().end_object();
     }
-    jc["segments"] = std::move(segs);
-    Json poly = Json::array(), prov = Json::array();
+    w.end_array();
     while (pl < lines.polylines.size() && lines.polylines[pl].curve < ci) ++pl;
-    if (pl < lines.polylines.size() && lines.polylines[pl].curve == ci) {
-      const Polyline& p = lines.polylines[pl];
-      for (std::size_t i = 0; i < p.points.size(); ++i) {
-        poly.push_back(point_json(p.points[i]));
-        prov.push_back(Json::array({p.provenance[i].segment, p.provenance[i].t}));
-      }
-    }
-    jc["polyline"] = std::move(poly);
-    jc["provenance"] = std::move(prov);
-    curves.push_back(std::move(jc));
+    const Polyline* p = pl < lines.polylines.size() && lines.polylines[pl].curve == ci ? &lines.polylines[pl] : nullptr;
+    w.key("polyline").begin_array();
+    if (p)
+      for (const Point& q : p->points) point(w, q);
+    w.end_array().key("provenance").begin_array();
+    if (p)
+      for (const auto& v : p->provenance) w.begin_array().value(v.segment).value(v.t).end_array();
+    w.end_array().end_object();
   }
-  j["curves"] = std::move(curves);
-  Json warns = Json::array();
-  for (const auto& w : art.warnings) warns.push_back(warning_json(w));
-  j["warnings"] = std::move(warns);
-  Json stats;
-  stats["shapes"] = art.shapes.size();
-  stats["curves"] = art.curves.size();
-  stats["segments"] = art.segment_count();
-  stats["vertices"] = lines.vertex_count();
-  j["stats"] = std::move(stats);
-  return j.dump() + "\n";
+  w.end_array();
+  warnings(w, art);
+  w.key("stats")
+      .begin_object()
+      .field("shapes", art.shapes.size())
+      .field("curves", art.curves.size())
+      .field("segments", art.segment_count())
+      .field("vertices", lines.vertex_count())
+      .end_object();
+  w.end_object();
+  return finish(out, w);
 }
 
 std::string fab_report_json(const FabResult& fab) {
   const Art& art = fab.art;
-  Json j;
-  j["units"] = "mm";
-  j["tolerance"] = fab.lines.tolerance_mm;
-  j["quantum"] = fab.map.quantum_mm;
+  std::string out;
+  {  // rings are nearly all of it: reserve for them (about 40 bytes a point) instead of regrowing
+    std::size_t points = 0;
+    auto count = [&](const std::vector<Point>& outer, const std::vector<std::vector<Point>>& holes) {
+      points += outer.size();
+      for (const auto& h : holes) points += h.size();
+    };
+    for (const Piece& p : fab.pieces) count(p.outer, p.holes);
+    for (const Cut& c : fab.cuts) count(c.outer, c.holes);
+    out.reserve(40 * points + 4096);
+  }
+  JsonWriter w(out);
+  w.begin_object().field("units", "mm").field("tolerance", fab.lines.tolerance_mm).field("quantum", fab.map.quantum_mm);
   std::map<std::uint32_t, std::vector<const Cut*>> cuts_of;
   for (const Cut& c : fab.cuts) cuts_of[c.piece].push_back(&c);
-  Json pieces = Json::array();
-  auto ring_json = [](const std::vector<Point>& r) {
-    Json a = Json::array();
-    for (const Point& p : r) a.push_back(point_json(p));
-    return a;
-  };
-  auto cut_json = [&](const Cut& c) {
-    Json hs = Json::array();
-    for (const auto& h : c.holes) hs.push_back(ring_json(h));
-    return Json{{"outer", ring_json(c.outer)}, {"holes", std::move(hs)}, {"area", c.area}};
-  };
+  w.key("pieces").begin_array();
   for (const Piece& p : fab.pieces) {
-    Json jp;
-    jp["id"] = p.id;
-    jp["area"] = p.area;
-    jp["fill"] = color_json(p.fill);
-    jp["curves"] = curve_ids(art, p.curves);
-    jp["outer"] = ring_json(p.outer);
-    Json holes = Json::array();
-    for (const auto& h : p.holes) holes.push_back(ring_json(h));
-    jp["holes"] = std::move(holes);
-    Json runs = Json::array();
+    w.begin_object().field("id", p.id).field("area", p.area).key("fill");
+    color(w, p.fill);
+    w.key("curves");
+    curve_ids(w, art, p.curves);
+    w.key("outer");
+    ring(w, p.outer);
+    w.key("holes").begin_array();
+    for (const auto& h : p.holes) ring(w, h);
+    w.end_array().key("runs").begin_array();
     for (const Run& r : p.runs) {
-      runs.push_back(Json{{"ring", r.ring}, {"curve", art.curves[r.curve].id}, {"t0", r.t0}, {"t1", r.t1}});
-      if (r.connector) runs.back()["connector"] = true;  // a snap junction's line from the curve's end
+      w.begin_object().field("ring", r.ring).field("curve", art.curves[r.curve].id).field("t0", r.t0).field("t1", r.t1);
+      if (r.connector) w.field("connector", true);  // a snap junction's line from the curve's end
+      w.end_object();
     }
-    jp["runs"] = std::move(runs);
+    w.end_array();
     if (!fab.cuts.empty() || !fab.issues.empty()) {
-      Json cuts = Json::array();
-      for (const Cut* c : cuts_of[p.id]) cuts.push_back(cut_json(*c));
-      jp["cuts"] = std::move(cuts);
+      w.key("cuts").begin_array();
+      if (auto it = cuts_of.find(p.id); it != cuts_of.end())
+        for (const Cut* c : it->second) {
+          w.begin_object();
+          cut_members(w, *c);
+          w.end_object();
+        }
+      w.end_array();
     }
-    pieces.push_back(std::move(jp));
+    w.end_object();
   }
-  j["pieces"] = std::move(pieces);
-  Json removed = Json::array();
+  w.end_array();
+  w.key("removed").begin_array();
   for (const Removal& r : fab.removed) {
-    Json jr;
-    jr["kind"] = r.kind;
-    jr["at"] = point_json(r.at);
-    jr["size"] = r.size;
-    if (r.kind != "dangling-edges") {
-      jr["width"] = r.width;
-      jr["merged"] = r.merged;
-    }
-    jr["curves"] = curve_ids(art, r.curves);
-    removed.push_back(std::move(jr));
+    w.begin_object().field("kind", r.kind).key("at");
+    point(w, r.at);
+    w.field("size", r.size);
+    if (r.kind != "dangling-edges") w.field("width", r.width).field("merged", r.merged);
+    w.key("curves");
+    curve_ids(w, art, r.curves);
+    w.end_object();
   }
-  j["removed"] = std::move(removed);
-  Json junctions = Json::array();
+  w.end_array();
+  w.key("junctions").begin_array();
   for (const Junction& jn : fab.junctions) {
-    Json jj;
-    jj["id"] = jn.id;
-    jj["kind"] = jn.kind;
-    jj["curves"] = curve_ids(art, jn.curves);
-    jj["at"] = point_json(jn.at);
-    jj["to"] = point_json(jn.to);
-    jj["distance"] = jn.distance;
-    junctions.push_back(std::move(jj));
+    w.begin_object().field("id", jn.id).field("kind", jn.kind).key("curves");
+    curve_ids(w, art, jn.curves);
+    w.key("at");
+    point(w, jn.at);
+    w.key("to");
+    point(w, jn.to);
+    w.field("distance", jn.distance).end_object();
   }
-  j["junctions"] = std::move(junctions);
-  Json issues = Json::array();
-  for (const OffsetIssue& is : fab.issues)
-    issues.push_back(Json{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
-                          {"measured", is.measured}, {"limit", is.limit}});
+  w.end_array();
+  w.key("issues").begin_array();
+  for (const OffsetIssue& is : fab.issues) {
+    w.begin_object().field("kind", is.kind).field("severity", is.severity).field("piece", is.piece).key("at");
+    point(w, is.at);
+    w.field("measured", is.measured).field("limit", is.limit).end_object();
+  }
   for (const MachiningIssue& is : fab.machining.issues) {
-    Json ji{{"kind", is.kind}, {"severity", is.severity}, {"piece", is.piece}, {"at", point_json(is.at)},
-            {"measured", is.measured}, {"limit", is.limit}};
-    if (is.kind == "unreachable" || is.kind == "fragile") ji["width"] = is.width;
+    w.begin_object().field("kind", is.kind).field("severity", is.severity).field("piece", is.piece).key("at");
+    point(w, is.at);
+    w.field("measured", is.measured).field("limit", is.limit);
+    if (is.kind == "unreachable" || is.kind == "fragile") w.field("width", is.width);
     if (is.kind == "oversize") {
-      Json split = Json::array();
-      for (const Point& p : is.split) split.push_back(point_json(p));
-      ji["split"] = std::move(split);  // [] when no single straight split makes both sides fit
+      w.key("split");  // [] when no single straight split makes both sides fit
+      ring(w, is.split);
     }
-    if (!is.curves.empty()) {  // the first (most) responsible curve inline, all of them in "curves"
-      ji["curve"] = art.curves[is.curves[0].curve].id;
-      ji["t0"] = is.curves[0].t0;
-      ji["t1"] = is.curves[0].t1;
-    }
-    Json spans = Json::array();
-    for (const CurveSpan& c : is.curves) spans.push_back(Json{{"curve", art.curves[c.curve].id}, {"t0", c.t0}, {"t1", c.t1}});
-    ji["curves"] = std::move(spans);
-    issues.push_back(std::move(ji));
+    if (!is.curves.empty())  // the first (most) responsible curve inline, all of them in "curves"
+      w.field("curve", art.curves[is.curves[0].curve].id).field("t0", is.curves[0].t0).field("t1", is.curves[0].t1);
+    w.key("curves").begin_array();
+    for (const CurveSpan& c : is.curves) w.begin_object().field("curve", art.curves[c.curve].id).field("t0", c.t0).field("t1", c.t1).end_object();
+    w.end_array().end_object();
   }
-  j["issues"] = std::move(issues);
+  w.end_array();
   if (fab.machining.tool_radius_mm > 0) {
-    Json m;
-    m["bit_diameter"] = 2 * fab.machining.tool_radius_mm;
-    m["arc_tolerance"] = fab.machining.arc_tolerance_mm;
-    m["errors"] = fab.machining.count("error");
-    m["warnings"] = fab.machining.count("warning");
-    Json comp = Json::array();
+    w.key("machining")
+        .begin_object()
+        .field("bit_diameter", 2 * fab.machining.tool_radius_mm)
+        .field("arc_tolerance", fab.machining.arc_tolerance_mm)
+        .field("errors", fab.machining.count("error"))
+        .field("warnings", fab.machining.count("warning"));
+    w.key("compensated_cuts").begin_array();
     if (std::any_of(fab.machining.issues.begin(), fab.machining.issues.end(), [](const MachiningIssue& i) { return i.kind == "compensated"; }))
       for (const Cut& c : fab.machining.compensated) {
-        Json jc = cut_json(c);
-        jc["piece"] = c.piece;
-        comp.push_back(std::move(jc));
+        w.begin_object();
+        cut_members(w, c);
+        w.field("piece", c.piece).end_object();
       }
-    m["compensated_cuts"] = std::move(comp);
-    j["machining"] = std::move(m);
+    w.end_array().end_object();
   }
-  Json warns = Json::array();
-  for (const auto& w : art.warnings) warns.push_back(warning_json(w));
-  j["warnings"] = std::move(warns);
-  Json stats;
-  stats["curves"] = art.curves.size();
-  stats["junctions"] = fab.junctions.size();
-  stats["segments"] = art.segment_count();
-  stats["polyline_vertices"] = fab.lines.vertex_count();
-  stats["crossings"] = fab.map_stats.crossings;
-  stats["vertices"] = fab.map.vertices.size();
-  stats["edges"] = fab.map.edges.size();
-  stats["faces"] = fab.map.faces.size();
-  stats["components"] = fab.map.components;
-  stats["pieces"] = fab.pieces.size();
-  stats["cuts"] = fab.cuts.size();
-  Json t;
-  for (const auto& [stage, ms] : fab.timings_ms) t[stage] = ms;
-  stats["timings_ms"] = std::move(t);
-  j["stats"] = std::move(stats);
-  return j.dump() + "\n";
+  warnings(w, art);
+  w.key("stats")
+      .begin_object()
+      .field("curves", art.curves.size())
+      .field("junctions", fab.junctions.size())
+      .field("segments", art.segment_count())
+      .field("polyline_vertices", fab.lines.vertex_count())
+      .field("crossings", fab.map_stats.crossings)
+      .field("vertices", fab.map.vertices.size())
+      .field("edges", fab.map.edges.size())
+      .field("faces", fab.map.faces.size())
+      .field("components", fab.map.components)
+      .field("pieces", fab.pieces.size())
+      .field("cuts", fab.cuts.size());
+  w.key("timings_ms").begin_object();
+  for (const auto& [stage, ms] : fab.timings_ms) w.field(stage, ms);
+  w.end_object().end_object();
+  w.end_object();
+  return finish(out, w);
 }
 
 }  // namespace kerf

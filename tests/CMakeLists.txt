@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)  # the tests read reports back with an independent JSON parser
 include(GoogleTest)
 
 add_executable(kerf_tests
@@ -17,7 +18,8 @@ add_executable(kerf_tests
   machining_test.cpp
   rectangle_fit_test.cpp
   box_grid_test.cpp
-  exact_test.cpp)
+  exact_test.cpp
+  json_writer_test.cpp)
 target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
 # exact_test.cpp tests internal predicates: the library's private headers.
 target_include_directories(kerf_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)

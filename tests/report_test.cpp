@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <kerf/fabricate.h>
 #include <kerf/preview.h>
 #include <kerf/report.h>
 #include <kerf/svg.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "utf8.h"
 
 namespace kerf {
 namespace {
@@ -60,6 +63,44 @@ TEST(Report, PreviewIsAnSvgThatKerfCanReadBack) {
   EXPECT_FALSE(back->curves.empty());
   EXPECT_NE(svg.find("id=\"polylines\""), std::string::npos);
   EXPECT_NE(svg.find("data-curve=\"wave#0\""), std::string::npos);
+}
+
+// Every byte sequence well-formed UTF-8, and no control character but tab, newline and
+// carriage return (what XML 1.0 and JSON text allow unescaped); for XML, no U+FFFE or U+FFFF.
+bool valid_text(const std::string& s, bool xml) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = detail::utf8_sequence_length(s, i);
+    if (n == 0) return false;
+    if (n == 1 && static_cast<unsigned char>(s[i]) < 0x20 && s[i] != '\t' && s[i] != '\n' && s[i] != '\r') return false;
+    if (xml && n == 3 && s.compare(i, 2, "\xEF\xBF") == 0 && (s[i + 2] == '\xBE' || s[i + 2] == '\xBF')) return false;
+    i += n;
+  }
+  return true;
+}
+
+TEST(Report, IdsThatAreNotUtf8StillGiveValidJsonAndSvg) {
+  // Ids are the document's bytes: here one that is not UTF-8 (a Latin-1 byte, an overlong
+  // form, a lone continuation byte), one with a control character from a character
+  // reference, and one with U+FFFF. The JSON reader of the old writer threw on the first.
+  const std::string doc = std::string(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="20mm" height="10mm" viewBox="0 0 20 10">)~") +
+                          "<rect id=\"caf\xE9 \xC0\xAF \x80\" x=\"1\" y=\"1\" width=\"5\" height=\"5\" fill=\"red\"/>" +
+                          "<rect id=\"bell&#7;&#9;\" x=\"8\" y=\"1\" width=\"5\" height=\"5\" fill=\"blue\"/>" +
+                          "<rect id=\"\xEF\xBF\xBF\" x=\"14\" y=\"1\" width=\"5\" height=\"5\" fill=\"green\"/></svg>";
+  auto fab = fabricate(doc);
+  ASSERT_TRUE(fab) << fab.error().describe();
+  ASSERT_EQ(fab->pieces.size(), 3u);
+  const std::string json = fab_report_json(*fab);
+  EXPECT_TRUE(valid_text(json, false));
+  const auto j = nlohmann::json::parse(json);  // strict: throws on invalid UTF-8
+  ASSERT_EQ(j["pieces"].size(), 3u);
+  for (const std::string& svg : {fab_svg(*fab, false), fab_svg(*fab, true), art_issues_svg(*fab)}) {
+    EXPECT_TRUE(valid_text(svg, true));
+    auto back = read_svg(svg);
+    ASSERT_TRUE(back) << back.error().describe();
+  }
+  // The valid parts of the ids survive.
+  EXPECT_NE(json.find("caf\xEF\xBF\xBD"), std::string::npos);
+  EXPECT_NE(json.find("bell"), std::string::npos);
 }
 
 }  // namespace
