@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// SVG document reader: any bytes give Art or an Error; Art always satisfies the model invariants.
+// SVG document reader: any bytes give Art or an Error; Art always satisfies the model invariants,
+// and the writers turn it into valid text (UTF-8, no raw control characters; XML characters in
+// the SVG preview) whatever bytes its ids and messages came from.
 
+#include <kerf/preview.h>
+#include <kerf/report.h>
 #include <kerf/svg.h>
 
 #include "fuzz_util.h"
@@ -32,5 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (c.closed) KERF_FUZZ_CHECK(c.segments.back().end() == c.segments.front().start());
   }
   KERF_FUZZ_CHECK(art->segment_count() <= opt.max_segments);
+  const kerf::Linework none;  // the writers without polylines: ids, paint, segments
+  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::flatten_report_json(*art, none), false));
+  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::flatten_preview_svg(*art, none), true));
   return 0;
 }
