@@ -19,6 +19,7 @@
 #include <fstream>
 #include <iterator>
 #include <iostream>
+#include <new>
 #include <string>
 
 namespace {
@@ -26,6 +27,7 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitStrict = 1;  // --strict and an error-severity machinability issue
 constexpr int kExitBadInput = 2;
+constexpr int kExitResources = 3;  // out of memory (the library bounds its input, but not the machine)
 
 int fail(const std::string& message) {
   std::cerr << "kerf: error: " << message << "\n";
@@ -294,7 +296,14 @@ int main(int argc, char** argv) {
     std::cerr << "kerf: error: " << e.what() << " (see kerf --help)\n";
     return kExitBadInput;
   }
-  if (*flat) return run_flatten(fa);
-  if (*fabc) return run_fab(fb);
+  // The library reports bad input as an Error; what remains is the machine running out of
+  // memory, which gets one line and its own status rather than an abort.
+  try {
+    if (*flat) return run_flatten(fa);
+    if (*fabc) return run_fab(fb);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "kerf: error: out of memory\n";
+    return kExitResources;
+  }
   return kExitBadInput;
 }
