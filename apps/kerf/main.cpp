@@ -164,14 +164,15 @@ int run_fab(const FabArgs& a) {
   const std::string svg_path = (std::filesystem::path(a.outdir) / (stem + ".fab.svg")).string();
   const std::string json_path = (std::filesystem::path(a.outdir) / (stem + ".report.json")).string();
   const std::vector<std::string> inputs{a.input};
-  if (auto s = kerf::write_file_atomic(json_path, kerf::fab_report_json(*fab), inputs); !s)
-    return fail(s.error().describe());
-  if (auto s = kerf::write_file_atomic(svg_path, kerf::fab_svg(*fab, a.curves), inputs); !s)
-    return fail(s.error().describe());
   const std::string art_path = (std::filesystem::path(a.outdir) / (stem + ".art-issues.svg")).string();
-  if (opt.check) {
-    if (auto s = kerf::write_file_atomic(art_path, kerf::art_issues_svg(*fab), inputs); !s) return fail(s.error().describe());
-  }
+  // Every output is rendered before the first is written: running out of memory on one leaves
+  // none of them half-updated beside the old others.
+  std::vector<std::pair<std::string, std::string>> outputs;
+  outputs.emplace_back(json_path, kerf::fab_report_json(*fab));
+  outputs.emplace_back(svg_path, kerf::fab_svg(*fab, a.curves));
+  if (opt.check) outputs.emplace_back(art_path, kerf::art_issues_svg(*fab));
+  for (const auto& [path, content] : outputs)
+    if (auto s = kerf::write_file_atomic(path, content, inputs); !s) return fail(s.error().describe());
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::size_t dangling = 0, merged = 0;
   for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;  // merged: small, thin, sliver
