@@ -214,6 +214,15 @@ struct WarnAgg {
   std::size_t count = 0;
 };
 
+// Elements that draw nothing where they stand (their content, if any, only through references).
+bool not_rendered(const std::string& name) {
+  static const std::unordered_set<std::string> kNotRendered = {
+      "defs", "symbol", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient",
+      "filter", "title", "desc", "metadata", "style", "script", "font", "font-face", "cursor", "view",
+      "animate", "animateTransform", "animateMotion", "set", "stop", "glyph", "missing-glyph"};
+  return kNotRendered.count(name) > 0;
+}
+
 class Reader {
  public:
   Reader(std::string_view text, const SvgOptions& opt) : text_(text), opt_(opt) {}
@@ -258,6 +267,8 @@ class Reader {
   bool emit(const pugi::xml_node& n, const Ctx& ctx, const std::string& element,
             std::vector<Subpath> subpaths, const std::optional<PathDataError>& perr);
   bool use(const pugi::xml_node& n, const Ctx& ctx);
+  std::uint64_t expansion(const pugi::xml_node& n, int depth, std::unordered_map<const void*, std::uint64_t>& memo,
+                          std::vector<const void*>& open);
   bool shape(const pugi::xml_node& n, const Ctx& ctx, const std::string& element);
   std::string shape_id(const pugi::xml_node& n, const Ctx& ctx);
 
@@ -826,6 +837,47 @@ bool Reader::use(const pugi::xml_node& n, const Ctx& ctx) {
   return ok && !error_;
 }
 
+// About how many elements visiting n draws, <use> instances expanded (saturating above 2^40):
+// the guard that refuses a <use> bomb (each level instancing the one below twice: 2^40
+// elements from 2 kB) before expanding it, where counting visits would first build a million
+// shapes. An estimate, not the limit itself: it counts hidden and foreign-namespace elements
+// (too many) and nothing deeper than the depth limit (too few); visit() counts exactly.
+std::uint64_t Reader::expansion(const pugi::xml_node& n, int depth, std::unordered_map<const void*, std::uint64_t>& memo,
+                                std::vector<const void*>& open) {
+  constexpr std::uint64_t kSaturated = std::uint64_t{1} << 40;
+  if (n.type() != pugi::node_element || depth > opt_.max_depth) return 0;
+  const void* key = n.internal_object();
+  if (auto it = memo.find(key); it != memo.end()) return it->second;
+  if (std::find(open.begin(), open.end(), key) != open.end()) return 0;  // a cycle: visit() refuses it
+  open.push_back(key);
+  std::uint64_t total = 1;
+  bool is_svg = false;
+  const std::string name = local_name(n, is_svg);
+  if (name == "use") {
+    std::string_view href = attr(n, "href");
+    if (href.empty()) href = attr(n, "xlink:href");
+    href = trim(href);
+    if (href.size() >= 2 && href[0] == '#')
+      if (auto it = ids_.find(std::string(href.substr(1))); it != ids_.end()) {
+        const pugi::xml_node t = it->second;
+        const std::string tname = local_name(t, is_svg);
+        if (tname == "symbol" || tname == "svg") {  // instanced as its children, as use() does
+          for (pugi::xml_node c = t.first_child(); c && total < kSaturated; c = c.next_sibling())
+            total += expansion(c, depth + 2, memo, open);
+        } else {
+          total += expansion(t, depth + 1, memo, open);
+        }
+      }
+  } else if (!not_rendered(name)) {  // <defs> and the like draw their content only through a <use>
+    for (pugi::xml_node c = n.first_child(); c && total < kSaturated; c = c.next_sibling())
+      total += expansion(c, depth + 1, memo, open);
+  }
+  open.pop_back();
+  total = std::min(total, kSaturated);
+  memo.emplace(key, total);
+  return total;
+}
+
 void Reader::visit_children(const pugi::xml_node& n, const Ctx& ctx) {
   std::map<std::string, int> counts;
   for (pugi::xml_node c = n.first_child(); c && !error_; c = c.next_sibling()) {
@@ -852,10 +904,6 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
                    "elements nested deeper than " + std::to_string(opt_.max_depth) + " levels", loc(n)};
     return false;
   }
-  static const std::unordered_set<std::string> kNotRendered = {
-      "defs", "symbol", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient",
-      "filter", "title", "desc", "metadata", "style", "script", "font", "font-face", "cursor", "view",
-      "animate", "animateTransform", "animateMotion", "set", "stop", "glyph", "missing-glyph"};
   static const std::unordered_set<std::string> kSkippedContent = {"text", "image", "foreignObject",
                                                                   "textPath", "video", "audio", "iframe"};
   static const std::unordered_set<std::string> kShapes = {"path", "line", "polyline", "polygon",
@@ -873,7 +921,7 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
     warn("skipped-element", "font", "SVG fonts (<font>/<glyph>) are not drawn", loc(n));
     return true;
   }
-  if (kNotRendered.count(name)) return true;
+  if (not_rendered(name)) return true;
   if (kSkippedContent.count(name)) {
     warn("skipped-element", name, "<" + name + "> elements are not converted to curves and were skipped", loc(n));
     return true;
@@ -1038,6 +1086,33 @@ Expected<Art> Reader::run() {
   art_.width_mm = wmm;
   art_.height_mm = hmm;
   if (!resolve_style(root, Ctx{ctx}, ctx)) return art_;  // display:none on the root
+  {
+    // Refuse what expands far beyond the element limit at once (visit() would stop at the
+    // limit too, after building that many shapes); 4 x leaves room for the estimate's excess.
+    std::unordered_map<const void*, std::uint64_t> memo;
+    std::vector<const void*> open;
+    if (expansion(root, 0, memo, open) > 4 * static_cast<std::uint64_t>(opt_.max_elements)) {
+      // Name the first <use> (in document order) that alone expands beyond the limit.
+      Location where = loc(root);
+      std::vector<pugi::xml_node> todo{root};
+      while (!todo.empty()) {
+        const pugi::xml_node n = todo.back();
+        todo.pop_back();
+        if (auto it = memo.find(n.internal_object()); it != memo.end() && it->second > 4 * static_cast<std::uint64_t>(opt_.max_elements)) {
+          bool svg_ns = false;
+          if (local_name(n, svg_ns) == "use") {
+            where = loc(n);
+            break;
+          }
+        }
+        for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling())
+          if (c.type() == pugi::node_element) todo.push_back(c);
+      }
+      return Error{ErrorKind::LimitExceeded,
+                   "the document expands to more than " + std::to_string(opt_.max_elements) + " elements (counting <use> instances)",
+                   where};
+    }
+  }
   visit_children(root, ctx);
   if (error_) return *error_;
   if (art_.curves.empty()) {

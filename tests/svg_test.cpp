@@ -314,6 +314,33 @@ TEST(Svg, LimitsAreEnforced) {
   r = read_svg(bomb, o);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  // ... refused before any instance is built: the error names the first <use> whose own
+  // expansion is far beyond the limit (its count follows e(l0) = 1, e(lk) = 1 + 10 (1 + e(lk-1)),
+  // with each <g> on its own line), not the element where counting visits would have stopped.
+  {
+    std::string lines = "<svg xmlns=\"http://www.w3.org/2000/svg\"><defs>\n<path id=\"l0\" d=\"M0 0 L1 1\"/>\n";
+    for (int k = 1; k <= 10; ++k) {
+      lines += "<g id=\"l" + std::to_string(k) + "\">";
+      for (int i = 0; i < 10; ++i) lines += "<use href=\"#l" + std::to_string(k - 1) + "\"/>";
+      lines += "</g>\n";
+    }
+    lines += "</defs><use href=\"#l10\"/></svg>";
+    o.max_elements = 1000;
+    r = read_svg(lines, o);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+    double e = 1;  // e(l0)
+    int k = 1;
+    while (1 + e <= 4.0 * static_cast<double>(o.max_elements)) e = 1 + 10 * (1 + e), ++k;  // the first level whose <use> exceeds 4 x
+    EXPECT_EQ(r.error().where.line, k + 2) << r.error().describe();
+    // A document that only refers many times to one symbol stays readable.
+    std::string tiles = "<svg xmlns=\"http://www.w3.org/2000/svg\"><defs><symbol id=\"t\"><path d=\"M0 0 L1 1\"/></symbol></defs>";
+    for (int i = 0; i < 400; ++i) tiles += "<use href=\"#t\" x=\"" + std::to_string(i) + "\"/>";
+    tiles += "</svg>";
+    auto t = read_svg(tiles, o);
+    ASSERT_TRUE(t) << t.error().describe();
+    EXPECT_EQ(t->curves.size(), 400u);
+  }
   // Deep nesting.
   std::string deep = "<svg xmlns=\"http://www.w3.org/2000/svg\">";
   for (int i = 0; i < 300; ++i) deep += "<g>";
