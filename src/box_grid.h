@@ -227,6 +227,22 @@ class BoxGrid {
         }
       }
   }
+  // The box pairs `pairs` tests within cells (the sum of k (k - 1) / 2 over the cells of k
+  // boxes), counted up to `cap`: the enumeration's work, known before it starts. (Pairs across
+  // levels come from each finer box's few cells and are not counted.)
+  std::uint64_t cell_pair_tests(std::uint64_t cap) const {
+    std::uint64_t tests = 0;
+    for (const Level& l : levels_) {
+      const CellGrid& g = l.grid;
+      g.cells([&](std::uint64_t, std::uint32_t head) {
+        std::uint64_t k = 0;
+        for (std::uint32_t e = head; e != 0; e = g.next_entry(e)) ++k;
+        tests = std::min(cap, tests + k * (k - 1) / 2);
+      });
+    }
+    return tests;
+  }
+
   // Calls f(i) for every box containing p.
   template <class F>
   void containing(IPoint p, F&& f) const {

@@ -102,9 +102,12 @@ class Chains {
 
   IBox grown(std::uint32_t chord) const { return run_box(chord, chord + 1); }
 
+  // The chain-box pairs the enumeration below tests (BoxGrid::cell_pair_tests), up to cap.
+  std::uint64_t pair_tests(std::uint64_t cap) const { return grid_ ? grid_->cell_pair_tests(cap) : 0; }
   // f(i, j), i < j, once for every two chords of different chains whose grown boxes overlap.
   template <class F>
   void pairs(F&& f) const {
+    if (!grid_) return;
     grid_->pairs([&](std::uint32_t k, std::uint32_t l) { bisect(start_[k], start_[k + 1], start_[l], start_[l + 1], f); });
   }
   // f(i) for every chord whose grown box overlaps q (a chord may be reported more than once).
@@ -596,6 +599,15 @@ void rebuild_topology(PlanarMap& map) {
   build_topology(map, ip);
 }
 
+namespace {
+Error work_limit(const char* what, std::size_t limit) {
+  return Error{ErrorKind::LimitExceeded,
+               "the drawing makes more than " + std::to_string(limit) + " " + what +
+                   " in the planar map (PlanarMapOptions limit): its curves cross or overlap far more than line art does",
+               {}};
+}
+}  // namespace
+
 Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptions& options, PlanarMapStats* stats) {
   const double q = options.quantum_mm;
   int exp2 = 0;
@@ -677,25 +689,47 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   std::vector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords of different chains, grown boxes overlapping
   {
     std::vector<IPoint> crossings;
-    chains.pairs([&](std::uint32_t i, std::uint32_t j) {
-      grown_pairs.emplace_back(i, j);
-      const Frag &x = chords[i], &y = chords[j];
-      IPoint xf, yf;  // far end points of two chords sharing one
-      if (x.a == y.a) xf = x.b, yf = y.b;
-      else if (x.a == y.b) xf = x.b, yf = y.a;
-      else if (x.b == y.a) xf = x.a, yf = y.b;
-      else if (x.b == y.b) xf = x.a, yf = y.a;
-      else {
-        near[i] = near[j] = 1;
-        if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-          crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-          ++st.crossings;
+    // Work limits, passed out of the pair enumeration by an exception that never leaves here.
+    struct LimitHit {
+      const char* what;
+      std::size_t limit;
+    };
+    // Box pairs sharing a cell are tested in each cell they share (at most 64), so more tests
+    // than 64 x the pair limit mean boxes piled on each other far beyond it (thousands of long
+    // parallel strokes): refused before the enumeration rather than after most of it.
+    const std::uint64_t test_cap = 64 * static_cast<std::uint64_t>(options.max_candidate_pairs);
+    if (chains.pair_tests(test_cap + 1) > test_cap) return work_limit("chord pairs with overlapping boxes", options.max_candidate_pairs);
+    try {
+      chains.pairs([&](std::uint32_t i, std::uint32_t j) {
+        if (grown_pairs.size() == options.max_candidate_pairs)
+          throw LimitHit{"chord pairs with overlapping boxes", options.max_candidate_pairs};
+        grown_pairs.emplace_back(i, j);
+        const Frag &x = chords[i], &y = chords[j];
+        IPoint xf, yf;  // far end points of two chords sharing one
+        if (x.a == y.a)
+          xf = x.b, yf = y.b;
+        else if (x.a == y.b)
+          xf = x.b, yf = y.a;
+        else if (x.b == y.a)
+          xf = x.a, yf = y.b;
+        else if (x.b == y.b)
+          xf = x.a, yf = y.a;
+        else {
+          near[i] = near[j] = 1;
+          if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
+            if (crossings.size() == options.max_crossings) throw LimitHit{"crossings", options.max_crossings};
+            crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
+            ++st.crossings;
+          }
+          return;
         }
-        return;
-      }
-      if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
-      if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
-    });
+        if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
+        if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
+      });
+    } catch (const LimitHit& hit) {
+      return work_limit(hit.what, hit.limit);
+    }
+    st.candidate_pairs = grown_pairs.size();
     // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
     // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
     // through one point), look up those chords' boxes among the crossings instead.
@@ -798,6 +832,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         close_of[ci] = {begin, UINT32_MAX};
       }
       rerouted_chord[ci] = 1;
+      st.fragments += chain.size() - 1;
+      if (st.fragments > options.max_fragments) return work_limit("snap-rounded fragments", options.max_fragments);
       for (std::size_t k = 1; k < chain.size(); ++k)
         pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
                            lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
@@ -821,6 +857,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
           frags.push_back(f);
           continue;
         }
+        st.fragments += chain.size() - 1;
+        if (st.fragments > options.max_fragments) return work_limit("snap-rounded fragments", options.max_fragments);
         for (std::size_t k = 1; k < chain.size(); ++k)
           next.push_back({chain[k - 1], chain[k], f.curve, lerp_param(f.ta, f.tb, f.a, f.b, chain[k - 1]),
                           lerp_param(f.ta, f.tb, f.a, f.b, chain[k]), f.chord, f.connector});

@@ -471,6 +471,66 @@ TEST(PlanarMap, JigsawWithEveryEdgeDrawnTwiceCollapsesDuplicates) {
   EXPECT_EQ(single_run, f.pieces.size());
 }
 
+Polyline chord(std::uint32_t curve, Point a, Point b) {
+  Polyline p;
+  p.curve = curve;
+  p.points = {a, b};
+  p.provenance = {{0, 0}, {0, 1}};
+  return p;
+}
+
+// n horizontal and n vertical lines: exactly n^2 proper crossings.
+Linework line_grid(int n) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  for (int i = 0; i < n; ++i) {
+    const double c = 0.1 * i + 0.05, len = 0.1 * n;
+    lw.polylines.push_back(chord(static_cast<std::uint32_t>(2 * i), {0, c}, {len, c}));
+    lw.polylines.push_back(chord(static_cast<std::uint32_t>(2 * i + 1), {c, 0}, {c, len}));
+  }
+  return lw;
+}
+
+TEST(PlanarMap, WorkLimitsAreExactAndRefusedWithLimitExceeded) {
+  // Each limit accepts a drawing that reaches it exactly and refuses one step more, with
+  // LimitExceeded naming what overflowed; measured on inputs that reach each: crossings on a
+  // grid of lines, box pairs on parallel diagonals, fragments on near-collinear chords.
+  Linework parallel;
+  for (int i = 0; i < 60; ++i)
+    parallel.polylines.push_back(chord(static_cast<std::uint32_t>(i), {0, 1e-3 * i}, {10, 10 + 1e-3 * i}));
+  Linework collinear;  // chords along one line, each a few nanometres off it: snap rounding reroutes them
+  for (int i = 0; i < 40; ++i) {
+    const double off = 3e-6 * ((i * 7) % 5), x0 = 0.1 * (i % 7);
+    collinear.polylines.push_back(chord(static_cast<std::uint32_t>(i), {x0, off}, {x0 + 5, 1e-5 * (i % 3) - off}));
+  }
+  struct Case {
+    const char* name;
+    Linework lw;
+    std::size_t PlanarMapOptions::*limit;
+    std::size_t PlanarMapStats::*measure;
+    const char* says;
+  };
+  for (Case& c : std::vector<Case>{{"grid", line_grid(30), &PlanarMapOptions::max_crossings, &PlanarMapStats::crossings, "crossings"},
+                                   {"parallel", parallel, &PlanarMapOptions::max_candidate_pairs, &PlanarMapStats::candidate_pairs, "pairs"},
+                                   {"collinear", collinear, &PlanarMapOptions::max_fragments, &PlanarMapStats::fragments, "fragments"}}) {
+    PlanarMapStats st;
+    ASSERT_TRUE(build_planar_map(c.lw, {}, &st)) << c.name;
+    const std::size_t reached = st.*c.measure;
+    ASSERT_GT(reached, 10u) << c.name << ": the input must exercise the limit";
+    PlanarMapOptions o;
+    o.*c.limit = reached;
+    EXPECT_TRUE(build_planar_map(c.lw, o)) << c.name << ": at the limit";
+    o.*c.limit = reached - 1;
+    auto r = build_planar_map(c.lw, o);
+    ASSERT_FALSE(r) << c.name << ": beyond the limit";
+    EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+    EXPECT_NE(r.error().message.find(c.says), std::string::npos) << r.error().message;
+  }
+  PlanarMapStats st;
+  ASSERT_TRUE(build_planar_map(line_grid(30), {}, &st));
+  EXPECT_EQ(st.crossings, 900u);
+}
+
 TEST(PlanarMap, RejectsBadQuantum) {
   Linework lw;
   PlanarMapOptions o;

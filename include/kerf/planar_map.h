@@ -75,6 +75,8 @@ struct PlanarMapStats {
   std::size_t crossings = 0;         ///< proper crossings found between chords
   std::size_t hot_pixels = 0;        ///< grid points used as vertices
   std::size_t snap_rounds = 0;       ///< rounds of iterated snap rounding until stable
+  std::size_t candidate_pairs = 0;   ///< chord pairs of different monotone chains with overlapping (grown) boxes
+  std::size_t fragments = 0;         ///< fragments made by rerouting chords through hot pixels (all rounds)
 };
 
 /// Options for `build_planar_map`.
@@ -82,12 +84,17 @@ struct PlanarMapOptions {
   /// Grid step in mm; must be a power of two. Input vertices and crossings move by at most
   /// quantum·√2/2 (0.7 nm by default): add it to the flattening tolerance for the total bound.
   double quantum_mm = kGridQuantumMm;
+  /// Work limits: LimitExceeded (naming the limit) as soon as one is passed, instead of time and
+  /// memory growing with the square of the input on segment soups.
+  std::size_t max_crossings = kMaxMapCrossings;
+  std::size_t max_candidate_pairs = kMaxMapCandidatePairs;
+  std::size_t max_fragments = kMaxMapFragments;
 };
 
 /// Builds the planar map of all polylines. Exact: crossings, touching and overlaps are decided
 /// with integer arithmetic on the grid. Duplicate and zero-length chords are merged or dropped.
 /// InvalidInput when a coordinate lies beyond kMaxCoordinateMm; InvalidArgument for a quantum
-/// that is not a power of two in [2^-30, 2^-4] mm. About O(n log n) for line art with few
+/// that is not a power of two in [2^-30, 2^-4] mm; LimitExceeded past a work limit. About O(n log n) for line art with few
 /// crossings per chord.
 Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptions& options = {},
                                      PlanarMapStats* stats = nullptr);

@@ -43,4 +43,12 @@ inline constexpr std::size_t kMaxSvgElements = 1'000'000;     ///< XML elements 
 inline constexpr std::size_t kMaxArtSegments = 10'000'000;    ///< Bézier segments after <use>
 inline constexpr int kMaxSvgDepth = 256;                      ///< element nesting, <use> included
 
+/// Work limits of the planar map (PlanarMapOptions), each a LimitExceeded error when passed: what
+/// keeps a soup of long crossing segments (n² crossings) from taking unbounded time and memory
+/// (about 0.5 kB and 6 µs per crossing on the test machine). Real drawings stay far below:
+/// the corpus's most is documented in docs/planar_map.md ("Limits").
+inline constexpr std::size_t kMaxMapCrossings = 2'000'000;         ///< proper crossings between chords
+inline constexpr std::size_t kMaxMapCandidatePairs = 20'000'000;   ///< chord pairs with overlapping boxes
+inline constexpr std::size_t kMaxMapFragments = 20'000'000;        ///< fragments made by (iterated) snap rounding
+
 }  // namespace kerf
