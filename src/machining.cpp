@@ -68,15 +68,19 @@ Grid boundary_grid(const std::vector<Region>& rs, double cell) {
 }
 
 // Distance from p to the nearest segment of the grid, searching outwards; INFINITY when empty.
+// `which` gets the nearest segment, the first in the grid's order among equally near ones (a
+// point on a corner's bisector is as near to both edges): which one must not depend on the
+// order the cells are scanned in, i.e. on the cell size.
 double nearest_distance(const Grid& g, Point p, double start, const BSeg** which = nullptr) {
   if (g.segs().empty()) return INFINITY;
   double best2 = INFINITY;  // squared: one square root per query, not per segment
+  std::uint32_t best_k = UINT32_MAX;
   for (double r = start;; r *= 2) {
     g.near(p, p, r, [&](std::uint32_t k) {
       const BSeg& s = g.segs()[k];
       const double d2 = squared_distance_to_segment(p, s.a, s.b);
-      if (d2 < best2) {
-        best2 = d2;
+      if (d2 < best2 || (d2 == best2 && k < best_k)) {
+        best2 = d2, best_k = k;
         if (which) *which = &s;
       }
     });

@@ -165,7 +165,10 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     }
   }
   const double mean = chord_count == 0 ? gap : total / static_cast<double>(chord_count);
-  const ChordIndex index(std::move(chords), std::max(gap, 2 * mean));
+  // Cells of a quarter of the mean chord (or the gap): a chord walks a few cells, and a query
+  // near one end sees only the chords passing by. (Cells of twice the mean made a drawing of
+  // long crossing strokes one cell, every query a scan of all chords: quadratic.)
+  const ChordIndex index(std::move(chords), std::max(gap, 0.25 * mean));
   const auto& all = index.chords();
   std::vector<std::uint32_t> cand;
 
