@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/pieces.h>
 
+#include "box_grid.h"
 #include "face_rings.h"
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 namespace kerf {
@@ -349,26 +351,51 @@ std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Li
     const std::vector<Point>* ring;
   };
   std::vector<Absorbed> absorbed;
-  double widest = 0;
   for (const Removal& m : merged)
     if (m.merged)
       for (const auto& ring : m.paths)
         if (ring.size() >= 3) {
           Box b;
           for (const Point& q : ring) b.add(q);
-          widest = std::max(widest, b.max_x - b.min_x);
           absorbed.push_back({b, &ring});
         }
-  std::sort(absorbed.begin(), absorbed.end(), [](const Absorbed& a, const Absorbed& b) { return a.box.min_x < b.box.min_x; });
+  std::stable_sort(absorbed.begin(), absorbed.end(), [](const Absorbed& a, const Absorbed& b) { return a.box.min_x < b.box.min_x; });
+  // Those whose boxes overlap a piece's box come from a grid of the boxes on the map's grid
+  // (rounded outwards; the overlap itself is then tested on the doubles). A sweep along x
+  // scanned every long sliver for every piece: quadratic where sanitize merged thousands of
+  // slivers across a drawing (a soup of 1,500 random lines: 35,000 pieces, 10,000 slivers).
+  const double quantum = map.quantum_mm;
+  auto to_grid = [quantum](const Box& b) {
+    return detail::IBox{static_cast<std::int64_t>(std::floor(b.min_x / quantum)), static_cast<std::int64_t>(std::floor(b.min_y / quantum)),
+                        static_cast<std::int64_t>(std::ceil(b.max_x / quantum)), static_cast<std::int64_t>(std::ceil(b.max_y / quantum))};
+  };
+  std::vector<detail::IBox> absorbed_box(absorbed.size());
+  double extent = 0;
+  for (std::size_t i = 0; i < absorbed.size(); ++i) {
+    absorbed_box[i] = to_grid(absorbed[i].box);
+    extent += static_cast<double>(std::max(absorbed_box[i].x1 - absorbed_box[i].x0, absorbed_box[i].y1 - absorbed_box[i].y0));
+  }
+  std::optional<detail::BoxGrid> absorbed_grid;
+  if (!absorbed.empty())
+    absorbed_grid.emplace(absorbed.size(), std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * extent / static_cast<double>(absorbed.size()))), 0,
+                          [&](std::uint32_t i) {
+                            const detail::IBox& b = absorbed_box[i];
+                            return std::pair{detail::IPoint{b.x0, b.y0}, detail::IPoint{b.x1, b.y1}};
+                          });
+  std::vector<std::uint32_t> found;
   std::vector<const std::vector<Point>*> over;
   for (Piece& pc : pieces) {
     Box pb;
-    for (const Point& q : pc.outer) pb.add(q);
+    for (const Point& p : pc.outer) pb.add(p);
     over.clear();
-    auto it = std::lower_bound(absorbed.begin(), absorbed.end(), pb.min_x - widest,
-                               [](const Absorbed& a, double x) { return a.box.min_x < x; });
-    for (; it != absorbed.end() && it->box.min_x <= pb.max_x; ++it)
-      if (it->box.max_x >= pb.min_x && it->box.max_y >= pb.min_y && it->box.min_y <= pb.max_y) over.push_back(it->ring);
+    found.clear();
+    if (absorbed_grid) absorbed_grid->overlapping(to_grid(pb), [&](std::uint32_t i) { found.push_back(i); });
+    std::sort(found.begin(), found.end());  // the order of the sweep this replaced (by left edge)
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (std::uint32_t i : found) {
+      const Box& b = absorbed[i].box;
+      if (b.min_x <= pb.max_x && b.max_x >= pb.min_x && b.max_y >= pb.min_y && b.min_y <= pb.max_y) over.push_back(absorbed[i].ring);
+    }
     const Point p = interior_point(pc, over);
     for (std::size_t s = art.shapes.size(); s-- > 0;) {
       const ArtShape& sh = art.shapes[s];
