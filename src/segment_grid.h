@@ -19,11 +19,12 @@ namespace kerf::detail {
 /// it served). Where the segments' cells span a rectangle of at most a few cells per segment,
 /// the runs are found by a dense table over that rectangle (built by counting, no sorting);
 /// otherwise by an open-addressing table from each occupied cell to its run.
-/// Cells are `cell` wide, or a quarter of the segments' mean length where that is larger: a
-/// drawing metres across has chords of centimetres, and cells far smaller than its segments
-/// would register each in hundreds of cells. Not wider: with cells of the mean length, a drawing
-/// of long crossing strokes 100 mm across was four cells, and every query scanned a quarter of
-/// all segments (20,000 random lines took 44 s to snap).
+/// Cells are `cell` wide, or 1/64 of the segments' mean length where that is larger, so the
+/// entries stay below about 90 per segment: a drawing metres across has chords of centimetres,
+/// and cells far smaller than its segments would register each in thousands of cells. Not
+/// wider: the caller knows its queries, and with cells of the mean length a drawing of long
+/// crossing strokes 100 mm across was four cells, every query a scan of a quarter of all
+/// segments (20,000 random lines took 44 s to snap).
 template <class Seg>
 class SegmentGrid {
  public:
@@ -31,7 +32,7 @@ class SegmentGrid {
     if (segs_.empty()) return;
     double total = 0;
     for (const Seg& s : segs_) total += distance(s.a, s.b);
-    cell_ = std::max(cell_, 0.25 * total / static_cast<double>(segs_.size()));
+    cell_ = std::max(cell_, total / (64 * static_cast<double>(segs_.size())));
     std::int64_t x0 = INT64_MAX, y0 = INT64_MAX, x1 = INT64_MIN, y1 = INT64_MIN;
     for (const Seg& s : segs_) {
       x0 = std::min(x0, cell_of(std::min(s.a.x, s.b.x))), x1 = std::max(x1, cell_of(std::max(s.a.x, s.b.x)));

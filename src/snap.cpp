@@ -154,21 +154,22 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     return false;
   };
   std::vector<Chord> chords;
-  double total = 0;
-  std::size_t chord_count = 0;
   for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
     const auto& pts = lines.polylines[l].points;
     for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
-      total += distance(pts[i], pts[i + 1]);
-      ++chord_count;
       if (may_be_near(pts[i], pts[i + 1])) chords.push_back({l, i, pts[i], pts[i + 1]});
     }
   }
-  const double mean = chord_count == 0 ? gap : total / static_cast<double>(chord_count);
-  // Cells of a quarter of the mean chord (or the gap): a chord walks a few cells, and a query
-  // near one end sees only the chords passing by. (Cells of twice the mean made a drawing of
-  // long crossing strokes one cell, every query a scan of all chords: quadratic.)
-  const ChordIndex index(std::move(chords), std::max(gap, 0.25 * mean));
+  // Cells for the queries (a disk of radius gap around each end): with cells of side c, the
+  // index costs about L / c entries for chords of total length L over the ends' box of area A,
+  // and each of the N ends' queries scans about λ (c + 2 gap)² / c chords, λ = L / A the ink
+  // per area; their sum is least at c = sqrt(A / N + 4 gap²), whatever L. (Cells sized by the
+  // chords instead, twice their mean length, made a drawing of long crossing strokes a few
+  // cells and every query a scan of most chords: 100,000 random lines took minutes to snap.)
+  Box end_box;
+  for (const End& e : ends) end_box.add(e.p);
+  const double query_cell = std::sqrt(end_box.width() * end_box.height() / static_cast<double>(ends.size()) + 4 * gap * gap);
+  const ChordIndex index(std::move(chords), std::max(gap, query_cell));
   const auto& all = index.chords();
   std::vector<std::uint32_t> cand;
 
