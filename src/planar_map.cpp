@@ -706,14 +706,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         grown_pairs.emplace_back(i, j);
         const Frag &x = chords[i], &y = chords[j];
         IPoint xf, yf;  // far end points of two chords sharing one
-        if (x.a == y.a)
-          xf = x.b, yf = y.b;
-        else if (x.a == y.b)
-          xf = x.b, yf = y.a;
-        else if (x.b == y.a)
-          xf = x.a, yf = y.b;
-        else if (x.b == y.b)
-          xf = x.a, yf = y.a;
+        if (x.a == y.a) xf = x.b, yf = y.b;
+        else if (x.a == y.b) xf = x.b, yf = y.a;
+        else if (x.b == y.a) xf = x.a, yf = y.b;
+        else if (x.b == y.b) xf = x.a, yf = y.a;
         else {
           near[i] = near[j] = 1;
           if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
