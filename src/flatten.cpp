@@ -6,6 +6,8 @@
 #include <kerf/flatten.h>
 #include <kerf/tolerance.h>
 
+#include "format.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -264,7 +266,7 @@ std::size_t Linework::vertex_count() const {
   return n;
 }
 
-Expected<Linework> flatten(const Art& art, double tolerance_mm) {
+Expected<Linework> flatten(const Art& art, double tolerance_mm, std::size_t max_vertices) {
   if (!std::isfinite(tolerance_mm) || tolerance_mm <= 0) {
     return Error{ErrorKind::InvalidArgument,
                  "flattening tolerance must be a positive finite number of mm", {}};
@@ -288,6 +290,7 @@ Expected<Linework> flatten(const Art& art, double tolerance_mm) {
   out.tolerance_mm = tolerance_mm;
   std::vector<Point> pts;
   std::vector<double> ts;
+  std::size_t vertices = 0;
   for (std::uint32_t ci = 0; ci < art.curves.size(); ++ci) {
     const ArtCurve& c = art.curves[ci];
     if (c.segments.empty()) continue;
@@ -301,6 +304,12 @@ Expected<Linework> flatten(const Art& art, double tolerance_mm) {
       pts.clear();
       ts.clear();
       flatten_segment(c.segments[k], tolerance_mm, pts, ts);
+      vertices += pts.size() + (k == 0);
+      if (vertices > max_vertices)
+        return Error{ErrorKind::LimitExceeded,
+                     "flattening to " + detail::number(tolerance_mm) + " mm makes more than " + std::to_string(max_vertices) +
+                         " polyline vertices (curve " + c.id + " and those before it): the curves are very large for this tolerance; use a coarser one",
+                     {}};
       for (std::size_t i = 0; i < pts.size(); ++i) {
         pl.points.push_back(pts[i]);
         // The end vertex of segment k is the start of segment k + 1 (the same double point).

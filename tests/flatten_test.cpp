@@ -129,6 +129,28 @@ TEST(Flatten, SegmentCountIsCloseToTheMinimum) {
   }
 }
 
+TEST(Flatten, VertexLimitIsExactAndRefusedWithLimitExceeded) {
+  // Large circles at a fine tolerance: the limit accepts exactly the count they need and
+  // refuses one less, naming the curve where it was passed.
+  auto art = read_svg(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="1000mm" height="1000mm" viewBox="0 0 1000 1000">
+    <circle id="a" cx="500" cy="500" r="400" fill="none" stroke="black"/>
+    <circle id="b" cx="500" cy="500" r="450" fill="none" stroke="black"/></svg>)~");
+  ASSERT_TRUE(art);
+  auto all = flatten(*art, 1e-3);
+  ASSERT_TRUE(all);
+  const std::size_t n = all->vertex_count();
+  ASSERT_GT(n, 2000u);
+  EXPECT_TRUE(flatten(*art, 1e-3, n));
+  auto r = flatten(*art, 1e-3, n - 1);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  EXPECT_NE(r.error().message.find("b#0"), std::string::npos) << r.error().message;
+  // A limit the first circle alone passes names it.
+  r = flatten(*art, 1e-3, all->polylines[0].points.size() - 1);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("a#0"), std::string::npos) << r.error().message;
+}
+
 TEST(Flatten, DegenerateCurvesBehave) {
   const double tol = 1e-3;
   // All control points equal except the last: a straight, non-uniformly parametrised cubic.

@@ -9,6 +9,7 @@
 #include <kerf/art.h>
 #include <kerf/bezier.h>
 #include <kerf/error.h>
+#include <kerf/tolerance.h>
 
 #include <cstdint>
 #include <span>
@@ -54,8 +55,9 @@ void flatten_segment(const Segment& s, double tolerance, std::vector<Point>& poi
 /// Flattens every curve of `art` so that the Hausdorff distance between each curve and its
 /// polyline is at most `tolerance_mm`.
 /// InvalidArgument when the tolerance is not finite, not positive, or smaller than double
-/// rounding allows for this drawing (kMinRelativeFlattenTolerance × its largest coordinate).
-Expected<Linework> flatten(const Art& art, double tolerance_mm);
+/// rounding allows for this drawing (kMinRelativeFlattenTolerance × its largest coordinate);
+/// LimitExceeded when the polylines would have more than `max_vertices` vertices in all.
+Expected<Linework> flatten(const Art& art, double tolerance_mm, std::size_t max_vertices = kMaxPolylineVertices);
 
 /// Certified upper bound on the Hausdorff distance between `s` restricted to [t0, t1] and the
 /// chord from eval(s, t0) to eval(s, t1), including a bound on the rounding error of the

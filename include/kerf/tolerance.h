@@ -43,6 +43,11 @@ inline constexpr std::size_t kMaxSvgElements = 1'000'000;     ///< XML elements 
 inline constexpr std::size_t kMaxArtSegments = 10'000'000;    ///< Bézier segments after <use>
 inline constexpr int kMaxSvgDepth = 256;                      ///< element nesting, <use> included
 
+/// Polyline vertices `flatten` may make (LimitExceeded past it): a few huge circles at a fine
+/// tolerance would otherwise ask for hundreds of millions (10,000 circles of radius up to 500 m
+/// at 1 µm: ~5 GB before running out of memory). The corpus's most is 441,627.
+inline constexpr std::size_t kMaxPolylineVertices = 10'000'000;
+
 /// Work limits of the planar map (PlanarMapOptions), each a LimitExceeded error when passed: what
 /// keeps a soup of long crossing segments (n² crossings) from taking unbounded time and memory
 /// (about 0.5 kB and 6 µs per crossing on the test machine). Real drawings stay far below:
