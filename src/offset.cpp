@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <map>
 #include <optional>
 #include <unordered_map>
@@ -135,6 +136,14 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     }
     if (capped > 0)
       o.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
+    // No disk of radius delta fits in a piece of area below pi delta^2, so nothing is left:
+    // said without the map, whose raw offsets of a piece much smaller than delta cross each
+    // other almost pairwise (a fit of 1 m on the 15 fish pieces took 6.5 s). The margin is far
+    // above the grid's rounding.
+    if (delta > std::sqrt(std::max(pc.area, 0.0) / std::numbers::pi) * (1 + 1e-9) + 1e-6) {
+      o.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
+      return std::nullopt;
+    }
     auto regions = detail::positive_regions(raw);
     if (!regions) return regions.error();
     const std::size_t made = regions->size();

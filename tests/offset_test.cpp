@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -120,6 +122,33 @@ TEST(Offset, NarrowNeckSplitsInTwo) {
   const auto gone = offsets_ok(thin, 0.1);
   EXPECT_TRUE(gone.cuts.empty());
   EXPECT_EQ(count(gone, "vanished"), 1u);
+}
+
+TEST(Offset, FitsAroundTheInradiusOfADiskAgreeWithTheAreaShortcut) {
+  // A 256-gon of radius 10: inradius 10 cos(pi / 256) ~ 9.99925 < sqrt(area / pi) ~ 9.99975.
+  // Below the inradius a small cut is left (through the map); between the two the map finds
+  // nothing; above sqrt(area / pi) the piece vanishes without the map. Same issue either way.
+  std::string d = "M";
+  for (int i = 0; i < 256; ++i) {
+    const double a = 2 * std::numbers::pi * i / 256;
+    d += std::to_string(50 + 10 * std::cos(a)) + " " + std::to_string(50 + 10 * std::sin(a)) + (i == 0 ? " L" : " ");
+  }
+  const auto pieces = pieces_of("<path d=\"" + d + "Z\"/>");
+  ASSERT_EQ(pieces.size(), 1u);
+  const double inradius = 10 * std::cos(std::numbers::pi / 256), bound = std::sqrt(pieces[0].area / std::numbers::pi);
+  ASSERT_LT(inradius + 1e-4, bound);
+  const auto left = offsets_ok(pieces, inradius - 0.05);
+  ASSERT_EQ(left.cuts.size(), 1u);
+  EXPECT_EQ(count(left, "vanished"), 0u);
+  for (double fit : {0.5 * (inradius + bound), bound + 1e-3, 1000.0}) {
+    const auto gone = offsets_ok(pieces, fit);
+    EXPECT_TRUE(gone.cuts.empty()) << fit;
+    ASSERT_EQ(count(gone, "vanished"), 1u) << fit;
+    for (const auto& is : gone.issues)
+      if (is.kind == "vanished") {
+        EXPECT_EQ(is.limit, 2 * fit);
+      }
+  }
 }
 
 TEST(Offset, NeedleSlitIsCappedAtTheMiterLimit) {
