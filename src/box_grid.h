@@ -4,6 +4,7 @@
 // items, integer boxes, and a hierarchy of cell grids for boxes of any sizes. Private to src/.
 
 #include "exact.h"
+#include "large_alloc.h"
 
 #include <algorithm>
 #include <array>
@@ -113,7 +114,7 @@ class CellGrid {
     }
   }
   void grow() {
-    std::vector<Slot> old = std::move(slots_);
+    LargeVector<Slot> old = std::move(slots_);
     slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Slot{});
     mask_ = slots_.size() - 1;
     used_ = 0;
@@ -122,9 +123,9 @@ class CellGrid {
   }
 
   int shift_;
-  std::vector<Slot> slots_;
+  LargeVector<Slot> slots_;
   std::size_t mask_ = 0, used_ = 0;
-  std::vector<std::uint32_t> item_, next_;
+  LargeVector<std::uint32_t> item_, next_;
 };
 
 struct IBox {
@@ -155,7 +156,7 @@ class BoxGrid {
   template <class GetSeg>
   BoxGrid(std::size_t n, std::int64_t cell, std::int64_t pad, GetSeg&& seg) : box_(n) {
     const int base = CellGrid::shift_for(cell);
-    std::vector<std::uint8_t> level(n);
+    LargeVector<std::uint8_t> level(n);
     std::array<std::uint32_t, 64> count{};
     for (std::uint32_t i = 0; i < n; ++i) {
       const auto [a, b] = seg(i);
@@ -194,7 +195,7 @@ class BoxGrid {
   // corner (the finer box overlaps few of them).
   template <class F>
   void pairs(F&& f) const {
-    std::vector<std::uint32_t> members;
+    LargeVector<std::uint32_t> members;
     for (const Level& l : levels_) {
       const CellGrid& g = l.grid;
       g.cells([&](std::uint64_t key, std::uint32_t head) {
@@ -275,10 +276,10 @@ class BoxGrid {
  private:
   struct Level {
     CellGrid grid;
-    std::vector<std::uint32_t> members;  // the boxes of this level, in index order
+    LargeVector<std::uint32_t> members;  // the boxes of this level, in index order
   };
-  std::vector<IBox> box_;
-  std::vector<Level> levels_;  // finest first; only levels that hold boxes
+  LargeVector<IBox> box_;
+  LargeVector<Level> levels_;  // finest first; only levels that hold boxes
 };
 
 }  // namespace kerf::detail

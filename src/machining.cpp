@@ -62,7 +62,7 @@ void for_edges(const std::vector<Region>& rs, F&& f) {
 }
 
 Grid boundary_grid(const std::vector<Region>& rs, double cell) {
-  std::vector<BSeg> segs;
+  detail::LargeVector<BSeg> segs;
   for_edges(rs, [&](Point a, Point b, std::uint32_t ri, std::uint32_t i) { segs.push_back({a, b, ri, i}); });
   return Grid(std::move(segs), cell);
 }

@@ -412,7 +412,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
   struct Edge {
     Point a, b;
   };
-  std::vector<Edge> edges;
+  detail::LargeVector<Edge> edges;
   double length = 0;
   auto add_ring = [&](const std::vector<Point>& ring) {
     for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
@@ -424,7 +424,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
   for (const auto& h : region.holes) add_ring(h);
   const double mean = edges.empty() ? 0 : length / static_cast<double>(edges.size());
   const double cell = std::max({2 * mean, std::sqrt(std::abs(ring_area(region.outer))) / 4, 1e-6});
-  const detail::SegmentGrid<Edge> grid(edges, cell);
+  const detail::SegmentGrid<Edge> grid(std::move(edges), cell);
   auto child_distance = [&](Point p, double parent_d, double offset) {
     const double reach = (std::abs(parent_d) + offset) * (1 + 1e-12) + 1e-12;
     double d;
@@ -432,7 +432,7 @@ InscribedCircle largest_inscribed_circle(const Region& region, double precision)
       d = distance_to_boundary(region, p);
     } else {
       double d2 = INFINITY;
-      grid.near(p, p, reach, [&](std::uint32_t k) { d2 = std::min(d2, squared_distance_to_segment(p, edges[k].a, edges[k].b)); });
+      grid.near(p, p, reach, [&](std::uint32_t k) { d2 = std::min(d2, squared_distance_to_segment(p, grid.segs()[k].a, grid.segs()[k].b)); });
       d = std::sqrt(d2);
     }
     if (std::abs(parent_d) > offset * (1 + 1e-9) + 1e-12) return parent_d > 0 ? d : -d;

@@ -172,12 +172,12 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
   std::map<std::uint32_t, const Piece*> by_id;
   for (const Piece& p : pieces) by_id[p.id] = &p;
   // Piece boundaries, indexed.
-  std::vector<Seg> psegs;
+  detail::LargeVector<Seg> psegs;
   for (const Piece& p : pieces) {
     ring_segments(p.outer, p.id, 0, psegs);
     for (std::size_t h = 0; h < p.holes.size(); ++h) ring_segments(p.holes[h], p.id, static_cast<std::uint32_t>(h + 1), psegs);
   }
-  std::vector<Seg> csegs;
+  detail::LargeVector<Seg> csegs;
   std::vector<std::size_t> first_of(cuts.size() + 1, 0);  // cut c's segments: [first_of[c], first_of[c + 1])
   for (std::uint32_t c = 0; c < cuts.size(); ++c) {
     first_of[c] = csegs.size();
@@ -187,8 +187,8 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
   first_of[cuts.size()] = csegs.size();
   // Cells about as large as the queries (the grid widens them to the mean segment length).
   const double cell = std::max(4 * delta, 0.5);
-  const SegIndex pidx(psegs, cell);
-  const SegIndex cidx(csegs, cell);
+  const SegIndex pidx(std::move(psegs), cell);
+  const SegIndex cidx(std::move(csegs), cell);
   rep.min_boundary_distance = INFINITY;
   rep.min_neighbour_gap = INFINITY;
   constexpr std::size_t kMaxIssues = 1000;
@@ -212,7 +212,7 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
       add_issue(fd.issues, kMaxIssues, {kind, sev, piece, at, measured, limit});
     };
     for (std::size_t si = first_of[c]; si < first_of[c + 1]; ++si) {
-      const Seg& s = csegs[si];
+      const Seg& s = cidx.segs()[si];
       const Cut& cut = cuts[s.owner];
       auto it = by_id.find(cut.piece);
       if (it == by_id.end()) {
@@ -279,7 +279,7 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
   // part of the boundary comes within delta of q, or a corner is within 5 delta (mitered and
   // capped corners reshape the cut there). Where it must pass, |dist(m, cut) - delta| <= slack.
   rep.max_fit_deviation = 0;
-  for (const Seg& p : psegs) {
+  for (const Seg& p : pidx.segs()) {
     const double len = distance(p.a, p.b);
     if (len < 6 * delta) continue;
     const Point m = midpoint(p.a, p.b);

@@ -22,6 +22,7 @@ using detail::CellGrid;
 using detail::i128;
 using detail::IBox;
 using detail::IPoint;
+using detail::LargeVector;
 
 namespace {
 
@@ -37,7 +38,7 @@ struct Frag {
 // Grid points to their index in a sorted vector of distinct points (open addressing).
 class PointIndex {
  public:
-  explicit PointIndex(const std::vector<IPoint>& pts) : pts_(pts) {
+  explicit PointIndex(const LargeVector<IPoint>& pts) : pts_(pts) {
     std::size_t cap = 64;
     while (cap < 2 * pts.size()) cap *= 2;
     slot_.assign(cap, 0);
@@ -55,8 +56,8 @@ class PointIndex {
   }
 
  private:
-  const std::vector<IPoint>& pts_;
-  std::vector<std::uint32_t> slot_;
+  const LargeVector<IPoint>& pts_;
+  LargeVector<std::uint32_t> slot_;
   std::size_t mask_ = 0;
 };
 
@@ -81,7 +82,7 @@ std::int64_t pick_cell(std::size_t n, GetSeg&& seg) {
 // step: a chord meets a pixel only within half a step of its box.
 class Chains {
  public:
-  explicit Chains(const std::vector<Frag>& chords) : a_(chords.size()), b_(chords.size()), chain_of_(chords.size()) {
+  explicit Chains(const LargeVector<Frag>& chords) : a_(chords.size()), b_(chords.size()), chain_of_(chords.size()) {
     int sx = 0, sy = 0;
     for (std::uint32_t i = 0; i < chords.size(); ++i) {
       const Frag& c = chords[i];
@@ -157,9 +158,9 @@ class Chains {
     descend(m, e, q, f);
   }
 
-  std::vector<IPoint> a_, b_;         // chord end points, compact
-  std::vector<std::uint32_t> start_;  // chain k is chords [start_[k], start_[k + 1])
-  std::vector<std::uint32_t> chain_of_;
+  LargeVector<IPoint> a_, b_;         // chord end points, compact
+  LargeVector<std::uint32_t> start_;  // chain k is chords [start_[k], start_[k + 1])
+  LargeVector<std::uint32_t> chain_of_;
   std::optional<BoxGrid> grid_;
 };
 
@@ -168,7 +169,7 @@ class Chains {
 // when few chords need queries); without, the pixels given must include them.
 class HotIndex {
  public:
-  HotIndex(const Chains* chains, const std::vector<Frag>& chords, const std::vector<IPoint>& extra, std::int64_t cell)
+  HotIndex(const Chains* chains, const LargeVector<Frag>& chords, const LargeVector<IPoint>& extra, std::int64_t cell)
       : chains_(chains), chords_(chords), grid_(cell), extra_(extra), stamp_(extra.size(), 0) {
     // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
     // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
@@ -181,7 +182,7 @@ class HotIndex {
   // its y-range spans there, padded by a pixel), not its whole box: long diagonal chords over a
   // fine grid stay linear. An end point's pixel can only meet ab if the chord's grown box meets
   // ab's box.
-  void along(IPoint a, IPoint b, std::vector<IPoint>& out) {
+  void along(IPoint a, IPoint b, LargeVector<IPoint>& out) {
     out.clear();
     const IBox box = IBox::around(a, b, 1);  // cheap rejection before the exact test
     visit(a, b, 0, [&](IPoint p) {
@@ -195,7 +196,7 @@ class HotIndex {
   // distance kTube of ab, hence of those any segment whose end points are within kTube - 1 of ab
   // can meet (that set is convex, and a segment meets a pixel only within half a step of it).
   static constexpr std::int64_t kTube = 3;
-  void along_and_close(IPoint a, IPoint b, std::vector<IPoint>& out, std::vector<IPoint>& close) {
+  void along_and_close(IPoint a, IPoint b, LargeVector<IPoint>& out, LargeVector<IPoint>& close) {
     out.clear();
     const IBox box = IBox::around(a, b, kTube), pixel_box = IBox::around(a, b, 1);
     const i128 tube = static_cast<i128>(kTube) * (std::abs(b.x - a.x) + std::abs(b.y - a.y));
@@ -229,7 +230,7 @@ class HotIndex {
     return {first, last};
   }
   // Hot pixels met by ab among `close` (which holds all the pixels ab can meet).
-  static void along_among(IPoint a, IPoint b, std::span<const IPoint> close, std::vector<IPoint>& out) {
+  static void along_among(IPoint a, IPoint b, std::span<const IPoint> close, LargeVector<IPoint>& out) {
     out.clear();
     const IBox box = IBox::around(a, b, 1);
     for (const IPoint& p : close)
@@ -238,7 +239,7 @@ class HotIndex {
   }
 
  private:
-  static void sort_along(IPoint a, IPoint b, std::vector<IPoint>& out) {
+  static void sort_along(IPoint a, IPoint b, LargeVector<IPoint>& out) {
     std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
       const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
       return dp < dq || (dp == dq && p < q);
@@ -288,10 +289,10 @@ class HotIndex {
   }
 
   const Chains* chains_;
-  const std::vector<Frag>& chords_;
+  const LargeVector<Frag>& chords_;
   CellGrid grid_;
-  const std::vector<IPoint>& extra_;
-  std::vector<std::uint32_t> stamp_;
+  const LargeVector<IPoint>& extra_;
+  LargeVector<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
 };
 
@@ -304,7 +305,7 @@ void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
     IBox box;
     std::uint32_t i;
   };
-  std::vector<Item> items(n);  // sorted by value, so the sweep reads memory in order
+  LargeVector<Item> items(n);  // sorted by value, so the sweep reads memory in order
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto [a, b] = seg(i);
     items[i] = {IBox::around(a, b), i};
@@ -322,12 +323,12 @@ void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
 // Stable LSD radix sort of v by key(element) (an unsigned integer below 2^bits), 11 bits a pass:
 // every pass's counts from one read, and passes whose digit is the same for all keys skipped.
 template <class T, class Key>
-void radix_sort(std::vector<T>& v, std::vector<T>& tmp, int bits, Key&& key) {
+void radix_sort(LargeVector<T>& v, LargeVector<T>& tmp, int bits, Key&& key) {
   constexpr int kDigit = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
   if (v.empty() || bits <= 0) return;
   const int passes = (bits + kDigit - 1) / kDigit;
-  std::vector<std::uint32_t> count(kBuckets * static_cast<std::size_t>(passes), 0);
+  LargeVector<std::uint32_t> count(kBuckets * static_cast<std::size_t>(passes), 0);
   for (const T& x : v) {
     const std::uint64_t k = key(x);
     for (int p = 0; p < passes; ++p) ++count[kBuckets * p + ((k >> (kDigit * p)) & (kBuckets - 1))];
@@ -349,7 +350,7 @@ int bit_width(std::uint64_t range) { return range == 0 ? 0 : 64 - __builtin_clzl
 // offsets from the minimum: linear for the coordinate ranges of drawings. Where both offsets fit
 // one 64-bit key (x above y, so the keys sort like the points), the keys are sorted instead of
 // the points: half the memory moved.
-void sort_unique_points(std::vector<IPoint>& v) {
+void sort_unique_points(LargeVector<IPoint>& v) {
   if (v.size() < 2048) {  // below this std::sort is as quick
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end()), v.end());
@@ -359,10 +360,10 @@ void sort_unique_points(std::vector<IPoint>& v) {
   for (const IPoint& p : v) box.add(p);
   const int bx = bit_width(static_cast<std::uint64_t>(box.x1 - box.x0)), by = bit_width(static_cast<std::uint64_t>(box.y1 - box.y0));
   if (bx + by <= 64 && by < 64) {
-    std::vector<std::uint64_t> keys(v.size());
+    LargeVector<std::uint64_t> keys(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
       keys[i] = static_cast<std::uint64_t>(v[i].x - box.x0) << by | static_cast<std::uint64_t>(v[i].y - box.y0);
-    std::vector<std::uint64_t> tmp;
+    LargeVector<std::uint64_t> tmp;
     radix_sort(keys, tmp, bx + by, [](std::uint64_t k) { return k; });
     const std::uint64_t ymask = by == 0 ? 0 : ~std::uint64_t{0} >> (64 - by);
     v.clear();
@@ -371,7 +372,7 @@ void sort_unique_points(std::vector<IPoint>& v) {
         v.push_back({box.x0 + static_cast<std::int64_t>(by == 0 ? keys[i] : keys[i] >> by), box.y0 + static_cast<std::int64_t>(keys[i] & ymask)});
     return;
   }
-  std::vector<IPoint> tmp;
+  LargeVector<IPoint> tmp;
   radix_sort(v, tmp, by, [&](IPoint p) { return static_cast<std::uint64_t>(p.y - box.y0); });
   radix_sort(v, tmp, bx, [&](IPoint p) { return static_cast<std::uint64_t>(p.x - box.x0); });
   v.erase(std::unique(v.begin(), v.end()), v.end());
@@ -412,16 +413,16 @@ double cycle_area(const PlanarMap& map, const std::vector<HalfEdge>& cycle) {
 namespace {
 
 // rebuild_topology() for a map whose vertices are all used, with their grid points given.
-void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
+void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
   const std::size_t nv = map.vertices.size(), ne = map.edges.size();
 
   // Outgoing half-edges per vertex, sorted counter-clockwise by direction (exact).
-  std::vector<std::uint32_t> start(nv + 1, 0);
+  LargeVector<std::uint32_t> start(nv + 1, 0);
   for (const auto& e : map.edges) ++start[e.v0 + 1], ++start[e.v1 + 1];
   for (std::size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
-  std::vector<HalfEdge> out(2 * ne);
+  LargeVector<HalfEdge> out(2 * ne);
   {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    LargeVector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::uint32_t e = 0; e < ne; ++e) {
       out[fill[map.edges[e].v0]++] = 2 * e;
       out[fill[map.edges[e].v1]++] = 2 * e + 1;
@@ -448,9 +449,9 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
     for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) map.half_next[out[k] ^ 1] = out[k == start[v] ? start[v + 1] - 1 : k - 1];
   }
   // Cycles with exact doubled areas.
-  std::vector<std::uint32_t> cycle_of(2 * ne, UINT32_MAX);
-  std::vector<std::vector<HalfEdge>> cycles;
-  std::vector<i128> area2;
+  LargeVector<std::uint32_t> cycle_of(2 * ne, UINT32_MAX);
+  LargeVector<std::vector<HalfEdge>> cycles;
+  LargeVector<i128> area2;
   std::vector<HalfEdge> walk;  // reused: each cycle is then stored at its exact size
   for (HalfEdge h0 = 0; h0 < 2 * ne; ++h0) {
     if (cycle_of[h0] != UINT32_MAX) continue;
@@ -480,7 +481,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   std::size_t comps = 0;
   for (const i128& a : area2) comps += a <= 0;
   map.components = comps;
-  std::vector<std::uint32_t> parent(comps > 1 ? cycles.size() : 0);
+  LargeVector<std::uint32_t> parent(comps > 1 ? cycles.size() : 0);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {
     if (parent.empty()) return 0u;
@@ -493,7 +494,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   // Bounded faces: positive cycles. Every other cycle is the outer side of a component and is a
   // hole of the smallest positive cycle of another component that contains it.
   map.faces.assign(1, MapFace{});
-  std::vector<std::uint32_t> face_of_cycle(cycles.size(), 0);
+  LargeVector<std::uint32_t> face_of_cycle(cycles.size(), 0);
   struct Pos {
     std::uint32_t cycle;
     HalfEdge first;  // smallest half-edge
@@ -501,7 +502,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
     IBox box;
     std::uint32_t comp;
   };
-  std::vector<Pos> positives;
+  LargeVector<Pos> positives;
   for (std::uint32_t c = 0; c < cycles.size(); ++c) {
     if (area2[c] <= 0) continue;
     // Cycles were traced from the smallest half-edge not yet visited, so that is their first.
@@ -528,7 +529,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   // around thousands of small faces), so a mean they dominate must not size the cells.
   std::int64_t pos_cell = 16;
   if (use_grid) {
-    std::vector<std::int64_t> extent;
+    LargeVector<std::int64_t> extent;
     for (const Pos& p : positives) extent.push_back(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
     std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
     pos_cell = std::max<std::int64_t>(16, extent[extent.size() / 2]);
@@ -536,7 +537,7 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
   const BoxGrid pos_grid(use_grid ? positives.size() : 0, pos_cell, 0, [&](std::uint32_t k) {
     return std::pair{IPoint{positives[k].box.x0, positives[k].box.y0}, IPoint{positives[k].box.x1, positives[k].box.y1}};
   });
-  std::vector<std::uint32_t> candidates;
+  LargeVector<std::uint32_t> candidates;
   auto inside = [&](const std::vector<HalfEdge>& cyc, IPoint pt) {  // crossing number, exact
     bool in = false;
     for (HalfEdge h : cyc) {
@@ -585,15 +586,15 @@ void build_topology(PlanarMap& map, const std::vector<IPoint>& ip) {
 
 void rebuild_topology(PlanarMap& map) {
   // Drop unused vertices and renumber (keeps the order of the rest).
-  std::vector<std::uint32_t> used(map.vertices.size(), 0);
+  LargeVector<std::uint32_t> used(map.vertices.size(), 0);
   for (const auto& e : map.edges) used[e.v0] = used[e.v1] = 1;
-  std::vector<std::uint32_t> remap(map.vertices.size(), 0);
+  LargeVector<std::uint32_t> remap(map.vertices.size(), 0);
   std::vector<Point> verts;
   for (std::size_t i = 0; i < map.vertices.size(); ++i)
     if (used[i]) remap[i] = static_cast<std::uint32_t>(verts.size()), verts.push_back(map.vertices[i]);
   for (auto& e : map.edges) e.v0 = remap[e.v0], e.v1 = remap[e.v1];
   map.vertices = std::move(verts);
-  std::vector<IPoint> ip(map.vertices.size());
+  LargeVector<IPoint> ip(map.vertices.size());
   const double inv_q = 1.0 / map.quantum_mm;  // exact: q is a power of two
   for (std::size_t i = 0; i < ip.size(); ++i) ip[i] = {detail::round_to_int(map.vertices[i].x * inv_q), detail::round_to_int(map.vertices[i].y * inv_q)};
   build_topology(map, ip);
@@ -616,7 +617,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   PlanarMapStats st;
   // 1. Chords on the grid, with curve parameters at their ends, in input order (docs/planar_map.md
   //    numbers the steps the same way).
-  std::vector<Frag> chords;
+  LargeVector<Frag> chords;
   {
     std::size_t total = 0;
     for (const Polyline& pl : lines.polylines) total += pl.points.size();
@@ -645,13 +646,13 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   // 2. Exact duplicates (the same grid segment, in either direction) are set aside: they
   //    produce the same fragments as their representative (its first occurrence) and only add
   //    sources to its edges. A hash table keeps the input order.
-  std::vector<Frag> dups;
+  LargeVector<Frag> dups;
   {
     auto lo = [](const Frag& c) { return c.b < c.a ? c.b : c.a; };
     auto hi = [](const Frag& c) { return c.b < c.a ? c.a : c.b; };
     std::size_t cap = 64;
     while (cap < 2 * chords.size()) cap *= 2;
-    std::vector<std::uint32_t> slot(cap, 0);  // 1 + index among the unique chords; 0 is empty
+    LargeVector<std::uint32_t> slot(cap, 0);  // 1 + index among the unique chords; 0 is empty
     const std::hash<IPoint> hp;
     std::uint32_t kept = 0;  // the unique chords are compacted in place, in input order
     for (std::size_t i = 0; i < chords.size(); ++i) {
@@ -683,12 +684,12 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   //    a pixel only within half a step of its box, so boxes grown by one step find every chord
   //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
   //    crossing pixel it may meet. The other chords need no hot-pixel query.
-  std::vector<IPoint> extra;  // hot pixels of crossings (some may also be end points)
+  LargeVector<IPoint> extra;  // hot pixels of crossings (some may also be end points)
   const Chains chains(chords);
-  std::vector<std::uint8_t> near(chords.size(), 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords of different chains, grown boxes overlapping
+  LargeVector<std::uint8_t> near(chords.size(), 0);
+  LargeVector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords of different chains, grown boxes overlapping
   {
-    std::vector<IPoint> crossings;
+    LargeVector<IPoint> crossings;
     // Work limits, passed out of the pair enumeration by an exception that never leaves here.
     struct LimitHit {
       const char* what;
@@ -729,7 +730,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
     // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
     // through one point), look up those chords' boxes among the crossings instead.
-    std::vector<std::uint32_t> undecided;
+    LargeVector<std::uint32_t> undecided;
     for (std::uint32_t i = 0; i < chords.size(); ++i)
       if (!near[i]) undecided.push_back(i);
     if (crossings.size() <= undecided.size()) {
@@ -752,7 +753,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
 
   // Every hot pixel (chord end points, then crossing pixels), sorted and distinct.
   auto all_hot_pixels = [&] {
-    std::vector<IPoint> v;
+    LargeVector<IPoint> v;
     v.reserve(chords.size() + extra.size() + 1);
     for (std::size_t i = 0; i < chords.size(); ++i) {
       if (i == 0 || !(chords[i - 1].b == chords[i].a)) v.push_back(chords[i].a);
@@ -766,9 +767,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   for (const Frag& c : chords) drawing.add(c.a), drawing.add(c.b);
   // The final fragments of rerouted chords; a chord that is not rerouted is its own fragment
   // and stays where it is (most chords: copying them would double the memory traffic).
-  std::vector<Frag> frags;
-  std::vector<std::uint8_t> rerouted_chord(chords.size(), 0);
-  std::vector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
+  LargeVector<Frag> frags;
+  LargeVector<std::uint8_t> rerouted_chord(chords.size(), 0);
+  LargeVector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
   bool pixels_current = false;
   bool redone = false;  // the check added pixels and the rounding was redone
   for (int round = 0;; ++round) {
@@ -779,7 +780,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     pixels.clear();
     pixels_current = !few;
     if (!few) pixels = all_hot_pixels();
-    const std::vector<IPoint>& indexed = few ? extra : pixels;
+    const LargeVector<IPoint>& indexed = few ? extra : pixels;
     // Cells for the indexed pixels: a few pixels each where pixels spread evenly; queries walk
     // along segments, so a fine grid costs nothing for long chords.
     // The area is the drawing's (where queries go), not the indexed pixels': a few crossing
@@ -790,20 +791,20 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       hot_cell = std::clamp<std::int64_t>(static_cast<std::int64_t>(2 * std::sqrt(area / static_cast<double>(indexed.size()))), 16, cell);
     }
     HotIndex index(few ? &chains : nullptr, chords, indexed, hot_cell);
-    std::vector<IPoint> chain;
+    LargeVector<IPoint> chain;
     // 4. Snap rounding: every chord becomes the path through the centres of the hot pixels it
     //    meets, in order along it. In the first round a chord that is not near meets only its
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
-    std::vector<Frag> pending;  // fragments that differ from their chord: to be checked again
+    LargeVector<Frag> pending;  // fragments that differ from their chord: to be checked again
     // For each rerouted chord, the hot pixels close to it, sorted along it: its fragments (and
     // theirs) meet only those while they stay within kTube - 1 of the chord, so step 5 needs no
     // index query, only the stretch of the list its fragment spans (a chord along a dense run of
     // pixels, as many near-collinear chords make, has hundreds). A list is kept when it is not
     // much longer than the chord's own pixels (its fragments), so the lists take memory in
     // proportion to the fragments.
-    std::vector<IPoint> close;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
+    LargeVector<IPoint> close;
+    LargeVector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
@@ -838,7 +839,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
     while (!pending.empty()) {
       ++st.snap_rounds;
-      std::vector<Frag> next;
+      LargeVector<Frag> next;
       for (const Frag& f : pending) {
         const Frag& c = chords[f.chord];
         constexpr std::int64_t reach = HotIndex::kTube - 1;
@@ -869,7 +870,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    overlaps one of them, with cells sized to these segments.
     std::size_t added = 0;
     if (!frags.empty()) {
-      std::vector<std::pair<IPoint, IPoint>> uniq;
+      LargeVector<std::pair<IPoint, IPoint>> uniq;
       for (const Frag& f : frags) {
         uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
       }
@@ -878,7 +879,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
       // the chord's own box).
-      std::vector<IBox> reach(chords.size(), IBox::none());
+      LargeVector<IBox> reach(chords.size(), IBox::none());
       for (const Frag& f : frags) {
         reach[f.chord].add(f.a);
         reach[f.chord].add(f.b);
@@ -886,7 +887,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
       // chord's fragments stay within its grown box, those chords are among its pairs from
       // step 3; otherwise the grid is asked.
-      std::vector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
+      LargeVector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
       for (std::uint32_t c = 0; c < chords.size(); ++c) {
         if (!rerouted_chord[c]) continue;
         const IBox& r = reach[c];
@@ -923,7 +924,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       return Error{ErrorKind::InvalidInput, "snap rounding did not converge (please report this input)", {}};
   }
   // Every hot pixel, sorted: the vertices.
-  const std::vector<IPoint> hot = pixels_current ? std::move(pixels) : all_hot_pixels();
+  const LargeVector<IPoint> hot = pixels_current ? std::move(pixels) : all_hot_pixels();
   st.hot_pixels = hot.size();
 
   // Every fragment in a fixed order: the chords that were not rerouted, then the fragments
@@ -937,7 +938,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   };
   // 7. Duplicated chords follow their representative's fragments, with their own parameters.
   if (!dups.empty()) {
-    std::vector<std::uint32_t> first(chords.size() + 1, 0);
+    LargeVector<std::uint32_t> first(chords.size() + 1, 0);
     for (const Frag& d : dups) ++first[d.chord + 1];
     for (std::size_t i = 0; i < chords.size(); ++i) first[i + 1] += first[i];
     std::sort(dups.begin(), dups.end(), [](const Frag& x, const Frag& y) { return x.chord < y.chord; });
@@ -977,7 +978,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       return vertex(p);
     };
     // Each fragment's vertex pair (lower, upper), in fragment order.
-    std::vector<std::uint64_t> pair_of(plain + frags.size());
+    LargeVector<std::uint64_t> pair_of(plain + frags.size());
     std::size_t nk = 0;
     for_each_fragment(frags.size(), [&](const Frag& f) {
       const bool flip = f.b < f.a;
@@ -995,13 +996,13 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // fragments), then the few keys of each vertex by the upper one; stable, like the std::sort
     // path's order up to the ties sorted next.
     auto by_pair = [](const Key& x, const Key& y) { return x.vv < y.vv; };
-    std::vector<Key> keys(nk);
+    LargeVector<Key> keys(nk);
     if (nk < 256) {  // below this std::sort is as quick
       std::size_t i = 0;
       for_each_fragment(frags.size(), [&](const Frag& f) { keys[i] = key_of(f, pair_of[i]), ++i; });
       std::sort(keys.begin(), keys.end(), by_pair);
     } else {
-      std::vector<std::uint32_t> first(hot.size() + 1, 0);
+      LargeVector<std::uint32_t> first(hot.size() + 1, 0);
       for (std::uint64_t vv : pair_of) ++first[(vv >> 32) + 1];
       for (std::size_t v = 0; v < hot.size(); ++v) first[v + 1] += first[v];
       std::size_t k = 0;

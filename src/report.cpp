@@ -117,7 +117,8 @@ std::string flatten_report_json(const Art& art, const Linework& lines) {
 std::string fab_report_json(const FabResult& fab) {
   const Art& art = fab.art;
   std::string out;
-  {  // rings are nearly all of it: reserve for them (about 40 bytes a point) instead of regrowing
+  {  // Rings are nearly all of it (about 42 bytes a point, at most ~52): reserving 64 a point
+     // spares the regrowth, which touches every page twice; the untouched rest is never faulted in.
     std::size_t points = 0;
     auto count = [&](const std::vector<Point>& outer, const std::vector<std::vector<Point>>& holes) {
       points += outer.size();
@@ -125,7 +126,7 @@ std::string fab_report_json(const FabResult& fab) {
     };
     for (const Piece& p : fab.pieces) count(p.outer, p.holes);
     for (const Cut& c : fab.cuts) count(c.outer, c.holes);
-    out.reserve(40 * points + 4096);
+    out.reserve(64 * points + 4096);
   }
   JsonWriter w(out);
   w.begin_object().field("units", "mm").field("tolerance", fab.lines.tolerance_mm).field("quantum", fab.map.quantum_mm);

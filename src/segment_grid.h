@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "large_alloc.h"
+
 namespace kerf::detail {
 
 /// `Seg` is any type with `Point a, b`. Segments are registered in every cell they meet (see
@@ -28,7 +30,7 @@ namespace kerf::detail {
 template <class Seg>
 class SegmentGrid {
  public:
-  SegmentGrid(std::vector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), own_{std::vector<std::uint32_t>(segs_.size(), 0), 0} {
+  SegmentGrid(LargeVector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), own_{LargeVector<std::uint32_t>(segs_.size(), 0), 0} {
     if (segs_.empty()) return;
     double total = 0;
     for (const Seg& s : segs_) total += distance(s.a, s.b);
@@ -45,15 +47,15 @@ class SegmentGrid {
       build_hashed();
     }
   }
-  const std::vector<Seg>& segs() const { return segs_; }
+  const LargeVector<Seg>& segs() const { return segs_; }
 
   /// What `near` remembers to report a segment once per query: one per thread when several
   /// threads query one grid (the grid's own serves the overload without it).
   struct Visits {
-    std::vector<std::uint32_t> stamp;
+    LargeVector<std::uint32_t> stamp;
     std::uint32_t query = 0;
   };
-  Visits visits() const { return {std::vector<std::uint32_t>(segs_.size(), 0), 0}; }
+  Visits visits() const { return {LargeVector<std::uint32_t>(segs_.size(), 0), 0}; }
 
   /// Calls f(index) once for every segment whose cells meet the box of ab grown by r: every
   /// segment that meets that box, and perhaps some near it. Not safe to call from several
@@ -118,12 +120,12 @@ class SegmentGrid {
     for (const Seg& s : segs_) each_cell(s, [&](std::size_t c) { ++start_[c + 1]; });
     for (std::size_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
     items_.resize(start_[ncells]);
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    LargeVector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     for (std::uint32_t i = 0; i < segs_.size(); ++i) each_cell(segs_[i], [&](std::size_t c) { items_[fill[c]++] = i; });
   }
 
   void build_hashed() {
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> pairs;
+    LargeVector<std::pair<std::uint64_t, std::uint32_t>> pairs;
     pairs.reserve(segs_.size() * 2);
     for (std::uint32_t i = 0; i < segs_.size(); ++i)
       segment_cells(segs_[i], [&](std::int64_t x, std::int64_t y) { pairs.push_back({key(x, y), i}); });
@@ -188,15 +190,15 @@ class SegmentGrid {
     }
   }
 
-  std::vector<Seg> segs_;
+  LargeVector<Seg> segs_;
   double cell_;
-  std::vector<std::uint32_t> items_;
+  LargeVector<std::uint32_t> items_;
   // Dense: cell (x, y) of the rectangle [x0_, x1_] x [y0_, y1_] holds items_[start_[c], start_[c + 1]).
   bool dense_ = false;
   std::int64_t x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1, height_ = 0;
-  std::vector<std::uint32_t> start_;
+  LargeVector<std::uint32_t> start_;
   // Hashed: occupied cells only.
-  std::vector<Slot> table_;
+  LargeVector<Slot> table_;
   std::size_t mask_ = 0;
   mutable Visits own_;
 };

@@ -22,8 +22,8 @@ struct Chord {
 // Chords near a point, each once, in index order (deterministic).
 class ChordIndex {
  public:
-  ChordIndex(std::vector<Chord> chords, double cell) : grid_(std::move(chords), cell) {}
-  const std::vector<Chord>& chords() const { return grid_.segs(); }
+  ChordIndex(detail::LargeVector<Chord> chords, double cell) : grid_(std::move(chords), cell) {}
+  const detail::LargeVector<Chord>& chords() const { return grid_.segs(); }
   void near(Point p, double r, std::vector<std::uint32_t>& out) const {
     out.clear();
     grid_.near(p, p, r, [&](std::uint32_t i) { out.push_back(i); });
@@ -153,7 +153,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
         if (near_end.count(key(x, y))) return true;
     return false;
   };
-  std::vector<Chord> chords;
+  detail::LargeVector<Chord> chords;
   for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
     const auto& pts = lines.polylines[l].points;
     for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {

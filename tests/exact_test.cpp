@@ -139,7 +139,7 @@ TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
   std::mt19937 rng(5);
   for (const double spread : {10.0, 1e6}) {  // one cluster, then clusters far apart
     std::uniform_real_distribution<double> u(0, 10), pick(0, 1);
-    std::vector<S> segs;
+    LargeVector<S> segs;
     for (int i = 0; i < 400; ++i) {
       const double ox = pick(rng) < 0.5 ? 0 : spread, oy = pick(rng) < 0.5 ? 0 : -spread;
       const Point a{ox + u(rng), oy + u(rng)};
