@@ -3,6 +3,8 @@
 // large blocks are aligned for huge pages and come back from a bounded cache.
 #include "large_alloc.h"
 
+#include <kerf/memory.h>
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -21,13 +23,14 @@ void fill_and_check(unsigned char* p, std::size_t n, unsigned char seed) {
 }
 
 TEST(LargeAlloc, BlocksOfEverySizeHoldTheirBytes) {
-  for (const std::size_t n : {std::size_t{1}, std::size_t{4096}, kLargeBlock - 1, kLargeBlock, kHugePage + 7,
+  for (const std::size_t n : {std::size_t{1}, std::size_t{4096}, kLargeBlock - 1, kLargeBlock, kLargeBlock + 1,
+                              kHugePage - 1, kHugePage, kHugePage + 7,
                               std::size_t{40} << 20}) {
     auto* p = static_cast<unsigned char*>(large_allocate(n));
     ASSERT_NE(p, nullptr);
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % alignof(std::max_align_t), 0u);
 #ifdef KERF_LARGE_PAGES
-    if (n >= kLargeBlock) {
+    if (large_block_length(n) >= kHugePage && n >= kLargeBlock) {
       EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % kHugePage, 0u) << n;
     }
 #endif
@@ -36,13 +39,16 @@ TEST(LargeAlloc, BlocksOfEverySizeHoldTheirBytes) {
   }
 }
 
-TEST(LargeAlloc, BlockLengthsArePowersOfTwoOfHugePagesCoveringTheRequest) {
+TEST(LargeAlloc, BlockLengthsArePowersOfTwoCoveringTheRequest) {
   for (std::size_t n = kLargeBlock; n < (std::size_t{1} << 34); n = n * 3 / 2 + 1) {
     const std::size_t len = large_block_length(n);
     EXPECT_GE(len, n);
-    EXPECT_LT(len, 2 * n + kHugePage);
-    EXPECT_EQ(len % kHugePage, 0u);
+    EXPECT_LT(len, 2 * n);
+    EXPECT_GE(len, kLargeBlock);
     EXPECT_EQ(len & (len - 1), 0u);
+    if (len >= kHugePage) {
+      EXPECT_EQ(len % kHugePage, 0u);
+    }
   }
 }
 
@@ -65,8 +71,17 @@ TEST(LargeAlloc, FreedLargeBlocksAreReusedWithinTheCacheBounds) {
   EXPECT_LE(cache.cached_bytes(), kMaxCachedBytes);
   EXPECT_LE(cache.cached_bytes(), kMaxCachedBlocks * 4 * kHugePage);
   EXPECT_GT(cache.cached_bytes(), 0u);
-  cache.release();
+  // Blocks below a huge page are bounded apart.
+  release_cached_memory();
+  blocks.clear();
+  for (int i = 0; i < 48; ++i) blocks.push_back(large_allocate(std::size_t{1} << 20));
+  for (void* p : blocks) large_deallocate(p, std::size_t{1} << 20);
+  EXPECT_LE(cache.cached_bytes(), kMaxCachedSmallBytes);
+  EXPECT_GT(cache.cached_bytes(), 0u);
+  EXPECT_EQ(cached_memory_bytes(), cache.cached_bytes());
+  release_cached_memory();
   EXPECT_EQ(cache.cached_bytes(), 0u);
+  EXPECT_EQ(cached_memory_bytes(), 0u);
 }
 #endif
 
