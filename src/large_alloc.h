@@ -13,7 +13,7 @@
 #include <new>
 #include <vector>
 
-#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__) && !defined(KERF_NO_LARGE_PAGES)
 #define KERF_LARGE_PAGES 1
 #endif
 #if defined(__has_feature)
