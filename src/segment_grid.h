@@ -57,9 +57,11 @@ class SegmentGrid {
   };
   Visits visits() const { return {LargeVector<std::uint32_t>(segs_.size(), 0), 0}; }
 
-  /// Calls f(index) once for every segment whose cells meet the box of ab grown by r: every
-  /// segment that meets that box, and perhaps some near it. Not safe to call from several
-  /// threads at once; the overload taking Visits is, with one Visits per thread.
+  /// Calls f(index) once for every segment whose cells meet ab ⊕ [-r, r]² (the segment grown by
+  /// r in x and y): every segment within distance r of ab, and perhaps some near it. Cost: the
+  /// cells along ab (about (|ab| / cell + 1)(2r / cell + 3)), not those of its bounding box,
+  /// which for a long slanted query were millions. Not safe to call from several threads at
+  /// once; the overload taking Visits is, with one Visits per thread.
   template <class F>
   void near(Point a, Point b, double r, F&& f) const {
     near(a, b, r, f, own_);
@@ -80,18 +82,13 @@ class SegmentGrid {
       // must not overflow the cell index.)
       const double fx0 = std::floor(qx0 / cell_), fx1 = std::floor(qx1 / cell_), fy0 = std::floor(qy0 / cell_), fy1 = std::floor(qy1 / cell_);
       if (!(fx1 >= static_cast<double>(x0_) && fx0 <= static_cast<double>(x1_) && fy1 >= static_cast<double>(y0_) && fy0 <= static_cast<double>(y1_))) return;
-      auto clamp = [](double v, std::int64_t lo, std::int64_t hi) {  // v may lie far outside [lo, hi]
-        return v <= static_cast<double>(lo) ? lo : v >= static_cast<double>(hi) ? hi : static_cast<std::int64_t>(v);
-      };
-      const std::int64_t cx0 = clamp(fx0, x0_, x1_), cx1 = clamp(fx1, x0_, x1_), cy0 = clamp(fy0, y0_, y1_), cy1 = clamp(fy1, y0_, y1_);
-      for (std::int64_t x = cx0; x <= cx1; ++x)
-        for (std::int64_t y = cy0; y <= cy1; ++y) {
-          const std::size_t c = static_cast<std::size_t>((x - x0_) * height_ + (y - y0_));
-          run(start_[c], start_[c + 1]);
-        }
+      cells_near(a, b, r, {x0_, y0_, x1_, y1_}, [&](std::int64_t x, std::int64_t y) {
+        const std::size_t c = static_cast<std::size_t>((x - x0_) * height_ + (y - y0_));
+        run(start_[c], start_[c + 1]);
+      });
       return;
     }
-    cells(qx0, qy0, qx1, qy1, [&](std::int64_t x, std::int64_t y) {
+    cells_near(a, b, r, {INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX}, [&](std::int64_t x, std::int64_t y) {
       const std::uint64_t k = key(x, y);
       for (std::size_t h = hash(k) & mask_; table_[h].end != 0; h = (h + 1) & mask_) {
         if (table_[h].key != k) continue;
@@ -187,6 +184,43 @@ class SegmentGrid {
       const double v0 = v(p) + (lo - u(p)) * slope, v1 = v(p) + (hi - u(p)) * slope;
       const std::int64_t r0 = std::max(lo_lim, cell_of(std::min(v0, v1)) - 1), r1 = std::min(hi_lim, cell_of(std::max(v0, v1)) + 1);
       for (std::int64_t r = r0; r <= r1; ++r) by_column ? f(c, r) : f(r, c);
+    }
+  }
+
+  struct CellRect {
+    std::int64_t x0, y0, x1, y1;
+  };
+  // f(cx, cy) for every cell within `lim` that meets ab ⊕ [-r, r]²: the cells of its box where
+  // that spans at most 3 cells in x or in y; otherwise column by column (or row by row) along
+  // the segment's longer extent, each column's cells from the lowest to the highest point of ab
+  // within r of the column (in u), widened by r and one more cell either side for rounding.
+  template <class F>
+  void cells_near(Point a, Point b, double r, CellRect lim, F&& f) const {
+    const double xa = std::min(a.x, b.x) - r, xb = std::max(a.x, b.x) + r, ya = std::min(a.y, b.y) - r, yb = std::max(a.y, b.y) + r;
+    const std::int64_t cx0 = std::max(lim.x0, cell_of(xa)), cx1 = std::min(lim.x1, cell_of(xb));
+    const std::int64_t cy0 = std::max(lim.y0, cell_of(ya)), cy1 = std::min(lim.y1, cell_of(yb));
+    if (cx0 > cx1 || cy0 > cy1) return;
+    if (cx1 - cx0 < 3 || cy1 - cy0 < 3) {
+      for (std::int64_t x = cx0; x <= cx1; ++x)
+        for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
+      return;
+    }
+    const bool by_column = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
+    auto u = [&](Point pt) { return by_column ? pt.x : pt.y; };
+    auto v = [&](Point pt) { return by_column ? pt.y : pt.x; };
+    const Point p = u(a) <= u(b) ? a : b, q = u(a) <= u(b) ? b : a;
+    const double du = u(q) - u(p);
+    const double slope = du > 0 ? (v(q) - v(p)) / du : 0;  // |slope| <= 1: u is the longer extent
+    const std::int64_t c0 = by_column ? cx0 : cy0, c1 = by_column ? cx1 : cy1;
+    const std::int64_t lo_lim = by_column ? cy0 : cx0, hi_lim = by_column ? cy1 : cx1;
+    for (std::int64_t c = c0; c <= c1; ++c) {
+      // The part of ab whose u lies within r of column c's u range.
+      double lo = std::max(u(p), static_cast<double>(c) * cell_ - r), hi = std::min(u(q), static_cast<double>(c + 1) * cell_ + r);
+      if (lo > hi) lo = hi = std::clamp(lo, u(p), u(q));  // rounding at the ends
+      const double v0 = du > 0 ? v(p) + (lo - u(p)) * slope : std::min(v(p), v(q));
+      const double v1 = du > 0 ? v(p) + (hi - u(p)) * slope : std::max(v(p), v(q));
+      const std::int64_t r0 = std::max(lo_lim, cell_of(std::min(v0, v1) - r) - 1), r1 = std::min(hi_lim, cell_of(std::max(v0, v1) + r) + 1);
+      for (std::int64_t rr = r0; rr <= r1; ++rr) by_column ? f(c, rr) : f(rr, c);
     }
   }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -128,15 +130,26 @@ bool segment_meets_box(Point a, Point b, double x0, double y0, double x1, double
   return t0 <= t1;
 }
 
-// SegmentGrid (src/segment_grid.h) reports every segment that meets the query box, once:
-// compact sets use the dense table, spread-out ones the hashed cells; both against brute force,
-// including queries far outside the segments, degenerate (point) segments, and long slanted
-// segments (registered along their cells, not over their whole box).
+// Distance between segments ab and cd in doubles (0 where they cross), for the test below.
+double segment_distance(Point a, Point b, Point c, Point d) {
+  auto side = [](Point p, Point q, Point r) { return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x); };
+  const double s1 = side(a, b, c), s2 = side(a, b, d), s3 = side(c, d, a), s4 = side(c, d, b);
+  if (((s1 < 0 && s2 > 0) || (s1 > 0 && s2 < 0)) && ((s3 < 0 && s4 > 0) || (s3 > 0 && s4 < 0))) return 0;
+  return std::min({distance_to_segment(a, c, d), distance_to_segment(b, c, d), distance_to_segment(c, a, b), distance_to_segment(d, a, b)});
+}
+
+// SegmentGrid (src/segment_grid.h) reports every segment near a query, once: for a point query
+// every segment that meets the box around it, for a segment query every segment within the
+// query's distance (it walks the cells along the query, not over its bounding box). Compact
+// sets use the dense table, spread-out ones the hashed cells; both against brute force,
+// including queries far outside the segments, degenerate (point) segments, long slanted
+// segments (registered along their cells, not over their whole box) and long slanted queries.
 TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
   struct S {
     Point a, b;
   };
   std::mt19937 rng(5);
+  std::size_t long_queries_meeting = 0;
   for (const double spread : {10.0, 1e6}) {  // one cluster, then clusters far apart
     std::uniform_real_distribution<double> u(0, 10), pick(0, 1);
     LargeVector<S> segs;
@@ -148,22 +161,28 @@ TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
       segs.push_back({a, b});
     }
     const SegmentGrid<S> grid(segs, 0.7);
-    for (int q = 0; q < 2000; ++q) {
+    for (int q = 0; q < 3000; ++q) {
       const double ox = pick(rng) < 0.5 ? 0 : spread, oy = pick(rng) < 0.5 ? 0 : -spread;
       const double far = q % 50 == 0 ? 1e12 : 0;  // far outside every cell
-      const Point a{ox + far + 14 * pick(rng) - 2, oy + 14 * pick(rng) - 2}, b{a.x + pick(rng), a.y - pick(rng)};
+      const Point a{ox + far + 14 * pick(rng) - 2, oy + 14 * pick(rng) - 2};
+      const int kind = q % 3;  // a point, a short segment, a long slanted one across the cluster
+      const double reach = kind == 0 ? 0 : kind == 1 ? 1 : 14;
+      const double angle = 6.283185307179586 * pick(rng);
+      const Point b{a.x + reach * std::cos(angle), a.y + reach * std::sin(angle)};
       const double r = 2 * pick(rng);
       std::multiset<std::uint32_t> got;
       grid.near(a, b, r, [&](std::uint32_t i) { got.insert(i); });
       for (std::uint32_t i = 0; i < segs.size(); ++i) {
         const S& s = segs[i];
-        const bool meets = segment_meets_box(s.a, s.b, std::min(a.x, b.x) - r, std::min(a.y, b.y) - r, std::max(a.x, b.x) + r,
-                                             std::max(a.y, b.y) + r);
+        const bool meets = kind == 0 ? segment_meets_box(s.a, s.b, a.x - r, a.y - r, a.x + r, a.y + r)
+                                     : segment_distance(s.a, s.b, a, b) <= r * (1 - 1e-9);
         if (meets) ASSERT_EQ(got.count(i), 1u) << "spread " << spread << " query " << q << " segment " << i;
         else ASSERT_LE(got.count(i), 1u);
+        long_queries_meeting += meets && kind == 2;
       }
     }
   }
+  EXPECT_GT(long_queries_meeting, 1000u);  // the long queries did meet segments
 }
 
 }  // namespace
