@@ -185,8 +185,15 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
     for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), csegs);
   }
   first_of[cuts.size()] = csegs.size();
-  // Cells about as large as the queries (the grid widens them to the mean segment length).
-  const double cell = std::max(4 * delta, 0.5);
+  // Cells at least as large as the queries, and as the spacing of the queries where the cuts
+  // are spread thinner: every cut segment is a query, so over the cuts' box of area A the N
+  // queries each scan about (λ c + 1) segments per cell for ink density λ, while the index
+  // costs about L / c entries; sqrt(A / N) balances the two for art spread evenly. (Cells of
+  // 0.5 mm on a drawing 290 m across, chords ~20 mm, made 45 M entries: 20 s of validation.)
+  Box cut_box;
+  for (const Seg& s : csegs) cut_box.add(s.a);
+  const double spread = csegs.empty() ? 0 : std::sqrt(cut_box.width() * cut_box.height() / static_cast<double>(csegs.size()));
+  const double cell = std::max({4 * delta, 0.5, spread});
   const SegIndex pidx(std::move(psegs), cell);
   const SegIndex cidx(std::move(csegs), cell);
   rep.min_boundary_distance = INFINITY;

@@ -15,36 +15,45 @@
 namespace kerf::detail {
 
 /// `Seg` is any type with `Point a, b`. Segments are registered in every cell they meet (see
-/// segment_cells).
+/// segment_cells), at one of a few levels of cell size.
 /// Layout: each cell's run of segment indices (in index order) stored contiguously, so a query
 /// reads contiguous memory (a node-based hash map of vectors cost more than the distance tests
-/// it served). Where the segments' cells span a rectangle of at most a few cells per segment,
-/// the runs are found by a dense table over that rectangle (built by counting, no sorting);
-/// otherwise by an open-addressing table from each occupied cell to its run.
+/// it served). Where a level's segments' cells span a rectangle of at most a few cells per
+/// segment, the runs are found by a dense table over that rectangle (built by counting, no
+/// sorting); otherwise by an open-addressing table from each occupied cell to its run.
 /// Cells are `cell` wide, or 1/64 of the segments' mean length where that is larger, so the
 /// entries stay below about 90 per segment: a drawing metres across has chords of centimetres,
 /// and cells far smaller than its segments would register each in thousands of cells. Not
 /// wider: the caller knows its queries, and with cells of the mean length a drawing of long
 /// crossing strokes 100 mm across was four cells, every query a scan of a quarter of all
 /// segments (20,000 random lines took 44 s to snap).
+/// Levels: a segment longer than kLevelReach cells of the finest level goes to the first level
+/// (cells kLevelRatio times wider each) where it spans at most kLevelReach cells, so no segment
+/// registers in more than ~3 kLevelReach cells: a frame 290 m long among 20 mm chords, at 0.5 mm
+/// cells, made 7 M entries at one level. A query visits every level that holds segments.
 template <class Seg>
 class SegmentGrid {
  public:
-  SegmentGrid(LargeVector<Seg> segs, double cell) : segs_(std::move(segs)), cell_(cell), own_{LargeVector<std::uint32_t>(segs_.size(), 0), 0} {
+  static constexpr double kLevelReach = 64, kLevelRatio = 16;
+  static constexpr int kMaxLevels = 16;
+
+  SegmentGrid(LargeVector<Seg> segs, double cell) : segs_(std::move(segs)), own_{LargeVector<std::uint32_t>(segs_.size(), 0), 0} {
     if (segs_.empty()) return;
     double total = 0;
     for (const Seg& s : segs_) total += distance(s.a, s.b);
-    cell_ = std::max(cell_, total / (64 * static_cast<double>(segs_.size())));
-    std::int64_t x0 = INT64_MAX, y0 = INT64_MAX, x1 = INT64_MIN, y1 = INT64_MIN;
-    for (const Seg& s : segs_) {
-      x0 = std::min(x0, cell_of(std::min(s.a.x, s.b.x))), x1 = std::max(x1, cell_of(std::max(s.a.x, s.b.x)));
-      y0 = std::min(y0, cell_of(std::min(s.a.y, s.b.y))), y1 = std::max(y1, cell_of(std::max(s.a.y, s.b.y)));
+    const double fine = std::max(cell, total / (64 * static_cast<double>(segs_.size())));
+    std::vector<LargeVector<std::uint32_t>> members(1);
+    for (std::uint32_t i = 0; i < segs_.size(); ++i) {
+      const double extent = std::max(std::abs(segs_[i].b.x - segs_[i].a.x), std::abs(segs_[i].b.y - segs_[i].a.y));
+      std::size_t k = 0;
+      for (double c = fine; extent > kLevelReach * c && k + 1 < kMaxLevels; c *= kLevelRatio) ++k;
+      if (k >= members.size()) members.resize(k + 1);
+      members[k].push_back(i);
     }
-    const double span = (static_cast<double>(x1) - static_cast<double>(x0) + 1) * (static_cast<double>(y1) - static_cast<double>(y0) + 1);
-    if (span <= 4.0 * static_cast<double>(segs_.size()) + 64) {
-      build_dense(x0, y0, x1, y1);
-    } else {
-      build_hashed();
+    double c = fine;
+    for (auto& m : members) {
+      if (!m.empty()) levels_.push_back(build_level(c, m));
+      c *= kLevelRatio;
     }
   }
   const LargeVector<Seg>& segs() const { return segs_; }
@@ -58,10 +67,10 @@ class SegmentGrid {
   Visits visits() const { return {LargeVector<std::uint32_t>(segs_.size(), 0), 0}; }
 
   /// Calls f(index) once for every segment whose cells meet ab ⊕ [-r, r]² (the segment grown by
-  /// r in x and y): every segment within distance r of ab, and perhaps some near it. Cost: the
-  /// cells along ab (about (|ab| / cell + 1)(2r / cell + 3)), not those of its bounding box,
-  /// which for a long slanted query were millions. Not safe to call from several threads at
-  /// once; the overload taking Visits is, with one Visits per thread.
+  /// r in x and y): every segment within distance r of ab, and perhaps some near it. Cost: per
+  /// level, the cells along ab (about (|ab| / cell + 1)(2r / cell + 3)), not those of its
+  /// bounding box, which for a long slanted query were millions. Not safe to call from several
+  /// threads at once; the overload taking Visits is, with one Visits per thread.
   template <class F>
   void near(Point a, Point b, double r, F&& f) const {
     near(a, b, r, f, own_);
@@ -70,32 +79,44 @@ class SegmentGrid {
   void near(Point a, Point b, double r, F&& f, Visits& seen) const {
     if (segs_.empty()) return;
     ++seen.query;
-    auto run = [&](std::uint32_t begin, std::uint32_t end) {
-      for (std::uint32_t j = begin; j < end; ++j) {
-        const std::uint32_t i = items_[j];
-        if (seen.stamp[i] != seen.query) seen.stamp[i] = seen.query, f(i);
+    for (const Level& lv : levels_) {
+      auto run = [&](std::uint32_t begin, std::uint32_t end) {
+        for (std::uint32_t j = begin; j < end; ++j) {
+          const std::uint32_t i = lv.items[j];
+          if (seen.stamp[i] != seen.query) seen.stamp[i] = seen.query, f(i);
+        }
+      };
+      if (lv.dense) {
+        // Cells outside the table's rectangle hold nothing. (Compared as doubles: a far query
+        // box must not overflow the cell index.)
+        const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
+        const double fx0 = std::floor(qx0 / lv.cell), fx1 = std::floor(qx1 / lv.cell), fy0 = std::floor(qy0 / lv.cell), fy1 = std::floor(qy1 / lv.cell);
+        if (!(fx1 >= static_cast<double>(lv.x0) && fx0 <= static_cast<double>(lv.x1) && fy1 >= static_cast<double>(lv.y0) &&
+              fy0 <= static_cast<double>(lv.y1)))
+          continue;
+        cells_near(lv.cell, a, b, r, {lv.x0, lv.y0, lv.x1, lv.y1}, [&](std::int64_t x, std::int64_t y) {
+          const std::size_t c = static_cast<std::size_t>((x - lv.x0) * lv.height + (y - lv.y0));
+          run(lv.start[c], lv.start[c + 1]);
+        });
+        continue;
       }
-    };
-    const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
-    if (dense_) {
-      // Cells outside the table's rectangle hold nothing. (Compared as doubles: a far query box
-      // must not overflow the cell index.)
-      const double fx0 = std::floor(qx0 / cell_), fx1 = std::floor(qx1 / cell_), fy0 = std::floor(qy0 / cell_), fy1 = std::floor(qy1 / cell_);
-      if (!(fx1 >= static_cast<double>(x0_) && fx0 <= static_cast<double>(x1_) && fy1 >= static_cast<double>(y0_) && fy0 <= static_cast<double>(y1_))) return;
-      cells_near(a, b, r, {x0_, y0_, x1_, y1_}, [&](std::int64_t x, std::int64_t y) {
-        const std::size_t c = static_cast<std::size_t>((x - x0_) * height_ + (y - y0_));
-        run(start_[c], start_[c + 1]);
+      cells_near(lv.cell, a, b, r, {INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX}, [&](std::int64_t x, std::int64_t y) {
+        const std::uint64_t k = key(x, y);
+        for (std::size_t h = hash(k) & lv.mask; lv.table[h].end != 0; h = (h + 1) & lv.mask) {
+          if (lv.table[h].key != k) continue;
+          run(lv.table[h].begin, lv.table[h].end);
+          return;
+        }
       });
-      return;
     }
-    cells_near(a, b, r, {INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX}, [&](std::int64_t x, std::int64_t y) {
-      const std::uint64_t k = key(x, y);
-      for (std::size_t h = hash(k) & mask_; table_[h].end != 0; h = (h + 1) & mask_) {
-        if (table_[h].key != k) continue;
-        run(table_[h].begin, table_[h].end);
-        return;
-      }
-    });
+  }
+
+  /// Levels holding segments, and entries in all (for tests and cost checks).
+  std::size_t levels() const { return levels_.size(); }
+  std::size_t entries() const {
+    std::size_t n = 0;
+    for (const Level& lv : levels_) n += lv.items.size();
+    return n;
   }
 
  private:
@@ -103,72 +124,96 @@ class SegmentGrid {
     std::uint64_t key = 0;
     std::uint32_t begin = 0, end = 0;  // end == 0: empty (every run has at least one item)
   };
+  struct Level {
+    double cell = 1;
+    LargeVector<std::uint32_t> items;
+    // Dense: cell (x, y) of the rectangle [x0, x1] x [y0, y1] holds items[start[c], start[c + 1]).
+    bool dense = false;
+    std::int64_t x0 = 0, y0 = 0, x1 = -1, y1 = -1, height = 0;
+    LargeVector<std::uint32_t> start;
+    // Hashed: occupied cells only.
+    LargeVector<Slot> table;
+    std::size_t mask = 0;
+  };
+  struct CellRect {
+    std::int64_t x0, y0, x1, y1;
+  };
   static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
-  std::int64_t cell_of(double v) const { return static_cast<std::int64_t>(std::floor(v / cell_)); }
-
-  void build_dense(std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
-    dense_ = true;
-    x0_ = x0, y0_ = y0, x1_ = x1, y1_ = y1, height_ = y1 - y0 + 1;
-    const auto ncells = static_cast<std::size_t>((x1 - x0 + 1) * height_);
-    start_.assign(ncells + 1, 0);
-    auto each_cell = [&](const Seg& s, auto&& f) {
-      segment_cells(s, [&](std::int64_t x, std::int64_t y) { f(static_cast<std::size_t>((x - x0_) * height_ + (y - y0_))); });
-    };
-    for (const Seg& s : segs_) each_cell(s, [&](std::size_t c) { ++start_[c + 1]; });
-    for (std::size_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
-    items_.resize(start_[ncells]);
-    LargeVector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::uint32_t i = 0; i < segs_.size(); ++i) each_cell(segs_[i], [&](std::size_t c) { items_[fill[c]++] = i; });
+  static std::int64_t cell_of(double cell, double v) { return static_cast<std::int64_t>(std::floor(v / cell)); }
+  static std::uint64_t key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu);
   }
 
-  void build_hashed() {
+  Level build_level(double cell, const LargeVector<std::uint32_t>& members) const {
+    Level lv;
+    lv.cell = cell;
+    std::int64_t x0 = INT64_MAX, y0 = INT64_MAX, x1 = INT64_MIN, y1 = INT64_MIN;
+    for (std::uint32_t i : members) {
+      const Seg& s = segs_[i];
+      x0 = std::min(x0, cell_of(cell, std::min(s.a.x, s.b.x))), x1 = std::max(x1, cell_of(cell, std::max(s.a.x, s.b.x)));
+      y0 = std::min(y0, cell_of(cell, std::min(s.a.y, s.b.y))), y1 = std::max(y1, cell_of(cell, std::max(s.a.y, s.b.y)));
+    }
+    const double span = (static_cast<double>(x1) - static_cast<double>(x0) + 1) * (static_cast<double>(y1) - static_cast<double>(y0) + 1);
+    if (span <= 4.0 * static_cast<double>(members.size()) + 64) build_dense(lv, x0, y0, x1, y1, members);
+    else build_hashed(lv, members);
+    return lv;
+  }
+
+  void build_dense(Level& lv, std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1,
+                   const LargeVector<std::uint32_t>& members) const {
+    lv.dense = true;
+    lv.x0 = x0, lv.y0 = y0, lv.x1 = x1, lv.y1 = y1, lv.height = y1 - y0 + 1;
+    const auto ncells = static_cast<std::size_t>((x1 - x0 + 1) * lv.height);
+    lv.start.assign(ncells + 1, 0);
+    auto each_cell = [&](const Seg& s, auto&& f) {
+      segment_cells(lv.cell, s, [&](std::int64_t x, std::int64_t y) { f(static_cast<std::size_t>((x - lv.x0) * lv.height + (y - lv.y0))); });
+    };
+    for (std::uint32_t i : members) each_cell(segs_[i], [&](std::size_t c) { ++lv.start[c + 1]; });
+    for (std::size_t c = 0; c < ncells; ++c) lv.start[c + 1] += lv.start[c];
+    lv.items.resize(lv.start[ncells]);
+    LargeVector<std::uint32_t> fill(lv.start.begin(), lv.start.end() - 1);
+    for (std::uint32_t i : members) each_cell(segs_[i], [&](std::size_t c) { lv.items[fill[c]++] = i; });
+  }
+
+  void build_hashed(Level& lv, const LargeVector<std::uint32_t>& members) const {
     LargeVector<std::pair<std::uint64_t, std::uint32_t>> pairs;
-    pairs.reserve(segs_.size() * 2);
-    for (std::uint32_t i = 0; i < segs_.size(); ++i)
-      segment_cells(segs_[i], [&](std::int64_t x, std::int64_t y) { pairs.push_back({key(x, y), i}); });
+    pairs.reserve(members.size() * 2);
+    for (std::uint32_t i : members)
+      segment_cells(lv.cell, segs_[i], [&](std::int64_t x, std::int64_t y) { pairs.push_back({key(x, y), i}); });
     std::sort(pairs.begin(), pairs.end());
-    items_.resize(pairs.size());
+    lv.items.resize(pairs.size());
     std::size_t occupied = 0;
     for (std::size_t j = 0; j < pairs.size(); ++j) {
-      items_[j] = pairs[j].second;
+      lv.items[j] = pairs[j].second;
       occupied += j == 0 || pairs[j].first != pairs[j - 1].first;
     }
     std::size_t size = 16;
     while (size < 2 * occupied) size *= 2;
-    mask_ = size - 1;
-    table_.assign(size, Slot{});
+    lv.mask = size - 1;
+    lv.table.assign(size, Slot{});
     for (std::size_t j = 0; j < pairs.size();) {
       std::size_t e = j;
       while (e < pairs.size() && pairs[e].first == pairs[j].first) ++e;
-      std::size_t h = hash(pairs[j].first) & mask_;
-      while (table_[h].end != 0) h = (h + 1) & mask_;
-      table_[h] = {pairs[j].first, static_cast<std::uint32_t>(j), static_cast<std::uint32_t>(e)};
+      std::size_t h = hash(pairs[j].first) & lv.mask;
+      while (lv.table[h].end != 0) h = (h + 1) & lv.mask;
+      lv.table[h] = {pairs[j].first, static_cast<std::uint32_t>(j), static_cast<std::uint32_t>(e)};
       j = e;
     }
   }
 
-  static std::uint64_t key(std::int64_t x, std::int64_t y) {
-    return (static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffu);
-  }
-  // f(cx, cy) for every cell the box [x0, x1] x [y0, y1] meets.
-  template <class F>
-  void cells(double x0, double y0, double x1, double y1, F&& f) const {
-    const std::int64_t cx0 = cell_of(x0), cx1 = cell_of(x1), cy0 = cell_of(y0), cy1 = cell_of(y1);
-    for (std::int64_t x = cx0; x <= cx1; ++x)
-      for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
-  }
   // f(cx, cy) for every cell segment s is registered in: those its box meets, or for a long
   // slanted segment (whose box would span many more cells than the segment crosses) the cells
   // along it, column by column (or row by row) over its longer extent, each with one more cell
   // on either side so that rounding cannot lose a cell it passes through. Either way every cell
   // the segment meets is included, which is all `near` needs.
   template <class F>
-  void segment_cells(const Seg& s, F&& f) const {
+  static void segment_cells(double cell, const Seg& s, F&& f) {
     const double xa = std::min(s.a.x, s.b.x), xb = std::max(s.a.x, s.b.x), ya = std::min(s.a.y, s.b.y), yb = std::max(s.a.y, s.b.y);
-    const std::int64_t cx0 = cell_of(xa), cx1 = cell_of(xb), cy0 = cell_of(ya), cy1 = cell_of(yb);
+    const std::int64_t cx0 = cell_of(cell, xa), cx1 = cell_of(cell, xb), cy0 = cell_of(cell, ya), cy1 = cell_of(cell, yb);
     const std::int64_t w = cx1 - cx0 + 1, h = cy1 - cy0 + 1;
     if (w <= 3 || h <= 3) {
-      cells(xa, ya, xb, yb, f);
+      for (std::int64_t x = cx0; x <= cx1; ++x)
+        for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
       return;
     }
     const bool by_column = w >= h;
@@ -180,25 +225,22 @@ class SegmentGrid {
     const std::int64_t c0 = by_column ? cx0 : cy0, c1 = by_column ? cx1 : cy1;
     const std::int64_t lo_lim = by_column ? cy0 : cx0, hi_lim = by_column ? cy1 : cx1;
     for (std::int64_t c = c0; c <= c1; ++c) {
-      const double lo = std::max(u(p), static_cast<double>(c) * cell_), hi = std::min(u(q), static_cast<double>(c + 1) * cell_);
+      const double lo = std::max(u(p), static_cast<double>(c) * cell), hi = std::min(u(q), static_cast<double>(c + 1) * cell);
       const double v0 = v(p) + (lo - u(p)) * slope, v1 = v(p) + (hi - u(p)) * slope;
-      const std::int64_t r0 = std::max(lo_lim, cell_of(std::min(v0, v1)) - 1), r1 = std::min(hi_lim, cell_of(std::max(v0, v1)) + 1);
+      const std::int64_t r0 = std::max(lo_lim, cell_of(cell, std::min(v0, v1)) - 1), r1 = std::min(hi_lim, cell_of(cell, std::max(v0, v1)) + 1);
       for (std::int64_t r = r0; r <= r1; ++r) by_column ? f(c, r) : f(r, c);
     }
   }
 
-  struct CellRect {
-    std::int64_t x0, y0, x1, y1;
-  };
   // f(cx, cy) for every cell within `lim` that meets ab ⊕ [-r, r]²: the cells of its box where
   // that spans at most 3 cells in x or in y; otherwise column by column (or row by row) along
   // the segment's longer extent, each column's cells from the lowest to the highest point of ab
   // within r of the column (in u), widened by r and one more cell either side for rounding.
   template <class F>
-  void cells_near(Point a, Point b, double r, CellRect lim, F&& f) const {
+  static void cells_near(double cell, Point a, Point b, double r, CellRect lim, F&& f) {
     const double xa = std::min(a.x, b.x) - r, xb = std::max(a.x, b.x) + r, ya = std::min(a.y, b.y) - r, yb = std::max(a.y, b.y) + r;
-    const std::int64_t cx0 = std::max(lim.x0, cell_of(xa)), cx1 = std::min(lim.x1, cell_of(xb));
-    const std::int64_t cy0 = std::max(lim.y0, cell_of(ya)), cy1 = std::min(lim.y1, cell_of(yb));
+    const std::int64_t cx0 = std::max(lim.x0, cell_of(cell, xa)), cx1 = std::min(lim.x1, cell_of(cell, xb));
+    const std::int64_t cy0 = std::max(lim.y0, cell_of(cell, ya)), cy1 = std::min(lim.y1, cell_of(cell, yb));
     if (cx0 > cx1 || cy0 > cy1) return;
     if (cx1 - cx0 < 3 || cy1 - cy0 < 3) {
       for (std::int64_t x = cx0; x <= cx1; ++x)
@@ -215,25 +257,18 @@ class SegmentGrid {
     const std::int64_t lo_lim = by_column ? cy0 : cx0, hi_lim = by_column ? cy1 : cx1;
     for (std::int64_t c = c0; c <= c1; ++c) {
       // The part of ab whose u lies within r of column c's u range.
-      double lo = std::max(u(p), static_cast<double>(c) * cell_ - r), hi = std::min(u(q), static_cast<double>(c + 1) * cell_ + r);
+      double lo = std::max(u(p), static_cast<double>(c) * cell - r), hi = std::min(u(q), static_cast<double>(c + 1) * cell + r);
       if (lo > hi) lo = hi = std::clamp(lo, u(p), u(q));  // rounding at the ends
       const double v0 = du > 0 ? v(p) + (lo - u(p)) * slope : std::min(v(p), v(q));
       const double v1 = du > 0 ? v(p) + (hi - u(p)) * slope : std::max(v(p), v(q));
-      const std::int64_t r0 = std::max(lo_lim, cell_of(std::min(v0, v1) - r) - 1), r1 = std::min(hi_lim, cell_of(std::max(v0, v1) + r) + 1);
+      const std::int64_t r0 = std::max(lo_lim, cell_of(cell, std::min(v0, v1) - r) - 1);
+      const std::int64_t r1 = std::min(hi_lim, cell_of(cell, std::max(v0, v1) + r) + 1);
       for (std::int64_t rr = r0; rr <= r1; ++rr) by_column ? f(c, rr) : f(rr, c);
     }
   }
 
   LargeVector<Seg> segs_;
-  double cell_;
-  LargeVector<std::uint32_t> items_;
-  // Dense: cell (x, y) of the rectangle [x0_, x1_] x [y0_, y1_] holds items_[start_[c], start_[c + 1]).
-  bool dense_ = false;
-  std::int64_t x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1, height_ = 0;
-  LargeVector<std::uint32_t> start_;
-  // Hashed: occupied cells only.
-  LargeVector<Slot> table_;
-  std::size_t mask_ = 0;
+  std::vector<Level> levels_;  // finest first; only levels that hold segments
   mutable Visits own_;
 };
 

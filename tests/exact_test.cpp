@@ -185,5 +185,37 @@ TEST(SegmentGrid, ReportsEverySegmentNearAQueryOnceInBothLayouts) {
   EXPECT_GT(long_queries_meeting, 1000u);  // the long queries did meet segments
 }
 
+// Segments of very different lengths go to levels of coarser cells, so none registers in more
+// than a few hundred cells, and queries still report every segment near them exactly once.
+TEST(SegmentGrid, LongSegmentsAmongShortOnesGoToCoarserLevels) {
+  struct S {
+    Point a, b;
+  };
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  LargeVector<S> segs;
+  for (int i = 0; i < 2000; ++i) {  // short chords in a 20 x 20 patch, and a few long slanted lines
+    const bool long_one = i % 100 == 0;
+    const Point a{20 * u(rng), 20 * u(rng)};
+    const double len = long_one ? 50 + 5000 * u(rng) : 0.2 * u(rng), angle = 6.283185307179586 * u(rng);
+    segs.push_back({a, {a.x + len * std::cos(angle), a.y + len * std::sin(angle)}});
+  }
+  const SegmentGrid<S> grid(segs, 0.05);
+  EXPECT_GE(grid.levels(), 3u);
+  EXPECT_LE(grid.entries(), 3 * 70 * segs.size());  // one level: ~5000 / 0.05 cells for each long line
+  for (int q = 0; q < 3000; ++q) {
+    const Point a{30 * u(rng) - 5, 30 * u(rng) - 5};
+    const double reach = q % 3 == 0 ? 0 : q % 3 == 1 ? 0.5 : 40, angle = 6.283185307179586 * u(rng);
+    const Point b{a.x + reach * std::cos(angle), a.y + reach * std::sin(angle)};
+    const double r = 0.3 * u(rng);
+    std::multiset<std::uint32_t> got;
+    grid.near(a, b, r, [&](std::uint32_t i) { got.insert(i); });
+    for (std::uint32_t i = 0; i < segs.size(); ++i) {
+      if (segment_distance(segs[i].a, segs[i].b, a, b) <= r * (1 - 1e-9)) ASSERT_EQ(got.count(i), 1u) << "query " << q << " segment " << i;
+      else ASSERT_LE(got.count(i), 1u);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kerf::detail
