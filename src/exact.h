@@ -20,13 +20,13 @@ struct IPoint {
 inline int sign(i128 v) { return (v > 0) - (v < 0); }
 
 /// std::llround (halves away from zero) for finite |x| < 2^52, inline: the truncation is exact
-/// there and so is the fraction x - trunc(x).
+/// there and so is the fraction x - trunc(x). Branch-free: the fraction of input coordinates
+/// is as good as random, and two unpredictable branches per coordinate were a tenth of the
+/// planar map's first step.
 inline std::int64_t round_to_int(double x) {
-  auto r = static_cast<std::int64_t>(x);
+  const auto r = static_cast<std::int64_t>(x);
   const double f = x - static_cast<double>(r);
-  if (f >= 0.5) ++r;
-  else if (f <= -0.5) --r;
-  return r;
+  return r + static_cast<std::int64_t>(f >= 0.5) - static_cast<std::int64_t>(f <= -0.5);
 }
 
 /// Twice the signed area of triangle abc: > 0 when c is left of a->b.
