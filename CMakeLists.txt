@@ -40,8 +40,7 @@ add_library(kerf
   src/winding.cpp
   src/morphology.cpp
   src/machining.cpp
-  src/rectangle_fit.cpp
-  src/memory.cpp)
+  src/rectangle_fit.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,20 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The allocator of kerf's large scratch arrays (src/large_alloc.h): every block holds its bytes,
-// large blocks are aligned for huge pages and come back from a bounded cache.
+// and the huge-page advice covers exactly the whole 2 MiB pages inside a block.
 #include "large_alloc.h"
-
-#include <kerf/memory.h>
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <random>
 #include <thread>
 
 namespace kerf::detail {
 namespace {
 
-// Writes a pattern over the whole block (one byte per 64, and both ends) and reads it back.
+// Writes a pattern over the whole block (one byte per 64, and the last) and reads it back.
 void fill_and_check(unsigned char* p, std::size_t n, unsigned char seed) {
   for (std::size_t i = 0; i < n; i += 64) p[i] = static_cast<unsigned char>(seed + i / 64);
   p[n - 1] = seed;
@@ -23,78 +20,46 @@ void fill_and_check(unsigned char* p, std::size_t n, unsigned char seed) {
 }
 
 TEST(LargeAlloc, BlocksOfEverySizeHoldTheirBytes) {
-  for (const std::size_t n : {std::size_t{1}, std::size_t{4096}, kLargeBlock - 1, kLargeBlock, kLargeBlock + 1,
-                              kHugePage - 1, kHugePage, kHugePage + 7,
-                              std::size_t{40} << 20}) {
+  for (const std::size_t n : {std::size_t{1}, std::size_t{4096}, kHugePage - 1, kHugePage, kHugeAdviceBytes - 1,
+                              kHugeAdviceBytes, kHugeAdviceBytes + 7, std::size_t{40} << 20}) {
     auto* p = static_cast<unsigned char*>(large_allocate(n));
     ASSERT_NE(p, nullptr);
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % alignof(std::max_align_t), 0u);
-#ifdef KERF_LARGE_PAGES
-    if (large_block_length(n) >= kHugePage && n >= kLargeBlock) {
-      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % kHugePage, 0u) << n;
-    }
-#endif
     fill_and_check(p, n, static_cast<unsigned char>(n));
     large_deallocate(p, n);
   }
 }
 
-TEST(LargeAlloc, BlockLengthsArePowersOfTwoCoveringTheRequest) {
-  for (std::size_t n = kLargeBlock; n < (std::size_t{1} << 34); n = n * 3 / 2 + 1) {
-    const std::size_t len = large_block_length(n);
-    EXPECT_GE(len, n);
-    EXPECT_LT(len, 2 * n);
-    EXPECT_GE(len, kLargeBlock);
-    EXPECT_EQ(len & (len - 1), 0u);
-    if (len >= kHugePage) {
-      EXPECT_EQ(len % kHugePage, 0u);
+// The advised range is the largest run of whole aligned huge pages inside the block.
+TEST(LargeAlloc, AdviceCoversExactlyTheWholeHugePagesInside) {
+  std::mt19937_64 rng(3);
+  for (int i = 0; i < 20000; ++i) {
+    const std::uintptr_t b = rng() % (std::uintptr_t{1} << 40), n = rng() % (std::uintptr_t{5} * kHugePage);
+    const auto [s, e] = huge_pages_inside(reinterpret_cast<const void*>(b), n);
+    ASSERT_LE(s, e);
+    if (s == e) {  // no whole huge page fits: the first aligned boundary leaves less than one
+      const std::uintptr_t first = (b + kHugePage - 1) / kHugePage * kHugePage;
+      ASSERT_GT(first + kHugePage, b + n) << b << " " << n;
+      continue;
     }
+    ASSERT_EQ(s % kHugePage, 0u);
+    ASSERT_EQ(e % kHugePage, 0u);
+    ASSERT_GE(s, b);
+    ASSERT_LE(e, b + n);
+    ASSERT_LT(s - b, kHugePage);        // nothing aligned left out before s
+    ASSERT_LT(b + n - e, kHugePage);    // nor after e
   }
 }
 
-#ifdef KERF_LARGE_PAGES
-TEST(LargeAlloc, FreedLargeBlocksAreReusedWithinTheCacheBounds) {
-  LargeBlockCache& cache = LargeBlockCache::instance();
-  cache.release();
-  EXPECT_EQ(cache.cached_bytes(), 0u);
-  void* a = large_allocate(3 << 20);
-  large_deallocate(a, 3 << 20);
-  EXPECT_EQ(cache.cached_bytes(), large_block_length(3 << 20));
-  void* b = large_allocate((3 << 20) + 100);  // same length class: the same block
-  EXPECT_EQ(a, b);
-  EXPECT_EQ(cache.cached_bytes(), 0u);
-  large_deallocate(b, (3 << 20) + 100);
-  // Many blocks freed at once: the cache keeps at most its bounds and unmaps the rest.
-  std::vector<void*> blocks;
-  for (int i = 0; i < 3 * static_cast<int>(kMaxCachedBlocks); ++i) blocks.push_back(large_allocate(kHugePage * (1 + i % 3)));
-  for (std::size_t i = 0; i < blocks.size(); ++i) large_deallocate(blocks[i], kHugePage * (1 + i % 3));
-  EXPECT_LE(cache.cached_bytes(), kMaxCachedBytes);
-  EXPECT_LE(cache.cached_bytes(), kMaxCachedBlocks * 4 * kHugePage);
-  EXPECT_GT(cache.cached_bytes(), 0u);
-  // Blocks below a huge page are bounded apart.
-  release_cached_memory();
-  blocks.clear();
-  for (int i = 0; i < 48; ++i) blocks.push_back(large_allocate(std::size_t{1} << 20));
-  for (void* p : blocks) large_deallocate(p, std::size_t{1} << 20);
-  EXPECT_LE(cache.cached_bytes(), kMaxCachedSmallBytes);
-  EXPECT_GT(cache.cached_bytes(), 0u);
-  EXPECT_EQ(cached_memory_bytes(), cache.cached_bytes());
-  release_cached_memory();
-  EXPECT_EQ(cache.cached_bytes(), 0u);
-  EXPECT_EQ(cached_memory_bytes(), 0u);
-}
-#endif
-
-TEST(LargeAlloc, VectorsOnReusedBlocksStartValueInitialised) {
+TEST(LargeAlloc, VectorsStartValueInitialised) {
   const std::size_t n = (std::size_t{6} << 20) / sizeof(std::uint32_t);
-  {
-    LargeVector<std::uint32_t> dirty(n);
-    std::memset(dirty.data(), 0xab, n * sizeof(std::uint32_t));
+  for (int round = 0; round < 3; ++round) {
+    LargeVector<std::uint32_t> v(n);
+    std::size_t nonzero = 0;
+    for (std::uint32_t x : v) nonzero += x != 0;
+    EXPECT_EQ(nonzero, 0u);
+    for (auto& x : v) x = 0xabababab;  // dirty the block for the next round's allocation
   }
-  const LargeVector<std::uint32_t> fresh(n);  // likely the block just freed, marked MADV_FREE
-  std::size_t nonzero = 0;
-  for (std::uint32_t v : fresh) nonzero += v != 0;
-  EXPECT_EQ(nonzero, 0u);
 }
 
 TEST(LargeAlloc, ThreadsAllocatingAndFreeingConcurrentlyKeepTheirBytes) {
@@ -102,8 +67,8 @@ TEST(LargeAlloc, ThreadsAllocatingAndFreeingConcurrentlyKeepTheirBytes) {
   for (unsigned t = 0; t < 4; ++t)
     threads.emplace_back([t] {
       std::mt19937_64 rng(t + 1);
-      std::uniform_int_distribution<std::size_t> size(1, std::size_t{5} << 20);
-      for (int i = 0; i < 60; ++i) {
+      std::uniform_int_distribution<std::size_t> size(1, std::size_t{9} << 20);
+      for (int i = 0; i < 40; ++i) {
         const std::size_t n = size(rng);
         auto* p = static_cast<unsigned char*>(large_allocate(n));
         fill_and_check(p, n, static_cast<unsigned char>(t * 61 + i));
