@@ -44,7 +44,13 @@ inline void* large_allocate(std::size_t n) {
 }
 
 /// Frees a block from large_allocate(n) with the same n.
-inline void large_deallocate(void* p, std::size_t n) noexcept { ::operator delete(p, n); }
+inline void large_deallocate(void* p, [[maybe_unused]] std::size_t n) noexcept {
+#ifdef __cpp_sized_deallocation
+  ::operator delete(p, n);
+#else
+  ::operator delete(p);  // clang before 19 leaves sized deallocation off by default
+#endif
+}
 
 /// Stateless std allocator over large_allocate.
 template <class T>

@@ -17,12 +17,19 @@ void append_xy(std::string& out, Point p) {
   detail::append_number(out, p.y);
 }
 
+// Path data is broken into lines of kWrap commands (a newline in an attribute reads as a space):
+// libxml2, which rsvg-convert and many other tools parse SVG with, gives up ("Huge input
+// lookup") on a document whose path attributes run to megabytes without a line break.
+constexpr std::size_t kWrap = 32;
+
 // Path data for a chain of segments (each starting where the previous ends).
 void append_segments_d(std::string& d, const std::vector<Segment>& segs, bool closed) {
   if (segs.empty()) return;
   d += "M";
   append_xy(d, segs.front().start());
-  for (const Segment& s : segs) {
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const Segment& s = segs[k];
+    if (k % kWrap == kWrap - 1) d += '\n';
     d += s.kind == SegmentKind::Line ? "L" : s.kind == SegmentKind::Quad ? "Q" : "C";
     for (int i = 1; i <= s.degree(); ++i) {
       if (i > 1) d += ' ';
@@ -35,6 +42,7 @@ void append_segments_d(std::string& d, const std::vector<Segment>& segs, bool cl
 // Path data for a polyline or polygon.
 void append_points_d(std::string& d, const std::vector<Point>& pts, bool closed) {
   for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i % kWrap == 0 && i > 0) d += '\n';
     d += i ? 'L' : 'M';
     append_xy(d, pts[i]);
   }

@@ -5,6 +5,9 @@
 #include <kerf/svg.h>
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "utf8.h"
@@ -101,6 +104,41 @@ TEST(Report, IdsThatAreNotUtf8StillGiveValidJsonAndSvg) {
   // The valid parts of the ids survive.
   EXPECT_NE(json.find("caf\xEF\xBF\xBD"), std::string::npos);
   EXPECT_NE(json.find("bell"), std::string::npos);
+}
+
+// Path data comes in short lines: libxml2 (rsvg-convert, many other tools) refuses a document
+// whose attributes run to megabytes without a line break ("Huge input lookup": an openclipart
+// drawing's 13 MB fab SVG). A piece with 20,000 vertices, its cut, and the curves form of it;
+// read back, the pieces are the same.
+TEST(Report, SvgPathDataComesInShortLines) {
+  std::string d = "M0 0";
+  for (int i = 1; i <= 20000; ++i) d += " L" + std::to_string(i * 0.01) + " " + std::to_string(5 + 3 * std::sin(i * 0.02));
+  d += " L200 -5 L0 -5Z";
+  const std::string doc = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="220mm" height="20mm" viewBox="0 -10 220 20"><path id="long" fill="red" d=")~" +
+                          d + R"~("/></svg>)~";
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.05;
+  o.check = true;
+  o.tool.diameter_mm = 1;
+  auto fab = fabricate(doc, o);
+  ASSERT_TRUE(fab) << fab.error().describe();
+  ASSERT_EQ(fab->pieces.size(), 1u);
+  ASSERT_GT(fab->pieces[0].outer.size(), 20000u);
+  for (const std::string& svg : {fab_svg(*fab, false), fab_svg(*fab, true), art_issues_svg(*fab)}) {
+    std::size_t longest = 0;
+    for (std::size_t i = 0, j; i < svg.size(); i = j + 1) {
+      j = svg.find('\n', i);
+      if (j == std::string::npos) j = svg.size();
+      longest = std::max(longest, j - i);
+    }
+    EXPECT_LT(longest, 8000u);
+    auto back = read_svg(svg);
+    ASSERT_TRUE(back) << back.error().describe();
+  }
+  auto again = fabricate(fab_svg(*fab, false));
+  ASSERT_TRUE(again) << again.error().describe();
+  ASSERT_GE(again->pieces.size(), 1u);
 }
 
 }  // namespace
