@@ -100,6 +100,19 @@ class SegmentGrid {
         });
         continue;
       }
+      // A query box of more cells than the level has occupied ones (a nearest-distance search
+      // far from every segment grows its radius to metres over millimetre cells: millions of
+      // empty cells to look up) scans the occupied cells instead.
+      const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
+      const double fx0 = std::floor(qx0 / lv.cell), fx1 = std::floor(qx1 / lv.cell), fy0 = std::floor(qy0 / lv.cell), fy1 = std::floor(qy1 / lv.cell);
+      if ((fx1 - fx0 + 1) * (fy1 - fy0 + 1) > 2.0 * static_cast<double>(lv.occupied)) {
+        for (const Slot& sl : lv.table) {
+          if (sl.end == 0) continue;
+          const auto x = static_cast<double>(static_cast<std::int32_t>(sl.key >> 32)), y = static_cast<double>(static_cast<std::int32_t>(sl.key & 0xffffffffu));
+          if (x >= fx0 && x <= fx1 && y >= fy0 && y <= fy1) run(sl.begin, sl.end);
+        }
+        continue;
+      }
       cells_near(lv.cell, a, b, r, {INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX}, [&](std::int64_t x, std::int64_t y) {
         const std::uint64_t k = key(x, y);
         for (std::size_t h = hash(k) & lv.mask; lv.table[h].end != 0; h = (h + 1) & lv.mask) {
@@ -133,7 +146,7 @@ class SegmentGrid {
     LargeVector<std::uint32_t> start;
     // Hashed: occupied cells only.
     LargeVector<Slot> table;
-    std::size_t mask = 0;
+    std::size_t mask = 0, occupied = 0;
   };
   struct CellRect {
     std::int64_t x0, y0, x1, y1;
@@ -190,6 +203,7 @@ class SegmentGrid {
     std::size_t size = 16;
     while (size < 2 * occupied) size *= 2;
     lv.mask = size - 1;
+    lv.occupied = occupied;
     lv.table.assign(size, Slot{});
     for (std::size_t j = 0; j < pairs.size();) {
       std::size_t e = j;

@@ -207,7 +207,9 @@ TEST(SegmentGrid, LongSegmentsAmongShortOnesGoToCoarserLevels) {
     const Point a{30 * u(rng) - 5, 30 * u(rng) - 5};
     const double reach = q % 3 == 0 ? 0 : q % 3 == 1 ? 0.5 : 40, angle = 6.283185307179586 * u(rng);
     const Point b{a.x + reach * std::cos(angle), a.y + reach * std::sin(angle)};
-    const double r = 0.3 * u(rng);
+    // Every fifth a wide search (a nearest-distance search far from the segments): its box has
+    // more cells than the levels have occupied ones, which the grid then scans instead.
+    const double r = q % 5 == 0 ? 40 * u(rng) : 0.3 * u(rng);
     std::multiset<std::uint32_t> got;
     grid.near(a, b, r, [&](std::uint32_t i) { got.insert(i); });
     for (std::uint32_t i = 0; i < segs.size(); ++i) {
