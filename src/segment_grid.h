@@ -105,7 +105,7 @@ class SegmentGrid {
       // empty cells to look up) scans the occupied cells instead.
       const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
       const double fx0 = std::floor(qx0 / lv.cell), fx1 = std::floor(qx1 / lv.cell), fy0 = std::floor(qy0 / lv.cell), fy1 = std::floor(qy1 / lv.cell);
-      if ((fx1 - fx0 + 1) * (fy1 - fy0 + 1) > 2.0 * static_cast<double>(lv.occupied)) {
+      if (lv.keys_decode && (fx1 - fx0 + 1) * (fy1 - fy0 + 1) > 2.0 * static_cast<double>(lv.occupied)) {
         for (const Slot& sl : lv.table) {
           if (sl.end == 0) continue;
           const auto x = static_cast<double>(static_cast<std::int32_t>(sl.key >> 32)), y = static_cast<double>(static_cast<std::int32_t>(sl.key & 0xffffffffu));
@@ -147,6 +147,7 @@ class SegmentGrid {
     // Hashed: occupied cells only.
     LargeVector<Slot> table;
     std::size_t mask = 0, occupied = 0;
+    bool keys_decode = false;  // every cell index fits 32 bits, so a key gives back its cell
   };
   struct CellRect {
     std::int64_t x0, y0, x1, y1;
@@ -167,6 +168,7 @@ class SegmentGrid {
       y0 = std::min(y0, cell_of(cell, std::min(s.a.y, s.b.y))), y1 = std::max(y1, cell_of(cell, std::max(s.a.y, s.b.y)));
     }
     const double span = (static_cast<double>(x1) - static_cast<double>(x0) + 1) * (static_cast<double>(y1) - static_cast<double>(y0) + 1);
+    lv.keys_decode = x0 >= INT32_MIN && x1 <= INT32_MAX && y0 >= INT32_MIN && y1 <= INT32_MAX;
     if (span <= 4.0 * static_cast<double>(members.size()) + 64) build_dense(lv, x0, y0, x1, y1, members);
     else build_hashed(lv, members);
     return lv;
