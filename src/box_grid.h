@@ -279,7 +279,7 @@ class BoxGrid {
     LargeVector<std::uint32_t> members;  // the boxes of this level, in index order
   };
   LargeVector<IBox> box_;
-  LargeVector<Level> levels_;  // finest first; only levels that hold boxes
+  std::vector<Level> levels_;  // finest first; only levels that hold boxes
 };
 
 }  // namespace kerf::detail

@@ -160,18 +160,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
   const double x0 = b.min_x - pad, y0 = b.min_y - pad, w = b.width() + 2 * pad, h = b.height() + 2 * pad;
   const double line = std::max(w, h) / 1500;
   std::string o = svg_open(x0, y0, w, h);
-  {  // as in fab_report_json: reserve for the rings (~20-45 bytes a point) instead of regrowing
-    std::size_t points = 0;
-    for (const Piece& p : fab.pieces) {
-      points += p.outer.size();
-      for (const auto& hole : p.holes) points += hole.size();
-    }
-    for (const Cut& c : fab.cuts) {
-      points += c.outer.size();
-      for (const auto& hole : c.holes) points += hole.size();
-    }
-    o.reserve(o.size() + 64 * points + 4096);
-  }
+  o.reserve(o.size() + detail::ring_output_bytes(fab));
   o += "<g id=\"pieces\" inkscape:groupmode=\"layer\" inkscape:label=\"pieces\" stroke=\"#222\" stroke-width=\"" +
        detail::number(line) + "\" fill-rule=\"evenodd\">\n";
   for (const Piece& p : fab.pieces) {

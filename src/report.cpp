@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/report.h>
 
+#include "format.h"
 #include "json_writer.h"
 
 #include <algorithm>
@@ -117,17 +118,7 @@ std::string flatten_report_json(const Art& art, const Linework& lines) {
 std::string fab_report_json(const FabResult& fab) {
   const Art& art = fab.art;
   std::string out;
-  {  // Rings are nearly all of it (about 42 bytes a point, at most ~52): reserving 64 a point
-     // spares the regrowth, which touches every page twice; the untouched rest is never faulted in.
-    std::size_t points = 0;
-    auto count = [&](const std::vector<Point>& outer, const std::vector<std::vector<Point>>& holes) {
-      points += outer.size();
-      for (const auto& h : holes) points += h.size();
-    };
-    for (const Piece& p : fab.pieces) count(p.outer, p.holes);
-    for (const Cut& c : fab.cuts) count(c.outer, c.holes);
-    out.reserve(64 * points + 4096);
-  }
+  out.reserve(detail::ring_output_bytes(fab));
   JsonWriter w(out);
   w.begin_object().field("units", "mm").field("tolerance", fab.lines.tolerance_mm).field("quantum", fab.map.quantum_mm);
   std::map<std::uint32_t, std::vector<const Cut*>> cuts_of;

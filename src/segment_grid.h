@@ -86,11 +86,11 @@ class SegmentGrid {
           if (seen.stamp[i] != seen.query) seen.stamp[i] = seen.query, f(i);
         }
       };
+      // The query box in cells, as doubles: a far query box must not overflow the cell index.
+      const double fx0 = std::floor((std::min(a.x, b.x) - r) / lv.cell), fx1 = std::floor((std::max(a.x, b.x) + r) / lv.cell);
+      const double fy0 = std::floor((std::min(a.y, b.y) - r) / lv.cell), fy1 = std::floor((std::max(a.y, b.y) + r) / lv.cell);
       if (lv.dense) {
-        // Cells outside the table's rectangle hold nothing. (Compared as doubles: a far query
-        // box must not overflow the cell index.)
-        const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
-        const double fx0 = std::floor(qx0 / lv.cell), fx1 = std::floor(qx1 / lv.cell), fy0 = std::floor(qy0 / lv.cell), fy1 = std::floor(qy1 / lv.cell);
+        // Cells outside the table's rectangle hold nothing.
         if (!(fx1 >= static_cast<double>(lv.x0) && fx0 <= static_cast<double>(lv.x1) && fy1 >= static_cast<double>(lv.y0) &&
               fy0 <= static_cast<double>(lv.y1)))
           continue;
@@ -103,8 +103,6 @@ class SegmentGrid {
       // A query box of more cells than the level has occupied ones (a nearest-distance search
       // far from every segment grows its radius to metres over millimetre cells: millions of
       // empty cells to look up) scans the occupied cells instead.
-      const double qx0 = std::min(a.x, b.x) - r, qy0 = std::min(a.y, b.y) - r, qx1 = std::max(a.x, b.x) + r, qy1 = std::max(a.y, b.y) + r;
-      const double fx0 = std::floor(qx0 / lv.cell), fx1 = std::floor(qx1 / lv.cell), fy0 = std::floor(qy0 / lv.cell), fy1 = std::floor(qy1 / lv.cell);
       if (lv.keys_decode && (fx1 - fx0 + 1) * (fy1 - fy0 + 1) > 2.0 * static_cast<double>(lv.occupied)) {
         for (const Slot& sl : lv.table) {
           if (sl.end == 0) continue;
@@ -113,7 +111,7 @@ class SegmentGrid {
         }
         continue;
       }
-      cells_near(lv.cell, a, b, r, {INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX}, [&](std::int64_t x, std::int64_t y) {
+      cells_near(lv.cell, a, b, r, kAnywhere, [&](std::int64_t x, std::int64_t y) {
         const std::uint64_t k = key(x, y);
         for (std::size_t h = hash(k) & lv.mask; lv.table[h].end != 0; h = (h + 1) & lv.mask) {
           if (lv.table[h].key != k) continue;
@@ -152,6 +150,7 @@ class SegmentGrid {
   struct CellRect {
     std::int64_t x0, y0, x1, y1;
   };
+  static constexpr CellRect kAnywhere{INT64_MIN, INT64_MIN, INT64_MAX, INT64_MAX};
   static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
   static std::int64_t cell_of(double cell, double v) { return static_cast<std::int64_t>(std::floor(v / cell)); }
   static std::uint64_t key(std::int64_t x, std::int64_t y) {
@@ -217,35 +216,11 @@ class SegmentGrid {
     }
   }
 
-  // f(cx, cy) for every cell segment s is registered in: those its box meets, or for a long
-  // slanted segment (whose box would span many more cells than the segment crosses) the cells
-  // along it, column by column (or row by row) over its longer extent, each with one more cell
-  // on either side so that rounding cannot lose a cell it passes through. Either way every cell
-  // the segment meets is included, which is all `near` needs.
+  // f(cx, cy) for every cell segment s is registered in: the cells it meets, with the margin
+  // cells_near gives against rounding (its query with r = 0).
   template <class F>
   static void segment_cells(double cell, const Seg& s, F&& f) {
-    const double xa = std::min(s.a.x, s.b.x), xb = std::max(s.a.x, s.b.x), ya = std::min(s.a.y, s.b.y), yb = std::max(s.a.y, s.b.y);
-    const std::int64_t cx0 = cell_of(cell, xa), cx1 = cell_of(cell, xb), cy0 = cell_of(cell, ya), cy1 = cell_of(cell, yb);
-    const std::int64_t w = cx1 - cx0 + 1, h = cy1 - cy0 + 1;
-    if (w <= 3 || h <= 3) {
-      for (std::int64_t x = cx0; x <= cx1; ++x)
-        for (std::int64_t y = cy0; y <= cy1; ++y) f(x, y);
-      return;
-    }
-    const bool by_column = w >= h;
-    // Along the major axis u from p to q; v is the other coordinate.
-    auto u = [&](Point pt) { return by_column ? pt.x : pt.y; };
-    auto v = [&](Point pt) { return by_column ? pt.y : pt.x; };
-    const Point p = u(s.a) <= u(s.b) ? s.a : s.b, q = u(s.a) <= u(s.b) ? s.b : s.a;
-    const double slope = (v(q) - v(p)) / (u(q) - u(p));  // u(q) > u(p): the extent spans > 3 cells
-    const std::int64_t c0 = by_column ? cx0 : cy0, c1 = by_column ? cx1 : cy1;
-    const std::int64_t lo_lim = by_column ? cy0 : cx0, hi_lim = by_column ? cy1 : cx1;
-    for (std::int64_t c = c0; c <= c1; ++c) {
-      const double lo = std::max(u(p), static_cast<double>(c) * cell), hi = std::min(u(q), static_cast<double>(c + 1) * cell);
-      const double v0 = v(p) + (lo - u(p)) * slope, v1 = v(p) + (hi - u(p)) * slope;
-      const std::int64_t r0 = std::max(lo_lim, cell_of(cell, std::min(v0, v1)) - 1), r1 = std::min(hi_lim, cell_of(cell, std::max(v0, v1)) + 1);
-      for (std::int64_t r = r0; r <= r1; ++r) by_column ? f(c, r) : f(r, c);
-    }
+    cells_near(cell, s.a, s.b, 0, kAnywhere, f);
   }
 
   // f(cx, cy) for every cell within `lim` that meets ab ⊕ [-r, r]²: the cells of its box where
