@@ -110,6 +110,33 @@ class DistanceWalk {
   bool have_ = false;
 };
 
+// False when every point of the region's boundary lies within `lim` of the grid's segments
+// (so every boundary sample does), decided edge by edge: an edge ab is within lim of a segment
+// S when both a and b are (the distance to S is convex along ab). S is the nearest segment to
+// a, or to b, kept for the following edges while it serves; true ("may exceed") as soon as an
+// edge is not settled by either, without deciding it. The margin covers the rounding of the
+// samples' positions and of the distances measured to them.
+bool may_exceed(const Region& d, const Grid& g, double lim) {
+  const BSeg* S = nullptr;
+  bool exceed = false;
+  for_edges(d, [&](Point a, Point b, std::uint32_t, std::uint32_t) {
+    if (exceed) return;
+    const double margin = 1e-9 + 1e-14 * std::max({std::abs(a.x), std::abs(a.y), std::abs(b.x), std::abs(b.y)});
+    auto serves = [&](const BSeg* s) {
+      return s && std::sqrt(squared_distance_to_segment(a, s->a, s->b)) <= lim - margin &&
+             std::sqrt(squared_distance_to_segment(b, s->a, s->b)) <= lim - margin;
+    };
+    if (serves(S)) return;
+    const BSeg* s = nullptr;
+    nearest_distance(g, a, lim, &s);
+    if (serves(s)) return void(S = s);
+    nearest_distance(g, b, lim, &s);
+    if (serves(s)) return void(S = s);
+    exceed = true;
+  });
+  return exceed;
+}
+
 // Vertices of the region plus points along its edges no farther apart than `step`.
 std::vector<Point> boundary_samples(const Region& r, double step) {
   std::vector<Point> out;
@@ -572,6 +599,14 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           top = std::max(top, corners.back().second);
         }
       });
+      // Whether some boundary sample may be deeper than the limit: where none can be (and no
+      // corner is), d is not reported, and measuring its samples one by one (most of them, in
+      // the many shallow regions) would only confirm it. An edge ab is settled at once when one
+      // segment S of D's boundary lies within r + limit of both a and b (less a margin for
+      // rounding): the distance to S is convex along ab, so every point of ab, each sample
+      // included, is at least that near to D's boundary, and its depth at most the limit. S is
+      // the nearest segment to a or to b, kept for the next edges while it serves them.
+      if (!(top > options.max_deviation_mm) && !may_exceed(d, dgrid, r + options.max_deviation_mm)) continue;
       // A sample p within s of the last measured sample q has depth within s of q's (the depth
       // is 1-Lipschitz). Where that interval lies below `top` (so p cannot be the deepest point
       // or the first to reach it) and on one side of `band` (so whether p is blamed is known),

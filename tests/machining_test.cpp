@@ -117,6 +117,35 @@ TEST(Machining, SlotNarrowerThanTheBit) {
   }
 }
 
+// A gap 1 mm wide and 5 mm long through the side of a square ring, open at both ends: the bit
+// enters 0.08 mm at either end, so the gap is deepest halfway, on its straight walls, between
+// the cut's corners (which are all shallow). Only boundary samples find that depth.
+TEST(Machining, ChannelOpenAtBothEndsIsDeepestHalfway) {
+  const FabResult f = fab(R"~(<path id="ring" d="M0 0 H20 V20 H0 V10.5 H5 V15 H15 V5 H5 V9.5 H0 Z"/>)~");
+  ASSERT_EQ(f.pieces.size(), 1u);
+  const auto u = of_kind(check(f), "unreachable");
+  // The gap and the four inner corners of the ring (r (√2 − 1) deep each).
+  ASSERT_EQ(u.size(), 5u);
+  int gaps = 0;
+  for (const auto& i : u) {
+    if (std::abs(i.at.y - 10) > 1) {  // an inner corner, at (5 or 15, 5 or 15)
+      EXPECT_NEAR(std::abs(i.at.x - 10), 5, 0.01);
+      EXPECT_NEAR(i.measured, kR * (std::sqrt(2.0) - 1), 0.01);
+      continue;
+    }
+    ++gaps;
+    // Halfway along a wall: to the bit at either end, centred sqrt(r² − 0.25) outside the gap.
+    const double centre = std::sqrt(kR * kR - 0.25);
+    EXPECT_NEAR(i.measured, std::hypot(2.5 + centre, 0.5) - kR, 0.01);
+    EXPECT_NEAR(i.at.x, 2.5, 0.03);
+    EXPECT_NEAR(std::abs(i.at.y - 10), 0.5, 0.01);
+    EXPECT_NEAR(i.width, 1.0, 0.01);
+    ASSERT_EQ(i.curves.size(), 1u);
+    EXPECT_EQ(f.art.curves[i.curves[0].curve].id, "ring#0");
+  }
+  EXPECT_EQ(gaps, 1);
+}
+
 TEST(Machining, SmallRoundHoleIsUnreachableAndTooCurved) {
   const FabResult f = fab(R"~(<rect id="plate" x="0" y="0" width="20" height="20"/><circle id="hole" cx="10" cy="10" r="1"/>)~");
   ASSERT_EQ(f.pieces.size(), 2u);  // the plate with its hole, and the disk
