@@ -40,7 +40,8 @@ add_library(kerf
   src/winding.cpp
   src/morphology.cpp
   src/machining.cpp
-  src/rectangle_fit.cpp)
+  src/rectangle_fit.cpp
+  src/memory.cpp)
 add_library(kerf::kerf ALIAS kerf)
 target_include_directories(kerf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

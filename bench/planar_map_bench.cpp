@@ -6,6 +6,7 @@
 // polygons for GEOS), so correctness can be compared next to time.
 
 #include <kerf/fabricate.h>
+#include <kerf/memory.h>
 #include <kerf/planar_map.h>
 #include <kerf/snap.h>
 
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 
 #ifdef KERF_HAVE_CGAL
 #include <CGAL/Arr_segment_traits_2.h>
@@ -67,8 +69,18 @@ std::size_t count_segments(const Linework& lw) {
   return n;
 }
 
-void run_kerf(benchmark::State& st, const Linework& lw) {
+// Every peer builds once before it is timed, so each is measured in its own steady state: the
+// memory its previous build freed. Without that the order of the benchmarks decided it: a peer
+// run after CGAL's 1.4 GB heap got warm memory, while kerf, run first, paid for fresh pages on
+// its single timed build of the 200 k case (on this VM a page touched afresh costs ~15 µs:
+// 400 ms where the steady state is under 200 ms; docs/memory.md).
+// `keep`: with a kerf::ScratchMemory alive around the builds, as a caller that builds again and
+// again would hold (include/kerf/memory.h), so each build reuses the scratch the last one freed.
+void run_kerf(benchmark::State& st, const Linework& lw, bool keep = false) {
+  std::optional<kerf::ScratchMemory> scratch;
+  if (keep) scratch.emplace();
   std::size_t faces = 0;
+  benchmark::DoNotOptimize(kerf::build_planar_map(lw).has_value());  // warm-up, untimed
   for (auto _ : st) {
     auto map = kerf::build_planar_map(lw);
     if (!map) {
@@ -96,6 +108,10 @@ void run_cgal(benchmark::State& st, const Linework& lw) {
       if (a != b) segs.emplace_back(a, b);  // CGAL needs non-degenerate segments
     }
   std::size_t faces = 0;
+  {
+    Arr warm;  // warm-up, untimed
+    CGAL::insert(warm, segs.begin(), segs.end());
+  }
   for (auto _ : st) {
     Arr arr;
     CGAL::insert(arr, segs.begin(), segs.end());
@@ -108,24 +124,30 @@ void run_cgal(benchmark::State& st, const Linework& lw) {
 #endif
 
 #ifdef KERF_HAVE_GEOS
+// One GEOS build: linestrings from the polylines, unary union (noding), polygonize; the faces.
+std::size_t geos_faces(GEOSContextHandle_t h, const Linework& lw) {
+  std::vector<GEOSGeometry*> lines;
+  for (const auto& p : lw.polylines) {
+    GEOSCoordSequence* seq = GEOSCoordSeq_create_r(h, static_cast<unsigned>(p.points.size()), 2);
+    for (unsigned i = 0; i < p.points.size(); ++i) GEOSCoordSeq_setXY_r(h, seq, i, p.points[i].x, p.points[i].y);
+    lines.push_back(GEOSGeom_createLineString_r(h, seq));
+  }
+  GEOSGeometry* mls = GEOSGeom_createCollection_r(h, GEOS_MULTILINESTRING, lines.data(), static_cast<unsigned>(lines.size()));
+  GEOSGeometry* noded = GEOSUnaryUnion_r(h, mls);
+  const GEOSGeometry* in[] = {noded};
+  GEOSGeometry* polys = noded ? GEOSPolygonize_r(h, in, 1) : nullptr;
+  const std::size_t faces = polys ? static_cast<std::size_t>(GEOSGetNumGeometries_r(h, polys)) : 0;
+  if (polys) GEOSGeom_destroy_r(h, polys);
+  if (noded) GEOSGeom_destroy_r(h, noded);
+  GEOSGeom_destroy_r(h, mls);
+  return faces;
+}
 void run_geos(benchmark::State& st, const Linework& lw) {
   GEOSContextHandle_t h = GEOS_init_r();
-  std::size_t faces = 0;
+  std::size_t faces = geos_faces(h, lw);  // warm-up, untimed
   for (auto _ : st) {
-    std::vector<GEOSGeometry*> lines;
-    for (const auto& p : lw.polylines) {
-      GEOSCoordSequence* seq = GEOSCoordSeq_create_r(h, static_cast<unsigned>(p.points.size()), 2);
-      for (unsigned i = 0; i < p.points.size(); ++i) GEOSCoordSeq_setXY_r(h, seq, i, p.points[i].x, p.points[i].y);
-      lines.push_back(GEOSGeom_createLineString_r(h, seq));
-    }
-    GEOSGeometry* mls = GEOSGeom_createCollection_r(h, GEOS_MULTILINESTRING, lines.data(), static_cast<unsigned>(lines.size()));
-    GEOSGeometry* noded = GEOSUnaryUnion_r(h, mls);
-    const GEOSGeometry* in[] = {noded};
-    GEOSGeometry* polys = noded ? GEOSPolygonize_r(h, in, 1) : nullptr;
-    faces = polys ? static_cast<std::size_t>(GEOSGetNumGeometries_r(h, polys)) : 0;
-    if (polys) GEOSGeom_destroy_r(h, polys);
-    if (noded) GEOSGeom_destroy_r(h, noded);
-    GEOSGeom_destroy_r(h, mls);
+    faces = geos_faces(h, lw);
+    benchmark::DoNotOptimize(faces);
   }
   GEOS_finish_r(h);
   st.counters["faces"] = static_cast<double>(faces);
@@ -154,6 +176,12 @@ BENCHMARK(BM_KerfJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 // Arg = 2 * family + perturbed: 0/1 collinear overlaps, 2/3 lines through one point, 4/5 near-tangent circles.
 void BM_KerfDegenerate(benchmark::State& st) { run_kerf(st, degenerate_input(static_cast<int>(st.range(0)))); }
 BENCHMARK(BM_KerfDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+void BM_KerfKeptSynthetic(benchmark::State& st) { run_kerf(st, synthetic(static_cast<std::size_t>(st.range(0))), true); }
+void BM_KerfKeptJigsaw(benchmark::State& st) { run_kerf(st, jigsaw(static_cast<int>(st.range(0))), true); }
+void BM_KerfKeptDegenerate(benchmark::State& st) { run_kerf(st, degenerate_input(static_cast<int>(st.range(0))), true); }
+BENCHMARK(BM_KerfKeptSynthetic)->Arg(10000)->Arg(50000)->Arg(200000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KerfKeptJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KerfKeptDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 #ifdef KERF_HAVE_CGAL
 void BM_CgalEpeckSynthetic(benchmark::State& st) { run_cgal(st, synthetic(static_cast<std::size_t>(st.range(0)))); }
 void BM_CgalEpeckJigsaw(benchmark::State& st) { run_cgal(st, jigsaw(static_cast<int>(st.range(0)))); }

@@ -6,6 +6,8 @@
 // 4 KiB. The blocks stay glibc's (or whatever operator new uses), so its heap keeps adapting
 // to them as it would to std::vector's. Private to src/. docs/memory.md gives the measurements.
 
+#include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -29,27 +31,171 @@ inline std::pair<std::uintptr_t, std::uintptr_t> huge_pages_inside(const void* p
   return e > s ? std::pair{s, e} : std::pair{s, s};
 }
 
-/// Allocates n bytes with operator new; for n >= kHugeAdviceBytes (Linux) advises
-/// MADV_HUGEPAGE over the whole huge pages inside the block. Throws std::bad_alloc on failure.
-inline void* large_allocate(std::size_t n) {
-  void* p = ::operator new(n);
-#ifdef KERF_LARGE_PAGES
-  if (n >= kHugeAdviceBytes) {
-    const auto [s, e] = huge_pages_inside(p, n);
-    // Advice: where huge pages are unavailable or disabled it fails or does nothing, harmlessly.
-    if (e > s) madvise(reinterpret_cast<void*>(s), e - s, MADV_HUGEPAGE);
-  }
-#endif
-  return p;
-}
+/// While a kerf::ScratchMemory lives on a thread (include/kerf/memory.h: the caller asks for it),
+/// freed blocks of at least kCacheMinBytes are kept on that thread, up to kCacheMaxBytes, and
+/// handed out again for the next block of the same size class or a slightly larger one (four
+/// classes per power of two; a block is its class's size): a planar map built again finds memory
+/// that is already backed instead of faulting fresh pages in (~20 µs each on this project's VMs;
+/// docs/memory.md). The first block of each class a thread frees goes back to operator delete
+/// instead: an allocator that adapts to the sizes it sees freed (glibc raises its mmap threshold
+/// to them) keeps adapting as it would without the cache. When the last ScratchMemory on the
+/// thread ends, the kept blocks are freed; without one, nothing is kept.
+inline constexpr std::size_t kCacheMinBytes = std::size_t{256} << 10;
+inline constexpr std::size_t kCacheMaxBytes = std::size_t{256} << 20;
 
-/// Frees a block from large_allocate(n) with the same n.
-inline void large_deallocate(void* p, [[maybe_unused]] std::size_t n) noexcept {
+class BlockCache {
+ public:
+  static constexpr int kClasses = 4 * 40;  // up to 2^58 bytes
+  static std::size_t class_bytes(int c) {
+    const std::size_t base = kCacheMinBytes << (c / 4);
+    return base + base / 4 * static_cast<std::size_t>(c % 4);
+  }
+  /// The smallest class whose blocks hold n bytes (n >= kCacheMinBytes), or -1 beyond them all.
+  static int size_class(std::size_t n) {
+    if (n > class_bytes(kClasses - 1)) return -1;
+    int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / kCacheMinBytes)) - 1);
+    while (class_bytes(c) < n) ++c;
+    return c;
+  }
+  /// A kept block of class c, or of one of the next kTakeUp classes (less than twice as
+  /// large: a block freed by one stage serves the next stage's slightly smaller arrays); its
+  /// class in `got`; nullptr when there is none.
+  static constexpr int kTakeUp = 3;
+  void* take(int c, int& got) {
+    for (int k = c; k <= std::min(c + kTakeUp, kClasses - 1); ++k) {
+      if (free_[k].empty()) continue;
+      void* p = free_[k].back();
+      free_[k].pop_back();
+      kept_ -= class_bytes(k);
+      got = k;
+      return p;
+    }
+    return nullptr;
+  }
+  /// Keeps a freed block of class c (`bytes` long); false when the caller must free it.
+  bool keep(void* p, int c, std::size_t bytes) {
+    if (scopes_ == 0) return false;
+    if (!seen_[c]) return seen_[c] = true, false;
+    if (kept_ + bytes > kCacheMaxBytes) return false;
+    free_[c].push_back(p);
+    static_cast<std::uint64_t*>(p)[1] = uses_;  // when it was kept, in the block's header
+    kept_ += bytes;
+    return true;
+  }
+  /// Counts a large allocation; every 64, frees the blocks kept for more than kMaxAge of them:
+  /// what earlier work kept and the work now does not reuse goes back.
+  static constexpr std::uint64_t kMaxAge = 256;
+  void used() {
+    if ((++uses_ & 63) == 0 && kept_ > 0) forget_old();
+  }
+  void forget_old();
+  std::size_t kept() const { return kept_; }
+  /// ScratchMemory objects alive on the thread: blocks are kept only while there is one.
+  void enter() { ++scopes_; }
+  void leave() {
+    if (--scopes_ == 0) release();
+  }
+  void release();
+  ~BlockCache() {
+    release();
+    gone() = true;
+  }
+  /// The calling thread's cache; nullptr while the thread is ending (after its cache).
+  static BlockCache* get() {
+    if (gone()) return nullptr;
+    thread_local BlockCache cache;
+    return gone() ? nullptr : &cache;
+  }
+
+ private:
+  static bool& gone() {
+    thread_local bool g = false;  // trivially destructible: readable after the cache is gone
+    return g;
+  }
+  std::vector<void*> free_[kClasses];
+  bool seen_[kClasses] = {};
+  std::size_t kept_ = 0;
+  std::uint64_t uses_ = 0;
+  int scopes_ = 0;
+};
+
+inline void large_free(void* p, [[maybe_unused]] std::size_t n) noexcept {
 #ifdef __cpp_sized_deallocation
   ::operator delete(p, n);
 #else
   ::operator delete(p);  // clang before 19 leaves sized deallocation off by default
 #endif
+}
+
+inline void BlockCache::forget_old() {
+  for (int c = 0; c < kClasses; ++c) {
+    auto& v = free_[c];
+    std::size_t out = 0;
+    for (void* p : v) {
+      if (uses_ - static_cast<const std::uint64_t*>(p)[1] > kMaxAge) {
+        large_free(p, class_bytes(c));
+        kept_ -= class_bytes(c);
+      } else {
+        v[out++] = p;
+      }
+    }
+    v.resize(out);
+  }
+}
+
+inline void BlockCache::release() {
+  for (int c = 0; c < kClasses; ++c) {
+    if (free_[c].empty()) continue;
+    for (void* p : free_[c]) large_free(p, class_bytes(c));
+    free_[c].clear();
+    free_[c].shrink_to_fit();
+  }
+  kept_ = 0;
+}
+
+/// Blocks of a size class carry their class in a header of kBlockHeader bytes before the
+/// memory handed out (a kept block may serve a smaller request of a lower class).
+inline constexpr std::size_t kBlockHeader = 64;
+
+/// Allocates n bytes with operator new (or a kept block, above); for blocks of at least
+/// kHugeAdviceBytes (Linux) advises MADV_HUGEPAGE over the whole huge pages inside them.
+/// Throws std::bad_alloc on failure.
+inline void* large_allocate(std::size_t n) {
+  const int c = n >= kCacheMinBytes ? BlockCache::size_class(n + kBlockHeader) : -1;
+  if (c < 0) return ::operator new(n);
+  int got = c;
+  void* p = nullptr;
+  BlockCache* cache = BlockCache::get();
+  if (cache) {
+    cache->used();
+    if (cache->kept() > 0) p = cache->take(c, got);
+  }
+  if (!p) {
+    const std::size_t bytes = BlockCache::class_bytes(c);
+    p = ::operator new(bytes);
+#ifdef KERF_LARGE_PAGES
+    if (bytes >= kHugeAdviceBytes) {
+      const auto [s, e] = huge_pages_inside(p, bytes);
+      // Advice: where huge pages are unavailable or disabled it fails or does nothing, harmlessly.
+      if (e > s) madvise(reinterpret_cast<void*>(s), e - s, MADV_HUGEPAGE);
+    }
+#endif
+  }
+  *static_cast<int*>(p) = got;
+  return static_cast<unsigned char*>(p) + kBlockHeader;
+}
+
+/// Frees (or keeps) a block from large_allocate(n) with the same n.
+inline void large_deallocate(void* q, std::size_t n) noexcept {
+  if (n < kCacheMinBytes || BlockCache::size_class(n + kBlockHeader) < 0) return large_free(q, n);
+  void* p = static_cast<unsigned char*>(q) - kBlockHeader;
+  const int c = *static_cast<const int*>(p);
+  const std::size_t bytes = BlockCache::class_bytes(c);
+  try {
+    if (BlockCache* cache = BlockCache::get(); cache && cache->keep(p, c, bytes)) return;
+  } catch (...) {  // no room to note the block: free it
+  }
+  large_free(p, bytes);
 }
 
 /// Stateless std allocator over large_allocate.

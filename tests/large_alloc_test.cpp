@@ -3,8 +3,11 @@
 // and the huge-page advice covers exactly the whole 2 MiB pages inside a block.
 #include "large_alloc.h"
 
+#include <kerf/memory.h>
+
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -66,6 +69,8 @@ TEST(LargeAlloc, ThreadsAllocatingAndFreeingConcurrentlyKeepTheirBytes) {
   std::vector<std::thread> threads;
   for (unsigned t = 0; t < 4; ++t)
     threads.emplace_back([t] {
+      std::optional<ScratchMemory> keep;  // half the threads keep their blocks
+      if (t % 2) keep.emplace();
       std::mt19937_64 rng(t + 1);
       std::uniform_int_distribution<std::size_t> size(1, std::size_t{9} << 20);
       for (int i = 0; i < 40; ++i) {
@@ -76,6 +81,76 @@ TEST(LargeAlloc, ThreadsAllocatingAndFreeingConcurrentlyKeepTheirBytes) {
       }
     });
   for (auto& th : threads) th.join();
+}
+
+// Size classes: the smallest class holding n, four per power of two.
+TEST(ScratchMemory, SizeClassesHoldTheirRequests) {
+  for (std::size_t n = kCacheMinBytes; n < (std::size_t{1} << 34); n += n / 7 + 1) {
+    const int c = BlockCache::size_class(n);
+    ASSERT_GE(c, 0);
+    ASSERT_GE(BlockCache::class_bytes(c), n);
+    if (c > 0) {
+      ASSERT_LT(BlockCache::class_bytes(c - 1), n);
+    }
+    ASSERT_LE(BlockCache::class_bytes(c), n + n / 4 + 1);
+  }
+}
+
+TEST(ScratchMemory, NothingIsKeptWithoutOne) {
+  for (int i = 0; i < 4; ++i) {
+    LargeVector<double> v(std::size_t{1} << 17);  // 1 MiB
+    v[0] = i;
+  }
+  EXPECT_EQ(ScratchMemory::kept_bytes(), 0u);
+}
+
+// With one alive, the second and later blocks of a class freed are kept and handed out again
+// (the first goes back to operator delete); a kept block serves a request up to three classes
+// smaller and is kept again under its own class; everything goes when the last one ends.
+TEST(ScratchMemory, FreedBlocksAreReusedWhileOneLives) {
+  const std::size_t n = std::size_t{3} << 20;
+  {
+    ScratchMemory keep;
+    {
+      ScratchMemory nested;
+      for (int i = 0; i < 2; ++i) large_deallocate(large_allocate(n), n);
+      EXPECT_GE(ScratchMemory::kept_bytes(), n);
+    }
+    EXPECT_GE(ScratchMemory::kept_bytes(), n);  // the outer one still lives
+    const std::size_t kept = ScratchMemory::kept_bytes();
+    auto* p = static_cast<unsigned char*>(large_allocate(n));
+    EXPECT_EQ(ScratchMemory::kept_bytes(), kept - BlockCache::class_bytes(BlockCache::size_class(n + kBlockHeader)));
+    fill_and_check(p, n, 7);
+    large_deallocate(p, n);
+    EXPECT_EQ(ScratchMemory::kept_bytes(), kept);
+    // A smaller request, one class down: the same block, written whole, kept again.
+    const std::size_t m = n - n / 5;
+    ASSERT_LT(BlockCache::size_class(m + kBlockHeader), BlockCache::size_class(n + kBlockHeader));
+    auto* q = static_cast<unsigned char*>(large_allocate(m));
+    EXPECT_EQ(q, p);
+    fill_and_check(q, m, 9);
+    large_deallocate(q, m);
+    EXPECT_EQ(ScratchMemory::kept_bytes(), kept);
+    // Far smaller requests do not take it.
+    auto* r = static_cast<unsigned char*>(large_allocate(n / 4));
+    EXPECT_NE(r, p);
+    large_deallocate(r, n / 4);
+  }
+  EXPECT_EQ(ScratchMemory::kept_bytes(), 0u);
+}
+
+TEST(ScratchMemory, KeepsAtMostItsCapAndForgetsBlocksNotReused) {
+  ScratchMemory keep;
+  const std::size_t n = std::size_t{40} << 20;
+  std::vector<void*> blocks;
+  for (int i = 0; i < 12; ++i) blocks.push_back(large_allocate(n));
+  for (void* p : blocks) large_deallocate(p, n);
+  EXPECT_GT(ScratchMemory::kept_bytes(), 0u);
+  EXPECT_LE(ScratchMemory::kept_bytes(), kCacheMaxBytes);
+  // More than kMaxAge allocations of another size: the 40 MiB blocks, not reused, go back.
+  const std::size_t small = std::size_t{300} << 10;
+  for (std::uint64_t i = 0; i <= BlockCache::kMaxAge + 64; ++i) large_deallocate(large_allocate(small), small);
+  EXPECT_LT(ScratchMemory::kept_bytes(), n);
 }
 
 }  // namespace

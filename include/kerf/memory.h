@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Keeping kerf's scratch memory between calls, for callers that build again and again.
+
+#include <cstddef>
+
+namespace kerf {
+
+/// While an object of this class lives on a thread, kerf keeps the large scratch blocks (256 KiB
+/// and more: the planar map's arrays, the grids behind snapping, validation and the checks) that
+/// its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about the
+/// same size; blocks not reused within the next 256 large allocations are freed. When the last
+/// object on the thread ends, every kept block is freed. Without one nothing is kept, and each
+/// call's scratch goes back to the allocator when the call returns.
+///
+/// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
+/// freed is already backed, so the next build does not fault it in afresh. Where a page fault is
+/// dear (virtual machines whose freed memory goes back to the host: ~20 µs a page on this
+/// project's), that is most of a build's time: the 115-piece jigsaw's planar map takes ~45 ms a
+/// build in a loop without one, ~6 ms with one (docs/memory.md).
+class ScratchMemory {
+ public:
+  ScratchMemory();
+  ~ScratchMemory();
+  ScratchMemory(const ScratchMemory&) = delete;
+  ScratchMemory& operator=(const ScratchMemory&) = delete;
+
+  /// Bytes kept on the calling thread now.
+  static std::size_t kept_bytes();
+};
+
+}  // namespace kerf
