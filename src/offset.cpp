@@ -95,6 +95,18 @@ double seg_seg_distance(Point a, Point b, Point c, Point d) {
 
 using SegIndex = detail::SegmentGrid<Seg>;
 
+// Whether the two segments' bounding boxes are disjoint (exact comparisons: then the segments
+// neither cross nor touch), and the distance between the boxes, a lower bound on the segments'.
+bool boxes_apart(const Seg& s, const Seg& o) {
+  return std::max(s.a.x, s.b.x) < std::min(o.a.x, o.b.x) || std::max(o.a.x, o.b.x) < std::min(s.a.x, s.b.x) ||
+         std::max(s.a.y, s.b.y) < std::min(o.a.y, o.b.y) || std::max(o.a.y, o.b.y) < std::min(s.a.y, s.b.y);
+}
+double box_gap(const Seg& s, const Seg& o) {
+  const double dx = std::max({0.0, std::min(o.a.x, o.b.x) - std::max(s.a.x, s.b.x), std::min(s.a.x, s.b.x) - std::max(o.a.x, o.b.x)});
+  const double dy = std::max({0.0, std::min(o.a.y, o.b.y) - std::max(s.a.y, s.b.y), std::min(s.a.y, s.b.y) - std::max(o.a.y, o.b.y)});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
 template <class Poly>
 void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uint32_t r, Poly& out) {
   const auto n = static_cast<std::uint32_t>(ring.size());
@@ -107,7 +119,9 @@ void add_issue(std::vector<OffsetIssue>& issues, std::size_t cap, OffsetIssue is
 }
 
 detail::IPoint grid_point(Point p) {
-  return {std::llround(p.x / kGridQuantumMm), std::llround(p.y / kGridQuantumMm)};
+  // Inline rounding where it is exact (|v| < 2^52), the library's elsewhere.
+  auto r = [](double v) { return std::abs(v) < 0x1p52 ? detail::round_to_int(v) : static_cast<std::int64_t>(std::llround(v)); };
+  return {r(p.x / kGridQuantumMm), r(p.y / kGridQuantumMm)};
 }
 
 }  // namespace
@@ -236,12 +250,15 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
         if (!inside) issue("outside-piece", "error", pc.id, s.a, 0, 0);
       }
       // Distance to its own piece's boundary (only segments within 2 delta can be too close).
+      // A candidate whose box lies farther than the nearest found so far cannot lower it.
       double dmin = INFINITY;
+      const double margin = 1e-9 + 1e-14 * (std::abs(s.a.x) + std::abs(s.a.y) + std::abs(s.b.x) + std::abs(s.b.y));
       pidx.near(
           s.a, s.b, 2 * delta,
           [&](std::uint32_t k) {
             const Seg& p = pidx.segs()[k];
-            if (p.owner == pc.id) dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
+            if (p.owner != pc.id || box_gap(s, p) > dmin + margin) return;
+            dmin = std::min(dmin, seg_seg_distance(s.a, s.b, p.a, p.b));
           },
           pseen);
       if (dmin < fd.min_boundary_distance) fd.min_boundary_distance = dmin;
@@ -255,14 +272,21 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
             if (o.owner == s.owner) {
               if (o.ring == s.ring && (o.index == s.index || (o.index + 1) % o.count == s.index || (s.index + 1) % s.count == o.index))
                 return;
+              if (boxes_apart(s, o)) return;  // neither crossing nor touching
               if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)) ||
                   seg_seg_distance(s.a, s.b, o.a, o.b) == 0)
                 issue("self-intersection", "error", cut.piece, s.a, 0, 0);
               return;
             }
-            const double d = seg_seg_distance(s.a, s.b, o.a, o.b);
             if (cuts[o.owner].piece == cut.piece) return;  // parts of one split piece
             ++fd.neighbour_pairs;
+            // Boxes apart by more than the gap needed and than the least gap so far: neither
+            // crossing nor too close, and no lower least gap.
+            if (boxes_apart(s, o)) {
+              const double gap = box_gap(s, o);
+              if (gap > fd.min_neighbour_gap + margin && gap > 2 * delta - 2 * slack + margin) return;
+            }
+            const double d = seg_seg_distance(s.a, s.b, o.a, o.b);
             fd.min_neighbour_gap = std::min(fd.min_neighbour_gap, d);
             if (detail::properly_cross(grid_point(s.a), grid_point(s.b), grid_point(o.a), grid_point(o.b)))
               issue("overlap", "error", cut.piece, s.a, 0, 0);

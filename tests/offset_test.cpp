@@ -250,6 +250,62 @@ TEST(Offset, ValidatorCatchesBrokenOffsets) {
   EXPECT_TRUE(has(validate_offsets(pieces, bow, fit), "self-intersection"));
 }
 
+// The validator's least distances (a cut to its own piece's boundary, two neighbouring cuts)
+// against every pair of segments measured: the candidates it skips (by their boxes) must never
+// have been the nearest.
+TEST(Offset, ValidationMinimaAreThoseOfEveryPair) {
+  auto seg_distance = [](Point a, Point b, Point c, Point d) {
+    auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
+    const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+    if (((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0) return 0.0;
+    return std::sqrt(std::min({squared_distance_to_segment(a, c, d), squared_distance_to_segment(b, c, d),
+                               squared_distance_to_segment(c, a, b), squared_distance_to_segment(d, a, b)}));
+  };
+  auto for_segments = [](const std::vector<Point>& outer, const std::vector<std::vector<Point>>& holes, auto&& f) {
+    auto ring = [&](const std::vector<Point>& r) {
+      for (std::size_t i = 0; i < r.size(); ++i) f(r[i], r[(i + 1) % r.size()]);
+    };
+    ring(outer);
+    for (const auto& h : holes) ring(h);
+  };
+  std::vector<std::pair<std::string, std::vector<Piece>>> inputs;
+  add_random_designs(inputs, 91, 4, 4);
+  for (const auto& [what, pieces] : inputs) {
+    const auto off = offsets_ok(pieces, 0.2);
+    // Also the cuts with every vertex moved by up to 0.06 mm, so that the distances vary and
+    // the least one is one pair's, not every pair's.
+    std::vector<Cut> jittered = off.cuts;
+    test::CurveGen jit(5);
+    for (Cut& c : jittered) {
+      for (Point& p : c.outer) p = p + 0.0015 * (jit.pt(40) - Point{0, 0});
+      for (auto& h : c.holes)
+        for (Point& p : h) p = p + 0.0015 * (jit.pt(40) - Point{0, 0});
+    }
+    for (int variant = 0; variant < 3; ++variant) {  // as they are, as if offset by half the fit, jittered
+      const double fit = variant == 1 ? 0.4 : 0.2;
+      const std::vector<Cut>& cuts = variant == 2 ? jittered : off.cuts;
+      const OffsetReport rep = validate_offsets(pieces, cuts, fit);
+      double boundary = INFINITY, gap = INFINITY;
+      for (const Cut& c : cuts) {
+        const Piece* own = nullptr;
+        for (const Piece& p : pieces)
+          if (p.id == c.piece) own = &p;
+        ASSERT_NE(own, nullptr);
+        for_segments(c.outer, c.holes, [&](Point a, Point b) {
+          for_segments(own->outer, own->holes, [&](Point p, Point q) { boundary = std::min(boundary, seg_distance(a, b, p, q)); });
+          for (const Cut& o : cuts)
+            if (o.piece != c.piece)
+              for_segments(o.outer, o.holes, [&](Point p, Point q) { gap = std::min(gap, seg_distance(a, b, p, q)); });
+        });
+      }
+      EXPECT_EQ(rep.min_boundary_distance, boundary) << what << " fit " << fit;
+      // Pairs farther apart than twice the fit need not be candidates.
+      if (gap <= 2 * fit) EXPECT_EQ(rep.min_neighbour_gap, gap) << what << " fit " << fit;
+      else EXPECT_GE(rep.min_neighbour_gap, gap) << what << " fit " << fit;
+    }
+  }
+}
+
 // Offsets and their validation are the same on any number of threads (each piece, and each
 // cut's validation, on its own, merged in order), for good offsets and for broken ones.
 TEST(Offset, ResultDoesNotDependOnTheThreadCount) {
