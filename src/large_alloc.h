@@ -93,7 +93,7 @@ class BlockCache {
   /// ScratchMemory objects alive on the thread: blocks are kept only while there is one.
   void enter() { ++scopes_; }
   void leave() {
-    if (--scopes_ == 0) release();
+    if (scopes_ > 0 && --scopes_ == 0) release();
   }
   void release();
   ~BlockCache() {
@@ -157,11 +157,18 @@ inline void BlockCache::release() {
 /// memory handed out (a kept block may serve a smaller request of a lower class).
 inline constexpr std::size_t kBlockHeader = 64;
 
+/// The size class of an n-byte request with its header, or -1 for requests served as they are
+/// (below kCacheMinBytes, or beyond the largest class, where n + header could also overflow).
+inline int cached_class(std::size_t n) {
+  if (n < kCacheMinBytes || n > BlockCache::class_bytes(BlockCache::kClasses - 1) - kBlockHeader) return -1;
+  return BlockCache::size_class(n + kBlockHeader);
+}
+
 /// Allocates n bytes with operator new (or a kept block, above); for blocks of at least
 /// kHugeAdviceBytes (Linux) advises MADV_HUGEPAGE over the whole huge pages inside them.
 /// Throws std::bad_alloc on failure.
 inline void* large_allocate(std::size_t n) {
-  const int c = n >= kCacheMinBytes ? BlockCache::size_class(n + kBlockHeader) : -1;
+  const int c = cached_class(n);
   if (c < 0) return ::operator new(n);
   int got = c;
   void* p = nullptr;
@@ -187,7 +194,7 @@ inline void* large_allocate(std::size_t n) {
 
 /// Frees (or keeps) a block from large_allocate(n) with the same n.
 inline void large_deallocate(void* q, std::size_t n) noexcept {
-  if (n < kCacheMinBytes || BlockCache::size_class(n + kBlockHeader) < 0) return large_free(q, n);
+  if (cached_class(n) < 0) return large_free(q, n);
   void* p = static_cast<unsigned char*>(q) - kBlockHeader;
   const int c = *static_cast<const int*>(p);
   const std::size_t bytes = BlockCache::class_bytes(c);

@@ -96,6 +96,24 @@ TEST(ScratchMemory, SizeClassesHoldTheirRequests) {
   }
 }
 
+// Requests near the size limit fail as operator new fails, with or without the cache: the
+// header must not wrap the size around to a small block.
+#if defined(__SANITIZE_ADDRESS__)
+#define KERF_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define KERF_UNDER_ASAN 1
+#endif
+#endif
+TEST(ScratchMemory, AbsurdSizesThrow) {
+#ifdef KERF_UNDER_ASAN
+  GTEST_SKIP() << "AddressSanitizer reports absurd allocation sizes instead of throwing";
+#endif
+  ScratchMemory keep;
+  for (const std::size_t n : {static_cast<std::size_t>(-1), static_cast<std::size_t>(-1) - kBlockHeader / 2, std::size_t{1} << 62})
+    EXPECT_THROW(large_allocate(n), std::bad_alloc) << n;
+}
+
 TEST(ScratchMemory, NothingIsKeptWithoutOne) {
   for (int i = 0; i < 4; ++i) {
     LargeVector<double> v(std::size_t{1} << 17);  // 1 MiB

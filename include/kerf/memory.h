@@ -11,7 +11,8 @@ namespace kerf {
 /// its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about the
 /// same size; blocks not reused within the next 256 large allocations are freed. When the last
 /// object on the thread ends, every kept block is freed. Without one nothing is kept, and each
-/// call's scratch goes back to the allocator when the call returns.
+/// call's scratch goes back to the allocator when the call returns. Make and destroy it on the
+/// same thread (as a local variable); objects nest.
 ///
 /// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
 /// freed is already backed, so the next build does not fault it in afresh. Where a page fault is
