@@ -6,6 +6,7 @@
 
 #include <kerf/fabricate.h>
 #include <kerf/machining.h>
+#include <kerf/memory.h>
 
 #include <benchmark/benchmark.h>
 
@@ -67,6 +68,12 @@ void BM_Snap(benchmark::State& st) {
 void BM_PlanarMap(benchmark::State& st) {
   stage(st, [](const Input& in) { benchmark::DoNotOptimize(kerf::build_planar_map(in.snapped)); });
 }
+// The same with a kerf::ScratchMemory around the loop (include/kerf/memory.h): each build reuses
+// the scratch the previous one freed, so the time is the map's own, not the heap's state.
+void BM_PlanarMapKept(benchmark::State& st) {
+  kerf::ScratchMemory keep;
+  stage(st, [](const Input& in) { benchmark::DoNotOptimize(kerf::build_planar_map(in.snapped)); });
+}
 void BM_Sanitize(benchmark::State& st) {
   stage(st, [](const Input& in) {
     kerf::SanitizeOptions so;
@@ -103,6 +110,7 @@ KERF_STAGE(BM_Read);
 KERF_STAGE(BM_Flatten);
 KERF_STAGE(BM_Snap);
 KERF_STAGE(BM_PlanarMap);
+KERF_STAGE(BM_PlanarMapKept);
 KERF_STAGE(BM_Sanitize);
 KERF_STAGE(BM_Pieces);
 KERF_STAGE(BM_Offset);
