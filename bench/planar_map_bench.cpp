@@ -72,7 +72,7 @@ std::size_t count_segments(const Linework& lw) {
 // Every peer builds once before it is timed, so each is measured in its own steady state: the
 // memory its previous build freed. Without that the order of the benchmarks decided it: a peer
 // run after CGAL's 1.4 GB heap got warm memory, while kerf, run first, paid for fresh pages on
-// its single timed build of the 200 k case (on this VM a page touched afresh costs ~15 µs:
+// its single timed build of the 200 k case (on this VM a page touched afresh costs ~20 µs:
 // 400 ms where the steady state is under 200 ms; docs/memory.md).
 // `keep`: with a kerf::ScratchMemory alive around the builds, as a caller that builds again and
 // again would hold (include/kerf/memory.h), so each build reuses the scratch the last one freed.

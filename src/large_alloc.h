@@ -50,9 +50,9 @@ class BlockCache {
     const std::size_t base = kCacheMinBytes << (c / 4);
     return base + base / 4 * static_cast<std::size_t>(c % 4);
   }
-  /// The smallest class whose blocks hold n bytes (n >= kCacheMinBytes), or -1 beyond them all.
+  /// The smallest class whose blocks hold n bytes, for kCacheMinBytes <= n <= class_bytes(kClasses - 1)
+  /// (cached_class below keeps to that).
   static int size_class(std::size_t n) {
-    if (n > class_bytes(kClasses - 1)) return -1;
     int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / kCacheMinBytes)) - 1);
     while (class_bytes(c) < n) ++c;
     return c;
@@ -72,10 +72,11 @@ class BlockCache {
     }
     return nullptr;
   }
-  /// Keeps a freed block of class c (`bytes` long); false when the caller must free it.
-  bool keep(void* p, int c, std::size_t bytes) {
+  /// Keeps a freed block of class c; false when the caller must free it.
+  bool keep(void* p, int c) {
     if (scopes_ == 0) return false;
     if (!seen_[c]) return seen_[c] = true, false;
+    const std::size_t bytes = class_bytes(c);
     if (kept_ + bytes > kCacheMaxBytes) return false;
     free_[c].push_back(p);
     static_cast<std::uint64_t*>(p)[1] = uses_;  // when it was kept, in the block's header
@@ -197,12 +198,11 @@ inline void large_deallocate(void* q, std::size_t n) noexcept {
   if (cached_class(n) < 0) return large_free(q, n);
   void* p = static_cast<unsigned char*>(q) - kBlockHeader;
   const int c = *static_cast<const int*>(p);
-  const std::size_t bytes = BlockCache::class_bytes(c);
   try {
-    if (BlockCache* cache = BlockCache::get(); cache && cache->keep(p, c, bytes)) return;
+    if (BlockCache* cache = BlockCache::get(); cache && cache->keep(p, c)) return;
   } catch (...) {  // no room to note the block: free it
   }
-  large_free(p, bytes);
+  large_free(p, BlockCache::class_bytes(c));
 }
 
 /// Stateless std allocator over large_allocate.

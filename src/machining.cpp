@@ -599,13 +599,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           top = std::max(top, corners.back().second);
         }
       });
-      // Whether some boundary sample may be deeper than the limit: where none can be (and no
-      // corner is), d is not reported, and measuring its samples one by one (most of them, in
-      // the many shallow regions) would only confirm it. An edge ab is settled at once when one
-      // segment S of D's boundary lies within r + limit of both a and b (less a margin for
-      // rounding): the distance to S is convex along ab, so every point of ab, each sample
-      // included, is at least that near to D's boundary, and its depth at most the limit. S is
-      // the nearest segment to a or to b, kept for the next edges while it serves them.
+      // Where no corner and no boundary sample can be deeper than the limit (may_exceed: each
+      // edge within r + limit of one segment of D's boundary), d is not reported, and measuring
+      // its samples one by one (most of them, in the many shallow regions) would only confirm it.
       if (!(top > options.max_deviation_mm) && !may_exceed(d, dgrid, r + options.max_deviation_mm)) continue;
       // A sample p within s of the last measured sample q has depth within s of q's (the depth
       // is 1-Lipschitz). Where that interval lies below `top` (so p cannot be the deepest point
