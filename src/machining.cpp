@@ -566,6 +566,13 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // Depth: the distance to the milled area M = (complement of D) ⊕ Q_in, which is the
     // distance to D's boundary minus r, within tol (Q_in lies within tol inside the disk).
     const Grid dgrid = boundary_grid(*D, std::max(r, 0.5));
+    // The cut's vertices by x, each with its place in for_edges order: a region's box finds
+    // its candidates by binary search, taken in that order (which decides ties between equal
+    // depths) instead of every region scanning the whole cut.
+    std::vector<std::pair<Point, std::uint32_t>> by_x;
+    for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) { by_x.push_back({p, static_cast<std::uint32_t>(by_x.size())}); });
+    std::sort(by_x.begin(), by_x.end(), [](const auto& u, const auto& v) { return u.first.x < v.first.x || (u.first.x == v.first.x && u.second < v.second); });
+    std::vector<std::pair<std::uint32_t, Point>> in_box;
     for (const Region& d : *deep) {
       const Box db = grown(bounds_of(d), 8 * band);
       // Every point considered below lies in db, and the depth is 1-Lipschitz: one distance
@@ -592,13 +599,26 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       };
       std::vector<std::pair<Point, double>> corners;
       double top = 0;  // the deepest corner, or 0: a sample shallower than that changes nothing
-      for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) {
+      in_box.clear();
+      auto first = std::lower_bound(by_x.begin(), by_x.end(), db.min_x, [](const auto& u, double x) { return u.first.x < x; });
+      for (auto it = first; it != by_x.end() && it->first.x <= db.max_x; ++it)
+        if (db.contains(it->first)) in_box.push_back({it->second, it->first});
+      // Settled before any corner is measured: when every point of d's boundary lies within
+      // r + limit - 8 band of D's boundary (may_exceed), every corner taken below (within 8 band
+      // of d's boundary; the depth is 1-Lipschitz) and every boundary sample is at most the
+      // limit deep, so d would not be reported. A corner inside d (the cut lies outside d but
+      // for rounding) is not covered by that bound: then the corners are measured as usual.
+      if (!may_exceed(d, dgrid, r + options.max_deviation_mm - 8 * band) &&
+          std::none_of(in_box.begin(), in_box.end(), [&](const auto& c) { return detail::inside_region(d, c.second); }))
+        continue;
+      std::sort(in_box.begin(), in_box.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+      for (const auto& [order, p] : in_box) {
         // contains(d, p) where p is not on d's boundary is the crossing parity alone.
-        if (db.contains(p) && (near_d(p) || detail::inside_region(d, p))) {
+        if (near_d(p) || detail::inside_region(d, p)) {
           corners.push_back({p, to_d(p) - r});
           top = std::max(top, corners.back().second);
         }
-      });
+      }
       // Where no corner and no boundary sample can be deeper than the limit (may_exceed: each
       // edge within r + limit of one segment of D's boundary), d is not reported, and measuring
       // its samples one by one (most of them, in the many shallow regions) would only confirm it.
