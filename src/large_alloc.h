@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// An allocator for kerf's large scratch arrays: operator new, as std::allocator, plus advice
-// that the whole 2 MiB pages inside a block of at least kHugeAdviceBytes be backed by
-// transparent huge pages, so that filling one takes a page fault per 2 MiB instead of one per
-// 4 KiB. The blocks stay glibc's (or whatever operator new uses), so its heap keeps adapting
-// to them as it would to std::vector's. Private to src/. docs/memory.md gives the measurements.
+// An allocator for kerf's large scratch arrays. Blocks of at least kMapMinBytes are mappings of
+// their own on transparent huge pages, unmapped when freed (map_block, below); the others come
+// from operator new, as with std::allocator, and those of at least kHugeAdviceBytes among them
+// (where blocks are not mapped, and the first block of each size class) get huge-page advice
+// over the whole 2 MiB pages inside. Filling a large block so takes a page fault per 2 MiB
+// instead of one per 4 KiB, and nothing is held after the call unless a kerf::ScratchMemory asks
+// for it. Private to src/. docs/memory.md gives the measurements.
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +20,17 @@
 #if defined(__linux__) && !defined(KERF_NO_LARGE_PAGES)
 #define KERF_LARGE_PAGES 1
 #include <sys/mman.h>
+
+#include <fstream>
+#include <string>
+#endif
+
+#if defined(__SANITIZE_ADDRESS__)
+#define KERF_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define KERF_ASAN 1
+#endif
 #endif
 
 namespace kerf::detail {
@@ -120,6 +134,61 @@ class BlockCache {
   int scopes_ = 0;
 };
 
+/// Blocks of at least kMapMinBytes (with their header) are mappings of their own, a whole
+/// number of 2 MiB pages long, 2 MiB aligned and advised MADV_HUGEPAGE throughout, unmapped
+/// when freed: filling one costs a page fault per 2 MiB (~0.07 ms per MiB on this project's VMs
+/// against ~4 ms with 4 KiB pages, docs/memory.md) and nothing is held after the call. Only
+/// where transparent huge pages are enabled (`always` or `madvise`), and not under
+/// AddressSanitizer, whose own operator new checks bounds.
+inline constexpr std::size_t kMapMinBytes = std::size_t{1} << 20;
+
+inline std::size_t mapped_length(std::size_t bytes) { return (bytes + kHugePage - 1) & ~(kHugePage - 1); }
+
+inline bool map_blocks() {
+#if defined(KERF_LARGE_PAGES) && !defined(KERF_ASAN)
+  static const bool on = [] {
+    std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string line;
+    std::getline(f, line);
+    return line.find("[always]") != std::string::npos || line.find("[madvise]") != std::string::npos;
+  }();
+  return on;
+#else
+  return false;
+#endif
+}
+
+/// True the first time a block of class c is allocated in the process. That block comes from
+/// operator new (and goes back to operator delete), as every block did before blocks were
+/// mapped: an allocator that adapts to the sizes it sees freed (glibc raises its mmap and trim
+/// thresholds to them, so that the caller's own medium-sized arrays are served from a heap that
+/// stays backed) keeps seeing each size once.
+inline bool first_of_class(int c) noexcept;
+
+/// A huge-page mapping of mapped_length(bytes), or nullptr when the kernel refuses one.
+inline void* map_block([[maybe_unused]] std::size_t bytes) noexcept {
+#ifdef KERF_LARGE_PAGES
+  const std::size_t len = mapped_length(bytes);
+  if (len < bytes || len > static_cast<std::size_t>(-1) - kHugePage) return nullptr;
+  void* base = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (base == MAP_FAILED) return nullptr;
+  const auto b = reinterpret_cast<std::uintptr_t>(base);
+  const std::uintptr_t a = (b + kHugePage - 1) & ~(kHugePage - 1);
+  if (a > b) munmap(base, a - b);  // the unaligned head and tail of the over-long mapping
+  if (b + kHugePage > a) munmap(reinterpret_cast<void*>(a + len), b + kHugePage - a);
+  madvise(reinterpret_cast<void*>(a), len, MADV_HUGEPAGE);  // advice: harmless where refused
+  return reinterpret_cast<void*>(a);
+#else
+  return nullptr;
+#endif
+}
+
+inline void unmap_block([[maybe_unused]] void* p, [[maybe_unused]] std::size_t bytes) noexcept {
+#ifdef KERF_LARGE_PAGES
+  munmap(p, mapped_length(bytes));
+#endif
+}
+
 inline void large_free(void* p, [[maybe_unused]] std::size_t n) noexcept {
 #ifdef __cpp_sized_deallocation
   ::operator delete(p, n);
@@ -128,13 +197,30 @@ inline void large_free(void* p, [[maybe_unused]] std::size_t n) noexcept {
 #endif
 }
 
+/// Blocks of a size class carry their class in a header of kBlockHeader bytes before the
+/// memory handed out (a kept block may serve a smaller request of a lower class): the class
+/// (int, offset 0), whether the block is a mapping of its own (int, offset 4) and, while kept,
+/// when it was kept (uint64, offset 8).
+inline constexpr std::size_t kBlockHeader = 64;
+
+inline bool first_of_class(int c) noexcept {
+  static std::atomic<bool> seen[BlockCache::kClasses] = {};
+  return !seen[c].exchange(true, std::memory_order_relaxed);
+}
+
+/// Frees a block of class c (its header's address) the way it was allocated.
+inline void free_block(void* p, int c) noexcept {
+  if (static_cast<const int*>(p)[1] != 0) unmap_block(p, BlockCache::class_bytes(c));
+  else large_free(p, BlockCache::class_bytes(c));
+}
+
 inline void BlockCache::forget_old() {
   for (int c = 0; c < kClasses; ++c) {
     auto& v = free_[c];
     std::size_t out = 0;
     for (void* p : v) {
       if (uses_ - static_cast<const std::uint64_t*>(p)[1] > kMaxAge) {
-        large_free(p, class_bytes(c));
+        free_block(p, c);
         kept_ -= class_bytes(c);
       } else {
         v[out++] = p;
@@ -147,16 +233,12 @@ inline void BlockCache::forget_old() {
 inline void BlockCache::release() {
   for (int c = 0; c < kClasses; ++c) {
     if (free_[c].empty()) continue;
-    for (void* p : free_[c]) large_free(p, class_bytes(c));
+    for (void* p : free_[c]) free_block(p, c);
     free_[c].clear();
     free_[c].shrink_to_fit();
   }
   kept_ = 0;
 }
-
-/// Blocks of a size class carry their class in a header of kBlockHeader bytes before the
-/// memory handed out (a kept block may serve a smaller request of a lower class).
-inline constexpr std::size_t kBlockHeader = 64;
 
 /// The size class of an n-byte request with its header, or -1 for requests served as they are
 /// (below kCacheMinBytes, or beyond the largest class, where n + header could also overflow).
@@ -165,8 +247,8 @@ inline int cached_class(std::size_t n) {
   return BlockCache::size_class(n + kBlockHeader);
 }
 
-/// Allocates n bytes with operator new (or a kept block, above); for blocks of at least
-/// kHugeAdviceBytes (Linux) advises MADV_HUGEPAGE over the whole huge pages inside them.
+/// Allocates n bytes: a kept block (above), a mapping of its own (map_block) or operator new,
+/// advised MADV_HUGEPAGE over the whole huge pages inside from kHugeAdviceBytes on (Linux).
 /// Throws std::bad_alloc on failure.
 inline void* large_allocate(std::size_t n) {
   const int c = cached_class(n);
@@ -180,14 +262,19 @@ inline void* large_allocate(std::size_t n) {
   }
   if (!p) {
     const std::size_t bytes = BlockCache::class_bytes(c);
-    p = ::operator new(bytes);
+    if (bytes >= kMapMinBytes && map_blocks() && !first_of_class(c) && (p = map_block(bytes))) {
+      static_cast<int*>(p)[1] = 1;
+    } else {
+      p = ::operator new(bytes);
+      static_cast<int*>(p)[1] = 0;
 #ifdef KERF_LARGE_PAGES
-    if (bytes >= kHugeAdviceBytes) {
-      const auto [s, e] = huge_pages_inside(p, bytes);
-      // Advice: where huge pages are unavailable or disabled it fails or does nothing, harmlessly.
-      if (e > s) madvise(reinterpret_cast<void*>(s), e - s, MADV_HUGEPAGE);
-    }
+      if (bytes >= kHugeAdviceBytes) {
+        const auto [s, e] = huge_pages_inside(p, bytes);
+        // Advice: where huge pages are unavailable or disabled it fails or does nothing, harmlessly.
+        if (e > s) madvise(reinterpret_cast<void*>(s), e - s, MADV_HUGEPAGE);
+      }
 #endif
+    }
   }
   *static_cast<int*>(p) = got;
   return static_cast<unsigned char*>(p) + kBlockHeader;
@@ -202,7 +289,7 @@ inline void large_deallocate(void* q, std::size_t n) noexcept {
     if (BlockCache* cache = BlockCache::get(); cache && cache->keep(p, c)) return;
   } catch (...) {  // no room to note the block: free it
   }
-  large_free(p, BlockCache::class_bytes(c));
+  free_block(p, c);
 }
 
 /// Stateless std allocator over large_allocate.

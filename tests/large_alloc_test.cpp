@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <optional>
+#include <string>
 #include <random>
 #include <thread>
 
@@ -52,6 +54,48 @@ TEST(LargeAlloc, AdviceCoversExactlyTheWholeHugePagesInside) {
     ASSERT_LT(s - b, kHugePage);        // nothing aligned left out before s
     ASSERT_LT(b + n - e, kHugePage);    // nor after e
   }
+}
+
+// Where blocks are mapped (Linux with transparent huge pages, no AddressSanitizer), every block
+// of a class of at least kMapMinBytes but the first of its class is a mapping of its own: 2 MiB
+// aligned (the header at the start of a huge page) and a whole number of huge pages long, its
+// bytes intact; freed, it is unmapped, and the next block of its class is mapped again. The
+// first of each class comes from operator new (header flag 0), as before blocks were mapped.
+TEST(LargeAlloc, LargeBlocksAreHugePageMappingsOfTheirOwn) {
+  for (const std::size_t n : {kMapMinBytes - kBlockHeader, kMapMinBytes, kHugePage + 1, std::size_t{5} << 20, std::size_t{33} << 20}) {
+    const int c = cached_class(n);
+    ASSERT_GE(c, 0);
+    ASSERT_GE(BlockCache::class_bytes(c), kMapMinBytes);
+    ASSERT_GE(mapped_length(BlockCache::class_bytes(c)), BlockCache::class_bytes(c));
+    ASSERT_EQ(mapped_length(BlockCache::class_bytes(c)) % kHugePage, 0u);
+    for (int round = 0; round < 3; ++round) {  // the first of the class (if no other test took it), then mapped ones
+      auto* p = static_cast<unsigned char*>(large_allocate(n));
+      const unsigned char* header = p - kBlockHeader;
+      const int mapped = reinterpret_cast<const int*>(header)[1];
+      EXPECT_EQ(reinterpret_cast<const int*>(header)[0], c);
+      if (round > 0) {
+        EXPECT_EQ(mapped, map_blocks() ? 1 : 0) << n;
+      }
+      if (mapped) {
+        EXPECT_EQ(reinterpret_cast<std::uintptr_t>(header) % kHugePage, 0u);
+      }
+      fill_and_check(p, n, static_cast<unsigned char>(round + 1));
+      large_deallocate(p, n);
+    }
+  }
+#if defined(KERF_LARGE_PAGES) && !defined(KERF_ASAN)
+  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(f, modes);
+  if (!modes.empty()) {
+    EXPECT_EQ(map_blocks(), modes.find("[never]") == std::string::npos) << modes;
+  }
+#else
+  EXPECT_FALSE(map_blocks());
+#endif
+  EXPECT_EQ(mapped_length(1), kHugePage);
+  EXPECT_EQ(mapped_length(kHugePage), kHugePage);
+  EXPECT_EQ(mapped_length(kHugePage + 1), 2 * kHugePage);
 }
 
 TEST(LargeAlloc, VectorsStartValueInitialised) {
