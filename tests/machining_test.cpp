@@ -2,6 +2,7 @@
 // Machinability checks: hand cases with known answers, attribution to art curves, compensation.
 #include <kerf/fabricate.h>
 #include <kerf/machining.h>
+#include <kerf/morphology.h>
 
 #include "test_util.h"
 
@@ -345,6 +346,85 @@ TEST(Machining, BoxesPyCutSheets) {
   }
   EXPECT_GT(files, 10u);
   EXPECT_GT(wide, 0u);  // finger slots of about the material thickness
+}
+
+// The unreachable check against an independent computation with the public morphology: on real
+// drawings, every region of closing(cut) \ cut whose sampled depth (distance to the boundary of
+// the cut's dilation, minus r) exceeds the limit by more than the approximations can differ is
+// reported on its piece, and every reported finding is that deep where it is reported. The
+// checks settle most regions without measuring them (docs/machining.md); a settling test that
+// is too lax drops regions just over the limit, which this finds (settling with the limit
+// raised by 8 band instead of lowered makes it fail on the sad penguin, a region 0.056 deep).
+TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "no corpus";
+  const double tol = 0.002, slack = 0.005;
+  std::size_t deep = 0, findings = 0;
+  for (const char* name : {"/filled-simple-icons/teepublic.svg", "/lineart-openclipart/openclipart-004.svg",
+                           "/lineart-openclipart/openclipart-sad-penguin.svg", "/lineart-openclipart/openclipart-Bird_Black_NEW.svg"}) {
+    const std::string file = dir + name;
+    FabOptions fo;
+    fo.fit = true;
+    auto f = fabricate(test::read_file(file), fo);
+    ASSERT_TRUE(f) << file;
+    CheckOptions co;
+    co.threads = 0;
+    const MachiningReport rep = check(*f, kBit, co);
+    const auto found = of_kind(rep, "unreachable");
+    // Per cut (a piece may have several when the fit offset splits it): its dilation, and the
+    // depth of a point against it.
+    std::vector<std::vector<Region>> dilations;
+    for (const Cut& cut : f->cuts) {
+      auto D = dilate({{cut.outer, cut.holes, cut.area}}, kR, tol, DiskBound::Outside);
+      ASSERT_TRUE(D) << file;
+      dilations.push_back(std::move(*D));
+    }
+    auto depth = [&](std::size_t c, Point p) {
+      double d = INFINITY;
+      for (const Region& r : dilations[c]) d = std::min(d, distance_to_boundary(r, p));
+      return d - kR;
+    };
+    for (std::size_t c = 0; c < f->cuts.size(); ++c) {
+      const Cut& cut = f->cuts[c];
+      const std::vector<Region> C{{cut.outer, cut.holes, cut.area}};
+      // closing \ (cut grown by 5 µm): the strip the approximate closing leaves along the cut
+      // (thinner than that) would join every pocket of a cut into one region.
+      auto K = closing(C, kR, tol);
+      auto G = dilate(C, 0.005, 0.001, DiskBound::Outside);
+      ASSERT_TRUE(K && G) << file;
+      auto U = difference(*K, *G);
+      ASSERT_TRUE(U) << file;
+      for (const Region& u : *U) {
+        Point where{};
+        double most = -INFINITY;
+        auto consider = [&](Point p) {
+          if (const double d = depth(c, p); d > most) most = d, where = p;
+        };
+        consider(largest_inscribed_circle(u, 0.001).centre);
+        for (std::size_t k = 0; k < u.outer.size(); ++k) {
+          const Point a = u.outer[k], b = u.outer[(k + 1) % u.outer.size()];
+          const int n = std::clamp(static_cast<int>(std::ceil(distance(a, b) / 0.005)), 1, 1000);
+          for (int i = 0; i < n; ++i) consider(lerp(a, b, static_cast<double>(i) / n));
+        }
+        if (!(most > co.max_deviation_mm + slack)) continue;
+        ++deep;
+        bool reported = false;
+        for (const auto& is : found)
+          if (is.piece == cut.piece)
+            for (const Region& d : is.region) reported |= contains(d, where) || distance_to_boundary(d, where) <= slack;
+        EXPECT_TRUE(reported) << file << " piece " << cut.piece << " depth " << most << " at " << where.x << "," << where.y;
+      }
+    }
+    for (const auto& is : found) {
+      ++findings;
+      double most = -INFINITY;
+      for (std::size_t c = 0; c < f->cuts.size(); ++c)
+        if (f->cuts[c].piece == is.piece) most = std::max(most, depth(c, is.at));
+      EXPECT_GT(most, co.max_deviation_mm - slack) << file << " piece " << is.piece << " at " << is.at.x << "," << is.at.y;
+    }
+  }
+  EXPECT_GT(deep, 30u);  // 52 and 74 on these four drawings
+  EXPECT_GT(findings, 40u);
 }
 
 // The report is the same on any number of threads: every cut is checked on its own and the
