@@ -12,8 +12,7 @@ namespace kerf {
 /// same size; blocks not reused within the next 256 large allocations are freed. When the last
 /// object on the thread ends, every kept block is freed. Without one nothing is kept between
 /// calls, and each call's scratch goes back to the allocator when the call returns (within one
-/// `build_planar_map` call its blocks are reused as if one lived: the function holds one for its
-/// duration). Make and destroy it on the same thread (as a local variable); objects nest.
+/// `build_planar_map` call, the blocks under 1 MiB that it frees serve its later arrays). Make and destroy it on the same thread (as a local variable); objects nest.
 ///
 /// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
 /// freed is already backed, so the next build neither faults it in nor zeroes it afresh. Where a
