@@ -86,10 +86,9 @@ class BlockCache {
     }
     return nullptr;
   }
-  /// Keeps a freed block of class c; false when the caller must free it. Within a call's own
-  /// scope alone (enter_call) only blocks that are not mappings of their own are kept.
+  /// Keeps a freed block of class c; false when the caller must free it.
   bool keep(void* p, int c) {
-    if (scopes_ == 0 && (calls_ == 0 || static_cast<const int*>(p)[1] != 0)) return false;
+    if (scopes_ == 0) return false;
     if (!seen_[c]) return seen_[c] = true, false;
     const std::size_t bytes = class_bytes(c);
     if (kept_ + bytes > kCacheMaxBytes) return false;
@@ -109,15 +108,7 @@ class BlockCache {
   /// ScratchMemory objects alive on the thread: blocks are kept only while there is one.
   void enter() { ++scopes_; }
   void leave() {
-    if (scopes_ > 0 && --scopes_ == 0 && calls_ == 0) release();
-  }
-  /// A kerf call's own scope (detail::CallScratch): blocks it frees below kMapMinBytes serve its
-  /// later arrays, and go back when it returns. The mapped ones are unmapped as they are freed:
-  /// kept, they would sit idle beside the arrays the call maps next (a tenth more peak resident
-  /// memory on the 620-piece jigsaw's map) for little gain.
-  void enter_call() { ++calls_; }
-  void leave_call() {
-    if (calls_ > 0 && --calls_ == 0 && scopes_ == 0) release();
+    if (scopes_ > 0 && --scopes_ == 0) release();
   }
   void release();
   ~BlockCache() {
@@ -140,7 +131,7 @@ class BlockCache {
   bool seen_[kClasses] = {};
   std::size_t kept_ = 0;
   std::uint64_t uses_ = 0;
-  int scopes_ = 0, calls_ = 0;
+  int scopes_ = 0;
 };
 
 /// Blocks of at least kMapMinBytes (with their header) are mappings of their own, a whole
@@ -300,20 +291,6 @@ inline void large_deallocate(void* q, std::size_t n) noexcept {
   }
   free_block(p, c);
 }
-
-/// Held by a kerf call that allocates, frees and allocates again large scratch arrays (the
-/// planar map): see BlockCache::enter_call.
-class CallScratch {
- public:
-  CallScratch() {
-    if (BlockCache* c = BlockCache::get()) c->enter_call();
-  }
-  ~CallScratch() {
-    if (BlockCache* c = BlockCache::get()) c->leave_call();
-  }
-  CallScratch(const CallScratch&) = delete;
-  CallScratch& operator=(const CallScratch&) = delete;
-};
 
 /// Stateless std allocator over large_allocate.
 template <class T>

@@ -615,10 +615,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   if (!(q > 0) || std::frexp(q, &exp2) != 0.5 || exp2 - 1 < -30 || exp2 - 1 > -4)
     return Error{ErrorKind::InvalidArgument, "the planar-map quantum must be a power of two in [2^-30, 2^-4] mm", {}};
   PlanarMapStats st;
-  // Scratch blocks under 1 MiB freed during the build serve its later arrays instead of the
-  // heap growing past glibc's trim threshold, and go back when it returns (a caller's own
-  // ScratchMemory keeps them, and the mapped ones, longer; docs/memory.md).
-  const detail::CallScratch within_the_build;
   // 1. Chords on the grid, with curve parameters at their ends, in input order (docs/planar_map.md
   //    numbers the steps the same way).
   LargeVector<Frag> chords;

@@ -142,53 +142,20 @@ TEST(ScratchMemory, SizeClassesHoldTheirRequests) {
 
 // Requests near the size limit fail as operator new fails, with or without the cache: the
 // header must not wrap the size around to a small block.
+#if defined(__SANITIZE_ADDRESS__)
+#define KERF_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define KERF_UNDER_ASAN 1
+#endif
+#endif
 TEST(ScratchMemory, AbsurdSizesThrow) {
-#ifdef KERF_ASAN
+#ifdef KERF_UNDER_ASAN
   GTEST_SKIP() << "AddressSanitizer reports absurd allocation sizes instead of throwing";
 #endif
   ScratchMemory keep;
   for (const std::size_t n : {static_cast<std::size_t>(-1), static_cast<std::size_t>(-1) - kBlockHeader / 2, std::size_t{1} << 62})
     EXPECT_THROW(large_allocate(n), std::bad_alloc) << n;
-}
-
-// A call's own scope (CallScratch, held by build_planar_map) keeps the blocks it frees that are
-// not mappings of their own, for its later arrays, and lets mapped ones go; a caller's
-// ScratchMemory around it keeps both; nothing stays after the outermost scope.
-TEST(ScratchMemory, ACallsOwnScopeKeepsOnlyBlocksThatAreNotMapped) {
-  const std::size_t small = std::size_t{512} << 10, big = std::size_t{4} << 20;
-  auto cycle = [](std::size_t n) {  // allocate and free; true when the block was a mapping
-    void* p = large_allocate(n);
-    const bool mapped = reinterpret_cast<const int*>(static_cast<unsigned char*>(p) - kBlockHeader)[1] != 0;
-    large_deallocate(p, n);
-    return mapped;
-  };
-  {
-    CallScratch call;
-    cycle(small), cycle(small);  // the thread's first free of a class goes back to operator delete
-    const std::size_t kept = ScratchMemory::kept_bytes();
-    EXPECT_EQ(kept, BlockCache::class_bytes(cached_class(small)));
-    cycle(small);  // served by the kept block and kept again
-    EXPECT_EQ(ScratchMemory::kept_bytes(), kept);
-    cycle(big);
-    for (int i = 0; i < 3; ++i) {
-      const std::size_t before = ScratchMemory::kept_bytes();
-      if (cycle(big)) {
-        EXPECT_EQ(ScratchMemory::kept_bytes(), before);  // unmapped, not kept
-      }
-    }
-    {
-      ScratchMemory keep;  // the caller asks: mapped blocks are kept too
-      cycle(big), cycle(big);  // (past the thread's first free of the class, as above)
-      const std::size_t before = ScratchMemory::kept_bytes();
-      const bool mapped = cycle(big);
-      if (mapped) {
-        EXPECT_EQ(ScratchMemory::kept_bytes(), before);  // the kept one served it and came back
-      }
-      EXPECT_GE(ScratchMemory::kept_bytes(), kept + BlockCache::class_bytes(cached_class(big)));
-    }
-    EXPECT_GT(ScratchMemory::kept_bytes(), 0u);  // the call's scope still holds its blocks
-  }
-  EXPECT_EQ(ScratchMemory::kept_bytes(), 0u);
 }
 
 TEST(ScratchMemory, NothingIsKeptWithoutOne) {

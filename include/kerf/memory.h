@@ -10,15 +10,14 @@ namespace kerf {
 /// and more: the planar map's arrays, the grids behind snapping, validation and the checks) that
 /// its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about the
 /// same size; blocks not reused within the next 256 large allocations are freed. When the last
-/// object on the thread ends, every kept block is freed. Without one nothing is kept between
-/// calls, and each call's scratch goes back to the allocator when the call returns (within one
-/// `build_planar_map` call, the blocks under 1 MiB that it frees serve its later arrays). Make and destroy it on the same thread (as a local variable); objects nest.
+/// object on the thread ends, every kept block is freed. Without one nothing is kept, and each
+/// call's scratch goes back to the allocator when the call returns. Make and destroy it on the
+/// same thread (as a local variable); objects nest.
 ///
 /// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
-/// freed is already backed, so the next build neither faults it in nor zeroes it afresh. Where a
-/// page fault is dear (virtual machines whose freed memory goes back to the host: ~16 µs a 4 KiB
-/// page on this project's) that was most of a build's time; since kerf's blocks of 1 MiB and more
-/// are huge-page mappings the gain is smaller: the 115-piece jigsaw's planar map takes ~10 ms a
+/// freed is already backed, so the next build does not fault it in afresh. Where a page fault is
+/// dear (virtual machines whose freed memory goes back to the host: ~20 µs a page on this
+/// project's), that is most of a build's time: the 115-piece jigsaw's planar map takes ~45 ms a
 /// build in a loop without one, ~6 ms with one (docs/memory.md).
 class ScratchMemory {
  public:
