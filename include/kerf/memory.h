@@ -15,9 +15,10 @@ namespace kerf {
 /// same thread (as a local variable); objects nest.
 ///
 /// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
-/// freed is already backed, so the next build does not fault it in afresh. Where a page fault is
-/// dear (virtual machines whose freed memory goes back to the host: ~20 µs a page on this
-/// project's), that is most of a build's time: the 115-piece jigsaw's planar map takes ~45 ms a
+/// freed is already backed, so the next build neither faults it in nor zeroes it afresh. Where a
+/// page fault is dear (virtual machines whose freed memory goes back to the host: ~16 µs a 4 KiB
+/// page on this project's) that was most of a build's time; since kerf's blocks of 1 MiB and more
+/// are huge-page mappings the gain is smaller: the 115-piece jigsaw's planar map takes ~10 ms a
 /// build in a loop without one, ~6 ms with one (docs/memory.md).
 class ScratchMemory {
  public:
