@@ -20,9 +20,6 @@
 #if defined(__linux__) && !defined(KERF_NO_LARGE_PAGES)
 #define KERF_LARGE_PAGES 1
 #include <sys/mman.h>
-
-#include <fstream>
-#include <string>
 #endif
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -144,14 +141,12 @@ inline constexpr std::size_t kMapMinBytes = std::size_t{1} << 20;
 
 inline std::size_t mapped_length(std::size_t bytes) { return (bytes + kHugePage - 1) & ~(kHugePage - 1); }
 
+/// Whether the kernel's transparent huge pages are `always` or `madvise` (read once; src/memory.cpp).
+bool huge_pages_enabled();
+
 inline bool map_blocks() {
 #if defined(KERF_LARGE_PAGES) && !defined(KERF_ASAN)
-  static const bool on = [] {
-    std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
-    std::string line;
-    std::getline(f, line);
-    return line.find("[always]") != std::string::npos || line.find("[madvise]") != std::string::npos;
-  }();
+  static const bool on = huge_pages_enabled();
   return on;
 #else
   return false;
@@ -163,7 +158,10 @@ inline bool map_blocks() {
 /// mapped: an allocator that adapts to the sizes it sees freed (glibc raises its mmap and trim
 /// thresholds to them, so that the caller's own medium-sized arrays are served from a heap that
 /// stays backed) keeps seeing each size once.
-inline bool first_of_class(int c) noexcept;
+inline bool first_of_class(int c) noexcept {
+  static std::atomic<bool> seen[BlockCache::kClasses] = {};
+  return !seen[c].exchange(true, std::memory_order_relaxed);
+}
 
 /// A huge-page mapping of mapped_length(bytes), or nullptr when the kernel refuses one.
 inline void* map_block([[maybe_unused]] std::size_t bytes) noexcept {
@@ -174,8 +172,9 @@ inline void* map_block([[maybe_unused]] std::size_t bytes) noexcept {
   if (base == MAP_FAILED) return nullptr;
   const auto b = reinterpret_cast<std::uintptr_t>(base);
   const std::uintptr_t a = (b + kHugePage - 1) & ~(kHugePage - 1);
-  if (a > b) munmap(base, a - b);  // the unaligned head and tail of the over-long mapping
-  if (b + kHugePage > a) munmap(reinterpret_cast<void*>(a + len), b + kHugePage - a);
+  // The over-long mapping's unaligned head, if any, and its tail (b + kHugePage > a always).
+  if (a > b) munmap(base, a - b);
+  munmap(reinterpret_cast<void*>(a + len), b + kHugePage - a);
   madvise(reinterpret_cast<void*>(a), len, MADV_HUGEPAGE);  // advice: harmless where refused
   return reinterpret_cast<void*>(a);
 #else
@@ -202,11 +201,6 @@ inline void large_free(void* p, [[maybe_unused]] std::size_t n) noexcept {
 /// (int, offset 0), whether the block is a mapping of its own (int, offset 4) and, while kept,
 /// when it was kept (uint64, offset 8).
 inline constexpr std::size_t kBlockHeader = 64;
-
-inline bool first_of_class(int c) noexcept {
-  static std::atomic<bool> seen[BlockCache::kClasses] = {};
-  return !seen[c].exchange(true, std::memory_order_relaxed);
-}
 
 /// Frees a block of class c (its header's address) the way it was allocated.
 inline void free_block(void* p, int c) noexcept {
