@@ -142,15 +142,8 @@ TEST(ScratchMemory, SizeClassesHoldTheirRequests) {
 
 // Requests near the size limit fail as operator new fails, with or without the cache: the
 // header must not wrap the size around to a small block.
-#if defined(__SANITIZE_ADDRESS__)
-#define KERF_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define KERF_UNDER_ASAN 1
-#endif
-#endif
 TEST(ScratchMemory, AbsurdSizesThrow) {
-#ifdef KERF_UNDER_ASAN
+#ifdef KERF_ASAN  // from large_alloc.h
   GTEST_SKIP() << "AddressSanitizer reports absurd allocation sizes instead of throwing";
 #endif
   ScratchMemory keep;
