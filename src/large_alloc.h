@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // An allocator for kerf's large scratch arrays. Blocks of at least kMapMinBytes are mappings of
-// their own on transparent huge pages, unmapped when freed (map_block, below); the others come
+// their own on transparent huge pages, unmapped when freed (map_block, below); during a call that
+// holds a CallScope, blocks from kArenaMinBytes below that come from the call's arena of 2 MiB
+// chunks (CallArena); the others come
 // from operator new, as with std::allocator, and those of at least kHugeAdviceBytes among them
 // (where blocks are not mapped, and the first block of each size class) get huge-page advice
 // over the whole 2 MiB pages inside. Filling a large block so takes a page fault per 2 MiB
@@ -28,6 +30,17 @@
 #if __has_feature(address_sanitizer)
 #define KERF_ASAN 1
 #endif
+#endif
+
+#ifdef KERF_ASAN
+#include <sanitizer/asan_interface.h>
+// The free parts of a call's arena are poisoned, so AddressSanitizer still sees a block's
+// overflow into its neighbour and a use after free (until the block is reused).
+#define KERF_POISON(p, n) ASAN_POISON_MEMORY_REGION(p, n)
+#define KERF_UNPOISON(p, n) ASAN_UNPOISON_MEMORY_REGION(p, n)
+#else
+#define KERF_POISON(p, n) ((void)0)
+#define KERF_UNPOISON(p, n) ((void)0)
 #endif
 
 namespace kerf::detail {
@@ -196,15 +209,19 @@ inline void large_free(void* p, [[maybe_unused]] std::size_t n) noexcept {
 #endif
 }
 
-/// Blocks of a size class carry their class in a header of kBlockHeader bytes before the
-/// memory handed out (a kept block may serve a smaller request of a lower class): the class
-/// (int, offset 0), whether the block is a mapping of its own (int, offset 4) and, while kept,
-/// when it was kept (uint64, offset 8).
+/// Blocks of kArenaMinBytes and more carry a header of kBlockHeader bytes before the memory
+/// handed out (a kept block may serve a smaller request of a lower class): the size class (int,
+/// offset 0; -1 for kPlain blocks), the kind of block (BlockKind, int, offset 4) and, while kept,
+/// when it was kept (uint64, offset 8), or for a block in a call's arena, the arena (offset 8) and,
+/// while free, the next free block of its class (offset 16).
 inline constexpr std::size_t kBlockHeader = 64;
+
+/// Block kinds, in a header's int at offset 4.
+enum BlockKind : int { kFromNew = 0, kMapped = 1, kInArena = 2, kPlain = 3 };
 
 /// Frees a block of class c (its header's address) the way it was allocated.
 inline void free_block(void* p, int c) noexcept {
-  if (static_cast<const int*>(p)[1] != 0) unmap_block(p, BlockCache::class_bytes(c));
+  if (static_cast<const int*>(p)[1] == kMapped) unmap_block(p, BlockCache::class_bytes(c));
   else large_free(p, BlockCache::class_bytes(c));
 }
 
@@ -241,12 +258,117 @@ inline int cached_class(std::size_t n) {
   return BlockCache::size_class(n + kBlockHeader);
 }
 
-/// Allocates n bytes: a kept block (above), a mapping of its own (map_block) or operator new,
-/// advised MADV_HUGEPAGE over the whole huge pages inside from kHugeAdviceBytes on (Linux).
-/// Throws std::bad_alloc on failure.
+/// A call's arena (docs/memory.md, "A call's arena"). While a CallScope lives on a thread,
+/// blocks of kArenaMinBytes up to kMapMinBytes allocated on that thread are carved out of
+/// 2 MiB chunks (LargeAllocator blocks themselves: huge-page mappings, or kept by a
+/// kerf::ScratchMemory), and a block freed on the thread during the scope is reused for the next
+/// request of its size class (or up to three classes smaller); the chunks go back when the
+/// outermost scope ends and every block in them has been freed, whichever comes last. So a
+/// call's medium-sized scratch costs a fault per 2 MiB however glibc would have trimmed its heap,
+/// and nothing is held after the call.
+inline constexpr std::size_t kArenaMinBytes = std::size_t{16} << 10;
+inline constexpr std::size_t kArenaChunk = kHugePage - kBlockHeader;  // a chunk's request: class 2 MiB
+
+class CallArena {
+ public:
+  static constexpr int kClasses = 4 * 8;  // 16 KiB up to 4 MiB; blocks are at most 1 MiB + header
+  /// The bytes a block of class c holds for its user (four classes per power of two), and with
+  /// its header: a request of a power of two bytes, the commonest, fills its class.
+  static std::size_t user_bytes(int c) {
+    const std::size_t base = kArenaMinBytes << (c / 4);
+    return base + base / 4 * static_cast<std::size_t>(c % 4);
+  }
+  static std::size_t class_bytes(int c) { return user_bytes(c) + kBlockHeader; }
+  /// The smallest class holding n user bytes, for kArenaMinBytes <= n (serves() keeps to that).
+  static int size_class(std::size_t n) {
+    int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / kArenaMinBytes)) - 1);
+    while (user_bytes(c) < n) ++c;
+    return c;
+  }
+  /// Whether an n-byte request (without header) is served by an arena.
+  static bool serves(std::size_t n) { return n >= kArenaMinBytes && n + kBlockHeader <= kMapMinBytes; }
+
+  /// The arena of the calling thread's outermost CallScope (made on first use), or nullptr.
+  static CallArena* active() {
+    State& s = state();
+    if (s.depth == 0) return nullptr;
+    if (!s.arena) s.arena = new CallArena;
+    return s.arena;
+  }
+  /// A block of at least n + kBlockHeader bytes (its header's address), on the owning thread.
+  void* allocate(std::size_t n);
+  /// Frees a block (its header's address), on any thread.
+  void free(void* p) noexcept;
+
+  /// Scopes alive on the calling thread; the arena outlives the outermost one until its last
+  /// block is freed.
+  static void enter() noexcept { ++state().depth; }
+  static void leave() noexcept {
+    State& s = state();
+    if (--s.depth == 0 && s.arena) {
+      CallArena* a = std::exchange(s.arena, nullptr);
+      a->unref();
+    }
+  }
+  /// Arenas not yet released, in the process (for tests).
+  static std::size_t alive() { return alive_count().load(std::memory_order_relaxed); }
+  /// Chunks held by the calling thread's arena now (for tests).
+  static std::size_t chunks_held() {
+    State& s = state();
+    return s.arena ? s.arena->chunks_.size() : 0;
+  }
+
+ private:
+  struct State {
+    int depth = 0;
+    CallArena* arena = nullptr;
+  };
+  static State& state() noexcept {
+    thread_local State s;  // trivially destructible
+    return s;
+  }
+  static std::atomic<std::size_t>& alive_count() noexcept {
+    static std::atomic<std::size_t> n{0};
+    return n;
+  }
+  CallArena() noexcept { alive_count().fetch_add(1, std::memory_order_relaxed); }
+  void unref() noexcept {
+    if (refs_.fetch_sub(1, std::memory_order_acq_rel) == 1) release();
+  }
+  void release() noexcept;
+  // Free blocks of each class, linked through their headers (offset 16).
+  void* free_[kClasses] = {};
+  std::vector<void*> chunks_;
+  unsigned char* bump_ = nullptr;  // the rest of the newest chunk
+  std::size_t left_ = 0;
+  std::atomic<std::size_t> refs_{1};  // live blocks, and one while the scope lasts
+};
+
+/// Makes the calling thread's LargeAllocator blocks of kArenaMinBytes up to kMapMinBytes come
+/// from a call's arena while it lives (the outermost scope's; scopes nest).
+struct CallScope {
+  CallScope() noexcept { CallArena::enter(); }
+  ~CallScope() { CallArena::leave(); }
+  CallScope(const CallScope&) = delete;
+  CallScope& operator=(const CallScope&) = delete;
+};
+
+/// Allocates n bytes: from the thread's call arena (CallArena), a kept block (BlockCache), a
+/// mapping of its own (map_block) or operator new, advised MADV_HUGEPAGE over the whole huge pages
+/// inside from kHugeAdviceBytes on (Linux). Throws std::bad_alloc on failure.
 inline void* large_allocate(std::size_t n) {
+  if (n < kArenaMinBytes) return ::operator new(n);
+  if (CallArena::serves(n)) {
+    if (CallArena* a = CallArena::active()) return static_cast<unsigned char*>(a->allocate(n)) + kBlockHeader;
+  }
   const int c = cached_class(n);
-  if (c < 0) return ::operator new(n);
+  if (c < 0) {
+    if (n > static_cast<std::size_t>(-1) - kBlockHeader) throw std::bad_alloc();
+    void* p = ::operator new(n + kBlockHeader);
+    static_cast<int*>(p)[0] = -1;
+    static_cast<int*>(p)[1] = kPlain;
+    return static_cast<unsigned char*>(p) + kBlockHeader;
+  }
   int got = c;
   void* p = nullptr;
   BlockCache* cache = BlockCache::get();
@@ -257,10 +379,10 @@ inline void* large_allocate(std::size_t n) {
   if (!p) {
     const std::size_t bytes = BlockCache::class_bytes(c);
     if (bytes >= kMapMinBytes && map_blocks() && !first_of_class(c) && (p = map_block(bytes))) {
-      static_cast<int*>(p)[1] = 1;
+      static_cast<int*>(p)[1] = kMapped;
     } else {
       p = ::operator new(bytes);
-      static_cast<int*>(p)[1] = 0;
+      static_cast<int*>(p)[1] = kFromNew;
 #ifdef KERF_LARGE_PAGES
       if (bytes >= kHugeAdviceBytes) {
         const auto [s, e] = huge_pages_inside(p, bytes);
@@ -276,14 +398,73 @@ inline void* large_allocate(std::size_t n) {
 
 /// Frees (or keeps) a block from large_allocate(n) with the same n.
 inline void large_deallocate(void* q, std::size_t n) noexcept {
-  if (cached_class(n) < 0) return large_free(q, n);
+  if (n < kArenaMinBytes) return large_free(q, n);
   void* p = static_cast<unsigned char*>(q) - kBlockHeader;
+  const int kind = static_cast<const int*>(p)[1];
+  if (kind == kInArena) return (*static_cast<CallArena* const*>(static_cast<void*>(static_cast<unsigned char*>(p) + 8)))->free(p);
+  if (kind == kPlain) return large_free(p, n + kBlockHeader);
   const int c = *static_cast<const int*>(p);
   try {
     if (BlockCache* cache = BlockCache::get(); cache && cache->keep(p, c)) return;
   } catch (...) {  // no room to note the block: free it
   }
   free_block(p, c);
+}
+
+inline void* CallArena::allocate(std::size_t n) {
+  const int c = size_class(n);
+  int got = -1;
+  unsigned char* p = nullptr;
+  for (int k = c; k <= std::min(c + 3, kClasses - 1); ++k) {
+    if (!free_[k]) continue;
+    p = static_cast<unsigned char*>(free_[k]);
+    KERF_UNPOISON(p, kBlockHeader);
+    free_[k] = *reinterpret_cast<void**>(p + 16);
+    got = k;
+    break;
+  }
+  if (!p) {
+    const std::size_t bytes = class_bytes(c);
+    if (left_ < bytes) {
+      chunks_.reserve(chunks_.size() + 1);  // may throw: before the chunk, so it cannot leak
+      void* chunk = large_allocate(kArenaChunk);
+      chunks_.push_back(chunk);
+      bump_ = static_cast<unsigned char*>(chunk);
+      left_ = kArenaChunk;
+      KERF_POISON(bump_, left_);
+    }
+    p = bump_;
+    bump_ += bytes;
+    left_ -= bytes;
+    got = c;
+    KERF_UNPOISON(p, kBlockHeader);
+  }
+  refs_.fetch_add(1, std::memory_order_relaxed);
+  static_cast<int*>(static_cast<void*>(p))[0] = got;
+  static_cast<int*>(static_cast<void*>(p))[1] = kInArena;
+  *reinterpret_cast<CallArena**>(p + 8) = this;
+  KERF_UNPOISON(p + kBlockHeader, n);
+  return p;
+}
+
+inline void CallArena::free(void* p) noexcept {
+  if (state().arena == this) {  // the owning thread, its scope alive: keep for reuse
+    auto* b = static_cast<unsigned char*>(p);
+    const int c = *static_cast<const int*>(p);
+    *reinterpret_cast<void**>(b + 16) = free_[c];
+    free_[c] = p;
+    KERF_POISON(b, class_bytes(c));
+  }
+  unref();
+}
+
+inline void CallArena::release() noexcept {
+  for (void* chunk : chunks_) {
+    KERF_UNPOISON(chunk, kArenaChunk);
+    large_deallocate(chunk, kArenaChunk);
+  }
+  alive_count().fetch_sub(1, std::memory_order_relaxed);
+  delete this;
 }
 
 /// Stateless std allocator over large_allocate.

@@ -610,6 +610,7 @@ Error work_limit(const char* what, std::size_t limit) {
 }  // namespace
 
 Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptions& options, PlanarMapStats* stats) {
+  const detail::CallScope arena;  // the call's medium-sized scratch on huge pages (src/large_alloc.h)
   const double q = options.quantum_mm;
   int exp2 = 0;
   if (!(q > 0) || std::frexp(q, &exp2) != 0.5 || exp2 - 1 < -30 || exp2 - 1 > -4)

@@ -208,5 +208,135 @@ TEST(ScratchMemory, KeepsAtMostItsCapAndForgetsBlocksNotReused) {
   EXPECT_LT(ScratchMemory::kept_bytes(), n);
 }
 
+// A call's arena (CallScope): which requests it serves, reuse within the call, release after it.
+int kind_of(const void* q) { return static_cast<const int*>(static_cast<const void*>(static_cast<const unsigned char*>(q) - kBlockHeader))[1]; }
+
+TEST(CallArena, ClassesHoldTheirRequestsAndFitAChunk) {
+  for (std::size_t n = kArenaMinBytes; CallArena::serves(n); n += n / 9 + 1) {
+    const int c = CallArena::size_class(n);
+    ASSERT_LT(c, CallArena::kClasses);
+    ASSERT_GE(CallArena::user_bytes(c), n);
+    if (c > 0) {
+      ASSERT_LT(CallArena::user_bytes(c - 1), n);
+    }
+    ASSERT_LE(CallArena::user_bytes(c), n + n / 4 + 1);
+    ASSERT_LE(CallArena::class_bytes(c), kArenaChunk);
+  }
+  EXPECT_EQ(CallArena::size_class(std::size_t{1} << 16), 8);  // a power of two fills its class
+  EXPECT_FALSE(CallArena::serves(kArenaMinBytes - 1));
+  EXPECT_FALSE(CallArena::serves(kMapMinBytes - kBlockHeader + 1));
+}
+
+TEST(CallArena, ServesItsRangeOnlyWithinAScope) {
+  const std::size_t alive = CallArena::alive();
+  const std::size_t n = std::size_t{40} << 10;
+  void* outside = large_allocate(n);
+  EXPECT_EQ(kind_of(outside), kPlain);
+  {
+    CallScope scope;
+    EXPECT_EQ(CallArena::alive(), alive);  // made on first use only
+    void* small = large_allocate(kArenaMinBytes - 1);
+    EXPECT_EQ(CallArena::alive(), alive);
+    auto* p = static_cast<unsigned char*>(large_allocate(n));
+    EXPECT_EQ(kind_of(p), kInArena);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % alignof(std::max_align_t), 0u);
+    EXPECT_EQ(CallArena::alive(), alive + 1);
+    fill_and_check(p, n, 3);
+    auto* big = static_cast<unsigned char*>(large_allocate(kMapMinBytes));
+    EXPECT_NE(kind_of(big), kInArena);
+    large_deallocate(big, kMapMinBytes);
+    // Freed within the scope: the next request of the class (or up to three smaller) reuses it.
+    large_deallocate(p, n);
+    auto* q = static_cast<unsigned char*>(large_allocate(n - n / 8));
+    EXPECT_EQ(q, p);
+    fill_and_check(q, n - n / 8, 5);
+    large_deallocate(q, n - n / 8);
+    large_deallocate(small, kArenaMinBytes - 1);
+    EXPECT_EQ(CallArena::chunks_held(), 1u);
+  }
+  EXPECT_EQ(CallArena::alive(), alive);  // released with its scope
+  EXPECT_EQ(CallArena::chunks_held(), 0u);
+  large_deallocate(outside, n);
+}
+
+// Blocks of random sizes in one call: each holds its bytes, none overlaps another, and freed
+// blocks are reused; the chunks held stay within twice the bytes live at the peak.
+TEST(CallArena, BlocksHoldTheirBytesAndNeverOverlap) {
+  const std::size_t alive = CallArena::alive();
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::size_t> size(kArenaMinBytes, kMapMinBytes - kBlockHeader);
+  struct Block {
+    unsigned char* p;
+    std::size_t n;
+    unsigned char seed;
+  };
+  {
+    CallScope scope;
+    std::vector<Block> live;
+    std::size_t bytes = 0, peak = 0;
+    for (int i = 0; i < 400; ++i) {
+      if (!live.empty() && rng() % 2) {  // free a random block, after checking its bytes
+        const std::size_t k = rng() % live.size();
+        const Block b = live[k];
+        for (std::size_t j = 0; j < b.n; j += 509) ASSERT_EQ(b.p[j], static_cast<unsigned char>(b.seed + j)) << i;
+        large_deallocate(b.p, b.n);
+        bytes -= b.n;
+        live.erase(live.begin() + static_cast<std::ptrdiff_t>(k));
+        continue;
+      }
+      const std::size_t n = size(rng) >> (rng() % 6);
+      const std::size_t m = std::max(n, kArenaMinBytes);
+      auto* p = static_cast<unsigned char*>(large_allocate(m));
+      ASSERT_EQ(kind_of(p), kInArena);
+      for (const Block& b : live) ASSERT_TRUE(p + m <= b.p - kBlockHeader || b.p + b.n <= p - kBlockHeader) << i;
+      const auto seed = static_cast<unsigned char>(i);
+      for (std::size_t j = 0; j < m; j += 509) p[j] = static_cast<unsigned char>(seed + j);
+      live.push_back({p, m, seed});
+      peak = std::max(peak, bytes += m);
+    }
+    EXPECT_LE(CallArena::chunks_held() * kArenaChunk, 2 * peak + 2 * kArenaChunk);
+    for (const Block& b : live) large_deallocate(b.p, b.n);
+  }
+  EXPECT_EQ(CallArena::alive(), alive);
+}
+
+// A block that outlives its call keeps the arena until it is freed, on any thread; scopes nest.
+TEST(CallArena, OutlivesItsScopeWhileABlockLives) {
+  const std::size_t alive = CallArena::alive();
+  const std::size_t n = std::size_t{100} << 10;
+  unsigned char* kept = nullptr;
+  {
+    CallScope outer;
+    {
+      CallScope inner;
+      kept = static_cast<unsigned char*>(large_allocate(n));
+      fill_and_check(kept, n, 1);
+    }
+    EXPECT_EQ(CallArena::alive(), alive + 1);  // the inner scope's end releases nothing
+    void* other = large_allocate(n);
+    EXPECT_EQ(CallArena::chunks_held(), 1u);  // the same arena
+    std::thread([&] { large_deallocate(other, n); }).join();  // freed on another thread
+  }
+  EXPECT_EQ(CallArena::alive(), alive + 1);
+  fill_and_check(kept, n, 2);
+  std::thread([&] { large_deallocate(kept, n); }).join();
+  EXPECT_EQ(CallArena::alive(), alive);
+}
+
+#ifdef KERF_ASAN
+// Under AddressSanitizer the parts of a chunk not handed out are poisoned: a block's neighbour,
+// its header, and a block once freed.
+TEST(CallArena, FreeMemoryIsPoisonedUnderAddressSanitizer) {
+  CallScope scope;
+  const std::size_t n = std::size_t{20} << 10;
+  auto* p = static_cast<unsigned char*>(large_allocate(n));
+  EXPECT_FALSE(__asan_address_is_poisoned(p + n - 1));
+  EXPECT_TRUE(__asan_address_is_poisoned(p + n));
+  EXPECT_TRUE(__asan_address_is_poisoned(p - 1));
+  large_deallocate(p, n);
+  EXPECT_TRUE(__asan_address_is_poisoned(p));
+}
+#endif
+
 }  // namespace
 }  // namespace kerf::detail
