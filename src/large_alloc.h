@@ -400,6 +400,7 @@ inline void* large_allocate(std::size_t n) {
 inline void large_deallocate(void* q, std::size_t n) noexcept {
   if (n < kArenaMinBytes) return large_free(q, n);
   void* p = static_cast<unsigned char*>(q) - kBlockHeader;
+  KERF_UNPOISON(p, kBlockHeader);  // an arena block's header is poisoned while it is handed out
   const int kind = static_cast<const int*>(p)[1];
   if (kind == kInArena) return (*static_cast<CallArena* const*>(static_cast<void*>(static_cast<unsigned char*>(p) + 8)))->free(p);
   if (kind == kPlain) return large_free(p, n + kBlockHeader);
@@ -443,6 +444,7 @@ inline void* CallArena::allocate(std::size_t n) {
   static_cast<int*>(static_cast<void*>(p))[0] = got;
   static_cast<int*>(static_cast<void*>(p))[1] = kInArena;
   *reinterpret_cast<CallArena**>(p + 8) = this;
+  KERF_POISON(p, kBlockHeader);  // a write just before the block is an overflow
   KERF_UNPOISON(p + kBlockHeader, n);
   return p;
 }

@@ -209,7 +209,19 @@ TEST(ScratchMemory, KeepsAtMostItsCapAndForgetsBlocksNotReused) {
 }
 
 // A call's arena (CallScope): which requests it serves, reuse within the call, release after it.
-int kind_of(const void* q) { return static_cast<const int*>(static_cast<const void*>(static_cast<const unsigned char*>(q) - kBlockHeader))[1]; }
+// The kind in a block's header (an arena block's header stays poisoned under ASan).
+int kind_of(void* q) {
+  auto* h = static_cast<unsigned char*>(q) - kBlockHeader;
+#ifdef KERF_ASAN
+  const bool poisoned = __asan_address_is_poisoned(h + 4);
+  KERF_UNPOISON(h, kBlockHeader);
+  const int k = reinterpret_cast<const int*>(h)[1];
+  if (poisoned) KERF_POISON(h, kBlockHeader);
+  return k;
+#else
+  return reinterpret_cast<const int*>(h)[1];
+#endif
+}
 
 TEST(CallArena, ClassesHoldTheirRequestsAndFitAChunk) {
   for (std::size_t n = kArenaMinBytes; CallArena::serves(n); n += n / 9 + 1) {
