@@ -310,8 +310,9 @@ class CallArena {
       a->unref();
     }
   }
-  /// Arenas not yet released, in the process (for tests).
+  /// Arenas not yet released, and arenas made, in the process (for tests).
   static std::size_t alive() { return alive_count().load(std::memory_order_relaxed); }
+  static std::size_t made() { return made_count().load(std::memory_order_relaxed); }
   /// Chunks held by the calling thread's arena now (for tests).
   static std::size_t chunks_held() {
     State& s = state();
@@ -331,7 +332,14 @@ class CallArena {
     static std::atomic<std::size_t> n{0};
     return n;
   }
-  CallArena() noexcept { alive_count().fetch_add(1, std::memory_order_relaxed); }
+  static std::atomic<std::size_t>& made_count() noexcept {
+    static std::atomic<std::size_t> n{0};
+    return n;
+  }
+  CallArena() noexcept {
+    alive_count().fetch_add(1, std::memory_order_relaxed);
+    made_count().fetch_add(1, std::memory_order_relaxed);
+  }
   void unref() noexcept {
     if (refs_.fetch_sub(1, std::memory_order_acq_rel) == 1) release();
   }

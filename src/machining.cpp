@@ -8,6 +8,7 @@
 #include <kerf/tolerance.h>
 
 #include "morphology_cycles.h"
+#include "large_alloc.h"
 #include "parallel.h"
 #include "segment_grid.h"
 #include "winding.h"
@@ -497,6 +498,7 @@ std::size_t MachiningReport::count(const std::string& severity) const {
 
 Expected<MachiningReport> check_machinability(const Art& art, const std::vector<Piece>& pieces, const std::vector<Cut>& cuts_in,
                                               const Tool& tool, const Stock& stock, const CheckOptions& options) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   const double r = 0.5 * tool.diameter_mm;
   const double tol = options.arc_tolerance_mm;
   if (!(r > 0) || !std::isfinite(r)) return Error{ErrorKind::InvalidArgument, "the bit diameter must be a positive finite number of mm", {}};

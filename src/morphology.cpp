@@ -6,6 +6,7 @@
 #include <kerf/pieces.h>
 
 #include "morphology_cycles.h"
+#include "large_alloc.h"
 #include "segment_grid.h"
 #include "winding.h"
 
@@ -337,6 +338,7 @@ std::vector<Vec2> disk_polygon(double radius, double tolerance, DiskBound bound)
 }
 
 Expected<std::vector<Region>> dilate(const std::vector<Region>& regions, double radius, double tolerance, DiskBound bound) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   std::vector<std::vector<Point>> cycles;
   detail::add_dilation_cycles(regions, detail::DiskCycles(radius, tolerance, bound), false, cycles);
@@ -344,6 +346,7 @@ Expected<std::vector<Region>> dilate(const std::vector<Region>& regions, double 
 }
 
 Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double radius, double tolerance, DiskBound bound) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   std::vector<std::vector<Point>> cycles;
   detail::add_erosion_cycles(regions, detail::DiskCycles(radius, tolerance, bound), cycles);
@@ -355,6 +358,7 @@ Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double r
 // opening; the pair shares vertex angles, so the second step cancels the first exactly along
 // the boundary the tool reaches (morphology_cycles.h).
 Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double radius, double tolerance) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   const detail::MatchedDisks disks(radius, tolerance);
   auto grown = detail::closing_first_step(regions, disks);
@@ -365,6 +369,7 @@ Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double
 }
 
 Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double radius, double tolerance) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   if (auto ok = check_disk(radius, tolerance); !ok) return ok.error();
   const detail::MatchedDisks disks(radius, tolerance);
   auto shrunk = detail::opening_first_step(regions, disks);
@@ -375,6 +380,7 @@ Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double
 }
 
 Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std::vector<Region>& b) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   std::vector<std::vector<Point>> cycles;
   detail::add_ring_cycles(a, false, cycles);
   detail::add_ring_cycles(b, true, cycles);
@@ -382,6 +388,7 @@ Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std
 }
 
 Expected<std::vector<Region>> intersection(const std::vector<Region>& a, const std::vector<Region>& b) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   std::vector<std::vector<Point>> cycles;
   detail::add_ring_cycles(a, false, cycles);
   detail::add_ring_cycles(b, false, cycles);

@@ -6,6 +6,7 @@
 #include <kerf/planar_map.h>
 
 #include "exact.h"
+#include "large_alloc.h"
 #include "parallel.h"
 #include "segment_grid.h"
 #include "winding.h"
@@ -127,6 +128,7 @@ detail::IPoint grid_point(Point p) {
 }  // namespace
 
 Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOptions& options) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   const double delta = options.fit_mm;
   if (!(delta > 0) || !std::isfinite(delta))
     return Error{ErrorKind::InvalidArgument, "the fit offset must be a positive finite number of mm", {}};
@@ -178,6 +180,7 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
 }
 
 OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vector<Cut>& cuts, double fit_mm, unsigned threads) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   OffsetReport rep;
   rep.fit_mm = fit_mm;
   rep.cuts = cuts.size();

@@ -6,6 +6,8 @@
 
 #include <kerf/error.h>
 
+#include "large_alloc.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
@@ -52,6 +54,7 @@ void parallel_for(std::size_t n, unsigned threads, Init&& init, F&& f) {
     stop = true;
   };
   auto work = [&] {
+    const CallScope arena;  // a started thread's tasks share an arena (src/large_alloc.h)
     std::size_t i = next.fetch_add(1);
     if (i >= n) return;
     try {

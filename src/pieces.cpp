@@ -2,6 +2,7 @@
 #include <kerf/pieces.h>
 
 #include "box_grid.h"
+#include "large_alloc.h"
 #include "face_rings.h"
 
 #include <algorithm>
@@ -270,6 +271,7 @@ double ring_area(const std::vector<Point>& ring) {
 
 std::vector<Piece> extract_pieces(const PlanarMap& map, const Art& art, const Linework& lines,
                                   const PieceOptions& options, std::span<const Removal> merged) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   std::vector<Piece> pieces;
   detail::FaceRings face_rings(map);
   const auto own = own_polylines(art, lines);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/sanitize.h>
 
+#include "large_alloc.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -144,6 +146,7 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
 }  // namespace
 
 Sanitized sanitize(PlanarMap map, const SanitizeOptions& options) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   Sanitized out;
   remove_dangling(map, out.removed);
   while (merge_small(map, options, out.removed)) remove_dangling(map, out.removed);

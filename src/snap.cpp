@@ -5,6 +5,7 @@
 #include <kerf/snap.h>
 
 #include "segment_grid.h"
+#include "large_alloc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -102,6 +103,7 @@ std::string junction_id(const char* kind, Point p) {
 }  // namespace
 
 Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
+  const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   const double gap = options.gap_mm;
   if (!std::isfinite(gap) || gap < 0)
     return Error{ErrorKind::InvalidArgument, "the snapping gap must be a finite number of mm >= 0", {}};
