@@ -34,6 +34,9 @@
 
 #ifdef KERF_ASAN
 #include <sanitizer/asan_interface.h>
+
+#include <cstdio>
+#include <cstdlib>
 // The free parts of a call's arena are poisoned, so AddressSanitizer still sees a block's
 // overflow into its neighbour and a use after free (until the block is reused).
 #define KERF_POISON(p, n) ASAN_POISON_MEMORY_REGION(p, n)
@@ -410,7 +413,15 @@ inline void large_deallocate(void* q, std::size_t n) noexcept {
   void* p = static_cast<unsigned char*>(q) - kBlockHeader;
   KERF_UNPOISON(p, kBlockHeader);  // an arena block's header is poisoned while it is handed out
   const int kind = static_cast<const int*>(p)[1];
-  if (kind == kInArena) return (*static_cast<CallArena* const*>(static_cast<void*>(static_cast<unsigned char*>(p) + 8)))->free(p);
+  if (kind == kInArena) {
+#ifdef KERF_ASAN
+    if (__asan_address_is_poisoned(q)) {  // freed already, and not handed out since
+      std::fputs("kerf: an arena block freed twice\n", stderr);
+      std::abort();
+    }
+#endif
+    return (*static_cast<CallArena* const*>(static_cast<void*>(static_cast<unsigned char*>(p) + 8)))->free(p);
+  }
   if (kind == kPlain) return large_free(p, n + kBlockHeader);
   const int c = *static_cast<const int*>(p);
   try {

@@ -368,6 +368,7 @@ TEST(CallArena, FreeMemoryIsPoisonedUnderAddressSanitizer) {
   EXPECT_TRUE(__asan_address_is_poisoned(p - 1));
   large_deallocate(p, n);
   EXPECT_TRUE(__asan_address_is_poisoned(p));
+  EXPECT_DEATH(large_deallocate(p, n), "freed twice");
 }
 #endif
 
