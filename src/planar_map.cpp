@@ -872,6 +872,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     std::size_t added = 0;
     if (!frags.empty()) {
       LargeVector<std::pair<IPoint, IPoint>> uniq;
+      uniq.reserve(frags.size());
       for (const Frag& f : frags) {
         uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
       }
@@ -879,11 +880,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       std::sort(uniq.begin(), uniq.end(), by_ends);
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
-      // the chord's own box).
-      LargeVector<IBox> reach(chords.size(), IBox::none());
+      // the chord's own box), one per rerouted chord (few of all, as a rule).
+      LargeVector<std::uint32_t> reach_of(chords.size(), UINT32_MAX);
+      LargeVector<IBox> reach;
       for (const Frag& f : frags) {
-        reach[f.chord].add(f.a);
-        reach[f.chord].add(f.b);
+        std::uint32_t& k = reach_of[f.chord];
+        if (k == UINT32_MAX) k = static_cast<std::uint32_t>(reach.size()), reach.push_back(IBox::none());
+        reach[k].add(f.a);
+        reach[k].add(f.b);
       }
       // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
       // chord's fragments stay within its grown box, those chords are among its pairs from
@@ -891,7 +895,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       LargeVector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
       for (std::uint32_t c = 0; c < chords.size(); ++c) {
         if (!rerouted_chord[c]) continue;
-        const IBox& r = reach[c];
+        const IBox r = reach_of[c] == UINT32_MAX ? IBox::none() : reach[reach_of[c]];
         if (chains.grown(c).contains(r)) {
           chains.chain_neighbours(c, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
           continue;
@@ -904,6 +908,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         if (rerouted_chord[j] && !drifted[j] && !rerouted_chord[i]) involved[i] = 1;
       }
       const auto fragments_end = static_cast<std::ptrdiff_t>(uniq.size());
+      uniq.reserve(uniq.size() + static_cast<std::size_t>(std::count(involved.begin(), involved.end(), 1)));
       for (std::uint32_t i = 0; i < chords.size(); ++i)
         if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
       // All sorted by lower end point, hence by the boxes' left sides: the sweep below then
