@@ -10,8 +10,12 @@
 
 namespace kerf {
 
-Status write_file_atomic(const std::string& path, std::string_view content,
-                         const std::vector<std::string>& inputs) {
+namespace {
+
+// Writes `content` to a fresh temporary file beside `path` (after checking that `path` is not one
+// of `inputs`), flushed to disk; its name, or an Io error with nothing left behind.
+Expected<std::string> write_temporary(const std::string& path, std::string_view content,
+                                      const std::vector<std::string>& inputs) {
   struct stat out_st {};
   if (::stat(path.c_str(), &out_st) == 0) {
     for (const auto& in : inputs) {
@@ -45,11 +49,59 @@ Status write_file_atomic(const std::string& path, std::string_view content,
     ::unlink(tmpl.c_str());
     return Error{ErrorKind::Io, "cannot close " + path, {}};
   }
-  if (::rename(tmpl.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmpl.c_str());
-    return Error{ErrorKind::Io, "cannot rename into " + path + ": " + std::strerror(e), {}};
+  return tmpl;
+}
+
+}  // namespace
+
+Status write_file_atomic(const std::string& path, std::string_view content,
+                         const std::vector<std::string>& inputs) {
+  OutputFiles out(inputs);
+  if (auto s = out.add(path, content); !s) return s;
+  return out.commit();
+}
+
+OutputFiles::OutputFiles(std::vector<std::string> inputs) : inputs_(std::move(inputs)) {}
+
+OutputFiles::~OutputFiles() { discard(); }
+
+void OutputFiles::discard() noexcept {
+  for (const auto& [tmp, path] : staged_) ::unlink(tmp.c_str());
+  staged_.clear();
+}
+
+Status OutputFiles::add(const std::string& path, std::string_view content) {
+  if (failed_) return Error{ErrorKind::Io, "not writing " + path + ": an earlier output of the same set failed", {}};
+  auto tmp = write_temporary(path, content, inputs_);
+  if (!tmp) {
+    failed_ = true;
+    discard();
+    return tmp.error();
   }
+  try {
+    staged_.emplace_back(std::move(*tmp), path);
+  } catch (...) {
+    ::unlink(tmp->c_str());
+    failed_ = true;
+    discard();
+    throw;
+  }
+  return Done{};
+}
+
+Status OutputFiles::commit() {
+  if (failed_) return Error{ErrorKind::Io, "not committing a set of outputs of which one failed", {}};
+  for (std::size_t i = 0; i < staged_.size(); ++i) {
+    const auto& [tmp, path] = staged_[i];
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+      const int e = errno;
+      staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(i));  // renamed already
+      failed_ = true;
+      discard();
+      return Error{ErrorKind::Io, "cannot rename into " + path + ": " + std::strerror(e), {}};
+    }
+  }
+  staged_.clear();
   return Done{};
 }
 

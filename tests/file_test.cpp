@@ -54,5 +54,55 @@ TEST(File, ReportsUnwritableLocations) {
   EXPECT_EQ(r.error().kind, ErrorKind::Io);
 }
 
+// A set of outputs: nothing is replaced until commit, everything is after it, and a failure or
+// an uncommitted set leaves the old files and no temporaries.
+TEST(File, OutputSetsAreReplacedTogetherOrNotAtAll) {
+  const fs::path d = fresh_dir("set");
+  const std::string a = (d / "a.json").string(), b = (d / "b.svg").string();
+  std::ofstream(a) << "old a";
+  std::ofstream(b) << "old b";
+  auto files = [&] { return std::distance(fs::directory_iterator(d), fs::directory_iterator{}); };
+  {
+    OutputFiles out;
+    ASSERT_TRUE(out.add(a, "new a"));
+    EXPECT_EQ(slurp(a), "old a");  // written aside, not yet in place
+    EXPECT_EQ(files(), 3);
+  }  // destroyed uncommitted
+  EXPECT_EQ(slurp(a), "old a");
+  EXPECT_EQ(files(), 2);
+  {
+    const fs::path in = d / "art.svg";
+    std::ofstream(in) << "<svg/>";
+    OutputFiles out({in.string()});
+    ASSERT_TRUE(out.add(a, "new a"));
+    EXPECT_FALSE(out.add(in.string(), "oops"));  // an input: refused, and the set fails
+    EXPECT_FALSE(out.add(b, "new b"));
+    EXPECT_FALSE(out.commit());
+    EXPECT_EQ(slurp(in), "<svg/>");
+    fs::remove(in);
+  }
+  EXPECT_EQ(slurp(a), "old a");
+  EXPECT_EQ(slurp(b), "old b");
+  EXPECT_EQ(files(), 2);
+  {
+    OutputFiles out;
+    ASSERT_TRUE(out.add(a, "new a"));
+    ASSERT_TRUE(out.add(b, "new b"));
+    ASSERT_TRUE(out.commit());
+  }
+  EXPECT_EQ(slurp(a), "new a");
+  EXPECT_EQ(slurp(b), "new b");
+  EXPECT_EQ(files(), 2);
+  {
+    OutputFiles out;
+    ASSERT_TRUE(out.add(a, "newer a"));
+    EXPECT_FALSE(out.add((d / "no-such-dir" / "c.svg").string(), "c"));  // unwritable: the set fails
+    EXPECT_FALSE(out.commit());
+  }
+  EXPECT_EQ(slurp(a), "new a");
+  EXPECT_EQ(files(), 2);
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace kerf

@@ -65,11 +65,12 @@ int run_flatten(const FlattenArgs& a) {
   if (!lines) return fail(lines.error().describe());
   const auto t1 = Clock::now();
   const std::vector<std::string> inputs{a.input};
-  if (auto s = kerf::write_file_atomic(a.output, kerf::flatten_report_json(*art, *lines), inputs); !s)
-    return fail(s.error().describe());
-  if (!a.preview.empty()) {
-    if (auto s = kerf::write_file_atomic(a.preview, kerf::flatten_preview_svg(*art, *lines), inputs); !s)
-      return fail(s.error().describe());
+  {
+    kerf::OutputFiles out(inputs);  // replaced together, as in `fab`
+    if (auto s = out.add(a.output, kerf::flatten_report_json(*art, *lines)); !s) return fail(s.error().describe());
+    if (!a.preview.empty())
+      if (auto s = out.add(a.preview, kerf::flatten_preview_svg(*art, *lines)); !s) return fail(s.error().describe());
+    if (auto s = out.commit(); !s) return fail(s.error().describe());
   }
   const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   std::printf("kerf flatten: %s: %zu curves, %zu segments -> %zu vertices (tolerance %g mm), %zu warnings, %.1f ms\n",
@@ -165,14 +166,18 @@ int run_fab(const FabArgs& a) {
   const std::string json_path = (std::filesystem::path(a.outdir) / (stem + ".report.json")).string();
   const std::vector<std::string> inputs{a.input};
   const std::string art_path = (std::filesystem::path(a.outdir) / (stem + ".art-issues.svg")).string();
-  // Every output is rendered before the first is written: running out of memory on one leaves
-  // none of them half-updated beside the old others.
-  std::vector<std::pair<std::string, std::string>> outputs;
-  outputs.emplace_back(json_path, kerf::fab_report_json(*fab));
-  outputs.emplace_back(svg_path, kerf::fab_svg(*fab, a.curves));
-  if (opt.check) outputs.emplace_back(art_path, kerf::art_issues_svg(*fab));
-  for (const auto& [path, content] : outputs)
-    if (auto s = kerf::write_file_atomic(path, content, inputs); !s) return fail(s.error().describe());
+  // Each output is rendered, written to a temporary file and freed before the next is rendered
+  // (peak memory: the largest output, not their sum); only when all are written are they renamed
+  // into place, so running out of memory or disk on one leaves none of them replaced.
+  {
+    kerf::OutputFiles out(inputs);
+    auto add = [&](const std::string& path, std::string content) { return out.add(path, content); };
+    if (auto s = add(json_path, kerf::fab_report_json(*fab)); !s) return fail(s.error().describe());
+    if (auto s = add(svg_path, kerf::fab_svg(*fab, a.curves)); !s) return fail(s.error().describe());
+    if (opt.check)
+      if (auto s = add(art_path, kerf::art_issues_svg(*fab)); !s) return fail(s.error().describe());
+    if (auto s = out.commit(); !s) return fail(s.error().describe());
+  }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::size_t dangling = 0, merged = 0;
   for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;  // merged: small, thin, sliver
