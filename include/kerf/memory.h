@@ -7,9 +7,10 @@
 namespace kerf {
 
 /// While an object of this class lives on a thread, kerf keeps the large scratch blocks (256 KiB
-/// and more: the planar map's arrays, the grids behind snapping, validation and the checks) that
-/// its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about the
-/// same size; blocks not reused within the next 256 large allocations are freed. When the last
+/// and more: the planar map's arrays, the grids behind snapping, validation and the checks, and
+/// the 2 MiB chunks of each call's arena, from which a call's blocks of 16 KiB up to 1 MiB come)
+/// that its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about
+/// the same size; blocks not reused within the next 256 large allocations are freed. When the last
 /// object on the thread ends, every kept block is freed. Without one nothing is kept, and each
 /// call's scratch goes back to the allocator when the call returns. Make and destroy it on the
 /// same thread (as a local variable); objects nest.
