@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -14,7 +15,7 @@ namespace {
 
 // Writes `content` to a fresh temporary file beside `path` (after checking that `path` is not one
 // of `inputs`), flushed to disk; its name, or an Io error with nothing left behind.
-Expected<std::string> write_temporary(const std::string& path, std::string_view content,
+Expected<std::string> write_temporary(const std::string& path, const std::function<void(const TextSink&)>& render,
                                       const std::vector<std::string>& inputs) {
   struct stat out_st {};
   if (::stat(path.c_str(), &out_st) == 0) {
@@ -35,14 +36,27 @@ Expected<std::string> write_temporary(const std::string& path, std::string_view 
     ::unlink(tmpl.c_str());
     return Error{ErrorKind::Io, what + " " + path + ": " + std::strerror(e), {}};
   };
-  std::size_t off = 0;
-  while (off < content.size()) {
-    const ssize_t w = ::write(fd, content.data() + off, content.size() - off);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      return fail("cannot write");
+  int write_error = 0;  // the first write's errno; later pieces are dropped
+  const TextSink sink = [&](std::string_view text) {
+    for (std::size_t off = 0; write_error == 0 && off < text.size();) {
+      const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
+      if (w < 0) {
+        if (errno != EINTR) write_error = errno;
+        continue;
+      }
+      off += static_cast<std::size_t>(w);
     }
-    off += static_cast<std::size_t>(w);
+  };
+  try {
+    render(sink);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmpl.c_str());
+    throw;
+  }
+  if (write_error != 0) {
+    errno = write_error;
+    return fail("cannot write");
   }
   if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) return fail("cannot flush");
   if (::close(fd) != 0) {
@@ -71,8 +85,20 @@ void OutputFiles::discard() noexcept {
 }
 
 Status OutputFiles::add(const std::string& path, std::string_view content) {
+  return add(path, [content](const TextSink& sink) { sink(content); });
+}
+
+Status OutputFiles::add(const std::string& path, const std::function<void(const TextSink&)>& render) {
   if (failed_) return Error{ErrorKind::Io, "not writing " + path + ": an earlier output of the same set failed", {}};
-  auto tmp = write_temporary(path, content, inputs_);
+  auto tmp = [&]() -> Expected<std::string> {
+    try {
+      return write_temporary(path, render, inputs_);
+    } catch (...) {  // render threw (out of memory): the set fails
+      failed_ = true;
+      discard();
+      throw;
+    }
+  }();
   if (!tmp) {
     failed_ = true;
     discard();

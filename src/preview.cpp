@@ -4,6 +4,7 @@
 #include <kerf/pieces.h>
 
 #include "format.h"
+#include "text_out.h"
 #include "utf8.h"
 
 #include <algorithm>
@@ -148,7 +149,11 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines) {
   return o;
 }
 
-std::string fab_svg(const FabResult& fab, bool curves) {
+namespace {
+
+std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sink) {
+  detail::TextOut out(sink);
+  std::string& o = out.buf();
   Box b;
   for (const Piece& p : fab.pieces)
     for (const Point& q : p.outer) b.add(q);
@@ -159,8 +164,8 @@ std::string fab_svg(const FabResult& fab, bool curves) {
   const double pad = 0.02 * std::max(b.width(), b.height()) + 1e-3;
   const double x0 = b.min_x - pad, y0 = b.min_y - pad, w = b.width() + 2 * pad, h = b.height() + 2 * pad;
   const double line = std::max(w, h) / 1500;
-  std::string o = svg_open(x0, y0, w, h);
-  o.reserve(o.size() + detail::ring_output_bytes(fab));
+  out.reserve_whole(detail::ring_output_bytes(fab) + 4096);
+  o += svg_open(x0, y0, w, h);
   o += "<g id=\"pieces\" inkscape:groupmode=\"layer\" inkscape:label=\"pieces\" stroke=\"#222\" stroke-width=\"" +
        detail::number(line) + "\" fill-rule=\"evenodd\">\n";
   for (const Piece& p : fab.pieces) {
@@ -176,6 +181,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
     const std::string fill = p.fill ? p.fill->hex().substr(0, 7) : "#e6e6e6";
     o += "<path id=\"piece-" + std::to_string(p.id) + "\" data-piece=\"" + std::to_string(p.id) + "\" data-curves=\"" + ids +
          "\" fill=\"" + fill + "\" d=\"" + d + "\"/>\n";
+    out.boundary();
   }
   o += "</g>\n<g id=\"removed\" inkscape:groupmode=\"layer\" inkscape:label=\"removed by sanitize\" fill=\"none\" "
        "stroke=\"#e4007c\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
@@ -183,6 +189,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
     std::string d;
     for (const auto& path : r.paths) append_points_d(d, path, false);
     o += "<path data-kind=\"" + r.kind + "\" d=\"" + d + "\"/>\n";
+    out.boundary();
   }
   if (!fab.cuts.empty()) {
     o += "</g>\n<g id=\"cuts\" inkscape:groupmode=\"layer\" inkscape:label=\"cuts (fit offset)\" fill=\"none\" "
@@ -192,6 +199,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
       append_points_d(d, c.outer, true);
       for (const auto& hole : c.holes) append_points_d(d, hole, true);
       o += "<path data-piece=\"" + std::to_string(c.piece) + "\" d=\"" + d + "\"/>\n";
+      out.boundary();
     }
   }
   if (!fab.issues.empty()) {
@@ -226,6 +234,7 @@ std::string fab_svg(const FabResult& fab, bool curves) {
       }
       o += "<circle " + attrs + " fill=\"none\" stroke=\"" + colour + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
            detail::number(is.at.y) + "\" r=\"" + detail::number(8 * line) + "\"/>\n";
+      out.boundary();
     }
   }
   o += "</g>\n<g id=\"junctions\" inkscape:groupmode=\"layer\" inkscape:label=\"junctions inferred by snapping\" "
@@ -237,19 +246,29 @@ std::string fab_svg(const FabResult& fab, bool curves) {
          "\" cy=\"" + detail::number(j.at.y) + "\" r=\"" + detail::number(4 * line) + "\"/>\n";
   }
   o += "</g>\n</svg>\n";
-  return o;
+  return out.finish();
 }
 
-std::string art_issues_svg(const FabResult& fab) {
+}  // namespace
+
+std::string fab_svg(const FabResult& fab, bool curves) { return write_fab_svg(fab, curves, nullptr); }
+void fab_svg(const FabResult& fab, bool curves, const TextSink& sink) { write_fab_svg(fab, curves, &sink); }
+
+namespace {
+
+std::string write_art_issues_svg(const FabResult& fab, const TextSink* sink) {
+  detail::TextOut out(sink);
+  std::string& o = out.buf();
   const Art& art = fab.art;
   double line = 0;
-  std::string o = art_page(art, line);
+  o += art_page(art, line);
   o += "<g id=\"art\" inkscape:groupmode=\"layer\" inkscape:label=\"art\" fill=\"none\" stroke=\"#555\" stroke-width=\"" +
        detail::number(line) + "\">\n";
   for (const ArtCurve& c : art.curves) {
     std::string d;
     append_segments_d(d, c.segments, c.closed);
     o += "<path data-curve=\"" + escape(c.id) + "\" d=\"" + d + "\"/>\n";
+    out.boundary();
   }
   o += "</g>\n<g id=\"issues\" inkscape:groupmode=\"layer\" inkscape:label=\"machinability issues on the art\" fill=\"none\" "
        "stroke-linecap=\"round\" stroke-opacity=\"0.75\">\n";
@@ -268,9 +287,15 @@ std::string art_issues_svg(const FabResult& fab) {
     o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" stroke=\"" + colour +
          "\" stroke-width=\"" + detail::number(2 * line) + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
          detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\">" + title + "</circle>\n";
+    out.boundary();
   }
   o += "</g>\n</svg>\n";
-  return o;
+  return out.finish();
 }
+
+}  // namespace
+
+std::string art_issues_svg(const FabResult& fab) { return write_art_issues_svg(fab, nullptr); }
+void art_issues_svg(const FabResult& fab, const TextSink& sink) { write_art_issues_svg(fab, &sink); }
 
 }  // namespace kerf

@@ -3,6 +3,7 @@
 
 #include "format.h"
 #include "json_writer.h"
+#include "text_out.h"
 
 #include <algorithm>
 #include <map>
@@ -115,10 +116,13 @@ std::string flatten_report_json(const Art& art, const Linework& lines) {
   return finish(out, w);
 }
 
-std::string fab_report_json(const FabResult& fab) {
+namespace {
+
+std::string write_fab_report(const FabResult& fab, const TextSink* sink) {
   const Art& art = fab.art;
-  std::string out;
-  out.reserve(detail::ring_output_bytes(fab));
+  detail::TextOut text(sink);
+  text.reserve_whole(detail::ring_output_bytes(fab));
+  std::string& out = text.buf();
   JsonWriter w(out);
   w.begin_object().field("units", "mm").field("tolerance", fab.lines.tolerance_mm).field("quantum", fab.map.quantum_mm);
   std::map<std::uint32_t, std::vector<const Cut*>> cuts_of;
@@ -151,6 +155,7 @@ std::string fab_report_json(const FabResult& fab) {
       w.end_array();
     }
     w.end_object();
+    text.boundary();
   }
   w.end_array();
   w.key("removed").begin_array();
@@ -195,6 +200,7 @@ std::string fab_report_json(const FabResult& fab) {
     w.key("curves").begin_array();
     for (const CurveSpan& c : is.curves) w.begin_object().field("curve", art.curves[c.curve].id).field("t0", c.t0).field("t1", c.t1).end_object();
     w.end_array().end_object();
+    text.boundary();
   }
   w.end_array();
   if (fab.machining.tool_radius_mm > 0) {
@@ -210,6 +216,7 @@ std::string fab_report_json(const FabResult& fab) {
         w.begin_object();
         cut_members(w, c);
         w.field("piece", c.piece).end_object();
+        text.boundary();
       }
     w.end_array().end_object();
   }
@@ -231,7 +238,14 @@ std::string fab_report_json(const FabResult& fab) {
   for (const auto& [stage, ms] : fab.timings_ms) w.field(stage, ms);
   w.end_object().end_object();
   w.end_object();
-  return finish(out, w);
+  assert(w.complete());
+  out += '\n';
+  return text.finish();
 }
+
+}  // namespace
+
+std::string fab_report_json(const FabResult& fab) { return write_fab_report(fab, nullptr); }
+void fab_report_json(const FabResult& fab, const TextSink& sink) { write_fab_report(fab, &sink); }
 
 }  // namespace kerf

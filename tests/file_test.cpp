@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <new>
+#include <string>
 
 namespace kerf {
 namespace {
@@ -101,6 +103,36 @@ TEST(File, OutputSetsAreReplacedTogetherOrNotAtAll) {
   }
   EXPECT_EQ(slurp(a), "new a");
   EXPECT_EQ(files(), 2);
+  fs::remove_all(d);
+}
+
+// An output rendered into its temporary as it goes; a renderer that throws fails the set and
+// leaves nothing behind.
+TEST(File, OutputsRenderedInPiecesAndRenderersThatThrow) {
+  const fs::path d = fresh_dir("render");
+  const std::string a = (d / "a.svg").string(), b = (d / "b.svg").string();
+  {
+    OutputFiles out;
+    ASSERT_TRUE(out.add(a, [](const TextSink& sink) {
+      for (int i = 0; i < 1000; ++i) sink("line " + std::to_string(i) + "\n");
+    }));
+    ASSERT_TRUE(out.commit());
+  }
+  std::string expected;
+  for (int i = 0; i < 1000; ++i) expected += "line " + std::to_string(i) + "\n";
+  EXPECT_EQ(slurp(a), expected);
+  {
+    OutputFiles out;
+    ASSERT_TRUE(out.add(b, "b"));
+    EXPECT_THROW((void)out.add(a, [](const TextSink& sink) {
+      sink("partial");
+      throw std::bad_alloc();
+    }), std::bad_alloc);
+    EXPECT_FALSE(out.commit());
+  }
+  EXPECT_EQ(slurp(a), expected);
+  EXPECT_FALSE(fs::exists(b));
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator{}), 1);
   fs::remove_all(d);
 }
 

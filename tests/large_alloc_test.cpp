@@ -2,6 +2,7 @@
 // The allocator of kerf's large scratch arrays (src/large_alloc.h): every block holds its bytes,
 // and the huge-page advice covers exactly the whole 2 MiB pages inside a block.
 #include "large_alloc.h"
+#include "test_util.h"
 
 #include <kerf/fabricate.h>
 #include <kerf/memory.h>
@@ -9,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <iterator>
 #include <optional>
 #include <string>
 #include <random>
@@ -340,16 +340,10 @@ TEST(CallArena, OutlivesItsScopeWhileABlockLives) {
 // A whole fab job (every stage holds a scope; the checks run on two threads): the stages use
 // arenas, and none is left when the job returns, so no scratch block escaped into a result.
 TEST(CallArena, AFabJobLeavesNoArenaBehind) {
-  std::ifstream in(std::string(KERF_CORPUS_DIR) + "/lineart-jigsaw/jigsawR-hexagonal_puzzle.svg");
-  if (!in) GTEST_SKIP() << "corpus missing";
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  FabOptions o;
-  o.fit = true;
-  o.offset.fit_mm = 0.1;
-  o.check = true;
-  o.checks.threads = 2;
   const std::size_t alive = CallArena::alive(), made = CallArena::made();
-  auto fab = fabricate(text, o);
+  auto job = test::fab_jigsaw("jigsawR-hexagonal_puzzle.svg", 2);
+  if (!job) GTEST_SKIP() << "corpus missing";
+  auto& fab = *job;
   ASSERT_TRUE(fab.has_value()) << fab.error().message;
   EXPECT_EQ(fab->pieces.size(), 91u);
   EXPECT_GT(CallArena::made(), made);

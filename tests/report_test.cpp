@@ -8,8 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 
+#include "test_util.h"
 #include "utf8.h"
 
 namespace kerf {
@@ -139,6 +141,47 @@ TEST(Report, SvgPathDataComesInShortLines) {
   auto again = fabricate(fab_svg(*fab, false));
   ASSERT_TRUE(again) << again.error().describe();
   ASSERT_GE(again->pieces.size(), 1u);
+}
+
+// The writers given a sink send the very text of their string versions, in pieces: a large
+// output goes out in several (so it is never whole in memory), each ending at an element
+// boundary (a line of the SVG, between report items), none much over the flush size.
+TEST(Report, SinkWritersSendTheirStringsInPieces) {
+  auto job = test::fab_jigsaw("mchrisman-irregular-115.svg");
+  if (!job) GTEST_SKIP() << "corpus missing";
+  auto& fab = *job;
+  ASSERT_TRUE(fab.has_value()) << fab.error().message;
+  fab->timings_ms.clear();  // the only part that differs from one run to the next
+  auto pieces_of = [](const std::function<void(const TextSink&)>& write) {
+    std::vector<std::string> pieces;
+    write([&](std::string_view s) { pieces.emplace_back(s); });
+    return pieces;
+  };
+  struct Case {
+    const char* name;
+    std::string whole;
+    std::vector<std::string> pieces;
+    char boundary;  // the last character of every piece
+  };
+  const Case cases[] = {
+      {"report", fab_report_json(*fab), pieces_of([&](const TextSink& s) { fab_report_json(*fab, s); }), '}'},
+      {"fab svg", fab_svg(*fab, false), pieces_of([&](const TextSink& s) { fab_svg(*fab, false, s); }), '\n'},
+      {"fab svg (curves)", fab_svg(*fab, true), pieces_of([&](const TextSink& s) { fab_svg(*fab, true, s); }), '\n'},
+      {"art issues", art_issues_svg(*fab), pieces_of([&](const TextSink& s) { art_issues_svg(*fab, s); }), '\n'},
+  };
+  for (const Case& c : cases) {
+    std::string joined;
+    for (const auto& p : c.pieces) joined += p;
+    EXPECT_EQ(joined, c.whole) << c.name;
+    const std::size_t flush = std::size_t{1} << 20;
+    EXPECT_GE(c.pieces.size(), c.whole.size() / (2 * flush)) << c.name;
+    for (std::size_t k = 0; k + 1 < c.pieces.size(); ++k) {
+      EXPECT_GE(c.pieces[k].size(), flush) << c.name << " piece " << k;
+      EXPECT_LE(c.pieces[k].size(), 2 * flush) << c.name << " piece " << k;
+      EXPECT_EQ(c.pieces[k].back(), c.boundary) << c.name << " piece " << k;
+    }
+  }
+  EXPECT_GT(cases[0].pieces.size(), 2u);  // a report of several megabytes goes out in pieces
 }
 
 }  // namespace

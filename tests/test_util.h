@@ -3,12 +3,14 @@
 // Shared helpers for kerf's tests: seeded random curves and corpus discovery.
 
 #include <kerf/bezier.h>
+#include <kerf/fabricate.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -70,6 +72,20 @@ inline std::vector<std::string> files_under(const std::string& dir, const std::s
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// A fab job on a corpus jigsaw (lineart-jigsaw/`name`) with fit offsets of 0.1 mm and the
+/// checks for a 3.175 mm bit on `threads` threads; nullopt when the corpus is not there.
+inline std::optional<Expected<FabResult>> fab_jigsaw(const std::string& name, unsigned threads = 1) {
+  const std::string dir = corpus_dir();
+  if (dir.empty()) return std::nullopt;
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  o.check = true;
+  o.tool.diameter_mm = 3.175;
+  o.checks.threads = threads;
+  return fabricate(read_file(dir + "/lineart-jigsaw/" + name), o);
 }
 
 /// True when running under CI, where a missing corpus is a failure rather than a skip.

@@ -166,16 +166,19 @@ int run_fab(const FabArgs& a) {
   const std::string json_path = (std::filesystem::path(a.outdir) / (stem + ".report.json")).string();
   const std::vector<std::string> inputs{a.input};
   const std::string art_path = (std::filesystem::path(a.outdir) / (stem + ".art-issues.svg")).string();
-  // Each output is rendered, written to a temporary file and freed before the next is rendered
-  // (peak memory: the largest output, not their sum); only when all are written are they renamed
-  // into place, so running out of memory or disk on one leaves none of them replaced.
+  // Each output is written to a temporary file as it is rendered, a megabyte at a time (never
+  // whole in memory); only when all are written are they renamed into place, so running out of
+  // memory or disk on one leaves none of them replaced.
   {
     kerf::OutputFiles out(inputs);
-    auto add = [&](const std::string& path, std::string content) { return out.add(path, content); };
-    if (auto s = add(json_path, kerf::fab_report_json(*fab)); !s) return fail(s.error().describe());
-    if (auto s = add(svg_path, kerf::fab_svg(*fab, a.curves)); !s) return fail(s.error().describe());
+    const auto& f = *fab;
+    if (auto s = out.add(json_path, [&](const kerf::TextSink& sink) { kerf::fab_report_json(f, sink); }); !s)
+      return fail(s.error().describe());
+    if (auto s = out.add(svg_path, [&](const kerf::TextSink& sink) { kerf::fab_svg(f, a.curves, sink); }); !s)
+      return fail(s.error().describe());
     if (opt.check)
-      if (auto s = add(art_path, kerf::art_issues_svg(*fab)); !s) return fail(s.error().describe());
+      if (auto s = out.add(art_path, [&](const kerf::TextSink& sink) { kerf::art_issues_svg(f, sink); }); !s)
+        return fail(s.error().describe());
     if (auto s = out.commit(); !s) return fail(s.error().describe());
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -7,12 +7,16 @@
 
 #include <kerf/error.h>
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 namespace kerf {
+
+/// Where a writer sends text as it makes it, a piece at a time (report.h, preview.h).
+using TextSink = std::function<void(std::string_view)>;
 
 /// Writes `content` to `path` atomically: it is written to a temporary file in the same
 /// directory, flushed to disk and renamed over `path`. Io error, with `path` left untouched,
@@ -38,6 +42,10 @@ class OutputFiles {
 
   /// Writes `content` for `path` to a temporary file. After an error every later call fails.
   Status add(const std::string& path, std::string_view content);
+  /// The same, with the content made by `render` and written as it goes (a writer given the sink
+  /// sends its text a piece at a time: the whole output is never in memory). If `render` throws,
+  /// the set fails and the exception propagates.
+  Status add(const std::string& path, const std::function<void(const TextSink&)>& render);
   /// Renames every temporary into place; the first failure is returned (the temporaries not yet
   /// renamed are removed).
   Status commit();

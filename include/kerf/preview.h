@@ -6,6 +6,7 @@
 
 #include <kerf/art.h>
 #include <kerf/fabricate.h>
+#include <kerf/file.h>
 #include <kerf/flatten.h>
 
 #include <string>
@@ -23,11 +24,16 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines);
 /// when unfilled), holes as even-odd subpaths; with `curves`, rings are written as trimmed
 /// Béziers (`piece_curves`) instead of polygons. A second layer draws what sanitize removed.
 std::string fab_svg(const FabResult& fab, bool curves);
+/// The same document sent to `sink` a piece at a time as it is made (about a megabyte each, at
+/// element boundaries): the whole text is never in memory. Byte-identical to the string.
+void fab_svg(const FabResult& fab, bool curves, const TextSink& sink);
 
 /// The artist's drawing annotated with the machinability findings: every art curve, and over
 /// it each issue's responsible curve stretches (`data-kind`, `data-piece`, `data-curve`,
 /// `data-t0`, `data-t1`, coloured by severity, with a <title> describing the finding) and a
 /// marker at the issue's location.
 std::string art_issues_svg(const FabResult& fab);
+/// The same, to `sink` a piece at a time (as fab_svg's).
+void art_issues_svg(const FabResult& fab, const TextSink& sink);
 
 }  // namespace kerf

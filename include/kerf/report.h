@@ -8,6 +8,7 @@
 
 #include <kerf/art.h>
 #include <kerf/fabricate.h>
+#include <kerf/file.h>
 #include <kerf/flatten.h>
 
 #include <string>
@@ -30,6 +31,9 @@ std::string flatten_report_json(const Art& art, const Linework& lines);
 /// "stats":{"curves","segments","vertices","edges","faces","pieces","crossings","timings_ms":{..}}}`.
 /// Curves are named by their ids; t0/t1 are normalised curve parameters (see EdgeSource).
 std::string fab_report_json(const FabResult& fab);
+/// The same report sent to `sink` a piece at a time as it is made (about a megabyte each, between
+/// pieces): the whole text is never in memory. Byte-identical to the string.
+void fab_report_json(const FabResult& fab, const TextSink& sink);
 
 /// A warning as a one-line message: "warning[code]: message (line L, column C)".
 std::string describe(const Warning& w);
