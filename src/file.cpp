@@ -90,28 +90,22 @@ Status OutputFiles::add(const std::string& path, std::string_view content) {
 
 Status OutputFiles::add(const std::string& path, const std::function<void(const TextSink&)>& render) {
   if (failed_) return Error{ErrorKind::Io, "not writing " + path + ": an earlier output of the same set failed", {}};
-  auto tmp = [&]() -> Expected<std::string> {
-    try {
-      return write_temporary(path, render, inputs_);
-    } catch (...) {  // render threw (out of memory): the set fails
-      failed_ = true;
-      discard();
-      throw;
-    }
-  }();
-  if (!tmp) {
-    failed_ = true;
-    discard();
-    return tmp.error();
-  }
+  failed_ = true;  // until the output is staged: an error or a throw below fails the set
   try {
-    staged_.emplace_back(std::move(*tmp), path);
-  } catch (...) {
-    ::unlink(tmp->c_str());
-    failed_ = true;
+    staged_.reserve(staged_.size() + 1);  // so that staging it cannot throw once it is written
+    std::pair<std::string, std::string> entry{std::string(), path};
+    auto tmp = write_temporary(path, render, inputs_);
+    if (!tmp) {
+      discard();
+      return tmp.error();
+    }
+    entry.first = std::move(*tmp);
+    staged_.push_back(std::move(entry));
+  } catch (...) {  // out of memory, or thrown by render (write_temporary removed its temporary)
     discard();
     throw;
   }
+  failed_ = false;
   return Done{};
 }
 

@@ -70,24 +70,32 @@ inline std::pair<std::uintptr_t, std::uintptr_t> huge_pages_inside(const void* p
 inline constexpr std::size_t kCacheMinBytes = std::size_t{256} << 10;
 inline constexpr std::size_t kCacheMaxBytes = std::size_t{256} << 20;
 
+/// Size classes of the block cache and of a call's arena: four per power of two from `base`,
+/// class c holding base·2^⌊c/4⌋·(1 + (c mod 4)/4) bytes.
+inline std::size_t quarter_class_bytes(std::size_t base, int c) {
+  const std::size_t b = base << (c / 4);
+  return b + b / 4 * static_cast<std::size_t>(c % 4);
+}
+/// The smallest such class holding n bytes, for base <= n (and n within the classes used).
+inline int quarter_class(std::size_t base, std::size_t n) {
+  int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / base)) - 1);
+  while (quarter_class_bytes(base, c) < n) ++c;
+  return c;
+}
+/// A freed block serves a request of its class or of one up to kTakeUp classes smaller (less
+/// than twice as large: a block freed by one stage serves the next stage's slightly smaller
+/// arrays).
+inline constexpr int kTakeUp = 3;
+
 class BlockCache {
  public:
   static constexpr int kClasses = 4 * 40;  // up to 2^58 bytes
-  static std::size_t class_bytes(int c) {
-    const std::size_t base = kCacheMinBytes << (c / 4);
-    return base + base / 4 * static_cast<std::size_t>(c % 4);
-  }
+  static std::size_t class_bytes(int c) { return quarter_class_bytes(kCacheMinBytes, c); }
   /// The smallest class whose blocks hold n bytes, for kCacheMinBytes <= n <= class_bytes(kClasses - 1)
   /// (cached_class below keeps to that).
-  static int size_class(std::size_t n) {
-    int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / kCacheMinBytes)) - 1);
-    while (class_bytes(c) < n) ++c;
-    return c;
-  }
-  /// A kept block of class c, or of one of the next kTakeUp classes (less than twice as
-  /// large: a block freed by one stage serves the next stage's slightly smaller arrays); its
-  /// class in `got`; nullptr when there is none.
-  static constexpr int kTakeUp = 3;
+  static int size_class(std::size_t n) { return quarter_class(kCacheMinBytes, n); }
+  /// A kept block of class c, or of one of the next kTakeUp classes; its class in `got`;
+  /// nullptr when there is none.
   void* take(int c, int& got) {
     for (int k = c; k <= std::min(c + kTakeUp, kClasses - 1); ++k) {
       if (free_[k].empty()) continue;
@@ -277,17 +285,10 @@ class CallArena {
   static constexpr int kClasses = 4 * 8;  // 16 KiB up to 4 MiB; blocks are at most 1 MiB + header
   /// The bytes a block of class c holds for its user (four classes per power of two), and with
   /// its header: a request of a power of two bytes, the commonest, fills its class.
-  static std::size_t user_bytes(int c) {
-    const std::size_t base = kArenaMinBytes << (c / 4);
-    return base + base / 4 * static_cast<std::size_t>(c % 4);
-  }
+  static std::size_t user_bytes(int c) { return quarter_class_bytes(kArenaMinBytes, c); }
   static std::size_t class_bytes(int c) { return user_bytes(c) + kBlockHeader; }
   /// The smallest class holding n user bytes, for kArenaMinBytes <= n (serves() keeps to that).
-  static int size_class(std::size_t n) {
-    int c = 4 * std::max(0, static_cast<int>(std::bit_width((n - 1) / kArenaMinBytes)) - 1);
-    while (user_bytes(c) < n) ++c;
-    return c;
-  }
+  static int size_class(std::size_t n) { return quarter_class(kArenaMinBytes, n); }
   /// Whether an n-byte request (without header) is served by an arena.
   static bool serves(std::size_t n) { return n >= kArenaMinBytes && n + kBlockHeader <= kMapMinBytes; }
 
@@ -435,7 +436,7 @@ inline void* CallArena::allocate(std::size_t n) {
   const int c = size_class(n);
   int got = -1;
   unsigned char* p = nullptr;
-  for (int k = c; k <= std::min(c + 3, kClasses - 1); ++k) {
+  for (int k = c; k <= std::min(c + kTakeUp, kClasses - 1); ++k) {
     if (!free_[k]) continue;
     p = static_cast<unsigned char*>(free_[k]);
     KERF_UNPOISON(p, kBlockHeader);

@@ -56,11 +56,13 @@ void cut_members(JsonWriter& w, const Cut& c) {
   w.field("area", c.area);
 }
 
-std::string finish(std::string& out, const JsonWriter& w) {
+// Ends a complete document with a newline and hands over the text (the whole of it, or what is
+// left when it goes to a sink).
+std::string finish(detail::TextOut& text, const JsonWriter& w) {
   assert(w.complete());
   (void)w;
-  out += '\n';
-  return std::move(out);
+  text.buf() += '\n';
+  return text.finish();
 }
 
 }  // namespace
@@ -72,7 +74,8 @@ std::string describe(const Warning& w) {
 }
 
 std::string flatten_report_json(const Art& art, const Linework& lines) {
-  std::string out;
+  detail::TextOut text(nullptr);
+  std::string& out = text.buf();
   JsonWriter w(out);
   w.begin_object().field("units", "mm").field("tolerance", lines.tolerance_mm).field("width", art.width_mm).field("height", art.height_mm);
   w.key("curves").begin_array();
@@ -113,7 +116,7 @@ std::string flatten_report_json(const Art& art, const Linework& lines) {
       .field("vertices", lines.vertex_count())
       .end_object();
   w.end_object();
-  return finish(out, w);
+  return finish(text, w);
 }
 
 namespace {
@@ -238,9 +241,7 @@ std::string write_fab_report(const FabResult& fab, const TextSink* sink) {
   for (const auto& [stage, ms] : fab.timings_ms) w.field(stage, ms);
   w.end_object().end_object();
   w.end_object();
-  assert(w.complete());
-  out += '\n';
-  return text.finish();
+  return finish(text, w);
 }
 
 }  // namespace
