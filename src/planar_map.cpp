@@ -174,7 +174,9 @@ class HotIndex {
     // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
     // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
     grid_.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
-    for (std::uint32_t i = 0; i < extra.size(); ++i) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
+    // Added last to first: a cell lists its items newest first, so each cell gives its pixels in
+    // point order (as sort_along mostly finds them).
+    for (auto i = static_cast<std::uint32_t>(extra.size()); i-- > 0;) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
   }
 
   // Hot pixels met by segment ab (including those of a and b), sorted along a -> b. For the
@@ -240,10 +242,16 @@ class HotIndex {
 
  private:
   static void sort_along(IPoint a, IPoint b, LargeVector<IPoint>& out) {
-    std::sort(out.begin(), out.end(), [&](IPoint p, IPoint q) {
+    const auto before = [&](IPoint p, IPoint q) {
       const i128 dp = detail::dot(a, b, p), dq = detail::dot(a, b, q);
       return dp < dq || (dp == dq && p < q);
-    });
+    };
+    // The cells are walked along the segment and hold their pixels in point order, so the
+    // pixels mostly come in order already, or in reverse (a segment running to lower x).
+    if (!std::is_sorted(out.begin(), out.end(), before)) {
+      if (std::is_sorted(out.rbegin(), out.rend(), before)) std::reverse(out.begin(), out.end());
+      else std::sort(out.begin(), out.end(), before);
+    }
     out.erase(std::unique(out.begin(), out.end()), out.end());
   }
   // f(p) for (at least) every hot pixel p within L-infinity distance grow + 1 of ab; pixels
@@ -294,6 +302,82 @@ class HotIndex {
   const LargeVector<IPoint>& extra_;
   LargeVector<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
+};
+
+// The hot pixels each fragment meets, by directed grid segment, within one round of snap rounding
+// (whose hot pixels are fixed): the answer is a function of the segment alone, and chords lying
+// along one another (near-collinear strokes, duplicated outlines a pixel apart) are rerouted
+// through the same pixels into the same fragments, so each distinct fragment is queried once.
+class FragmentMemo {
+ public:
+  static constexpr std::uint32_t kFinal = UINT32_MAX;  ///< meets only its own two end pixels
+  // The answer stored for ab, or nullptr.
+  const std::uint32_t* find(IPoint a, IPoint b) const {
+    if (slots_.empty()) return nullptr;
+    for (std::size_t k = hash(a, b) & mask_;; k = (k + 1) & mask_) {
+      const Slot& s = slots_[k];
+      if (s.value == kEmpty) return nullptr;
+      if (s.a == a && s.b == b) return &s.value;
+    }
+  }
+  // Stores ab's answer: kFinal, or the pixels met (sorted along a -> b), kept here.
+  std::uint32_t add(IPoint a, IPoint b, const LargeVector<IPoint>& met) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    std::uint32_t value = kFinal;
+    if (met.size() > 2) {
+      value = static_cast<std::uint32_t>(ranges_.size());
+      ranges_.emplace_back(static_cast<std::uint32_t>(pixels_.size()), static_cast<std::uint32_t>(met.size()));
+      pixels_.insert(pixels_.end(), met.begin(), met.end());
+    }
+    place({a, b, value});
+    ++size_;
+    return value;
+  }
+  std::span<const IPoint> pixels(std::uint32_t value) const {
+    const auto [begin, count] = ranges_[value];
+    return {pixels_.data() + begin, count};
+  }
+  // f(a, b) for every segment stored as final.
+  template <class F>
+  void for_each_final(F&& f) const {
+    for (const Slot& s : slots_)
+      if (s.value == kFinal) f(s.a, s.b);
+  }
+  std::size_t finals() const { return size_ - ranges_.size(); }
+  void clear() {
+    slots_.clear();
+    ranges_.clear();
+    pixels_.clear();
+    size_ = 0;
+    mask_ = 0;
+  }
+
+ private:
+  static constexpr std::uint32_t kEmpty = UINT32_MAX - 1;
+  struct Slot {
+    IPoint a, b;
+    std::uint32_t value = kEmpty;
+  };
+  static std::size_t hash(IPoint a, IPoint b) {
+    const std::hash<IPoint> h;
+    return h(a) * 31 + h(b);
+  }
+  void place(const Slot& s) {
+    std::size_t k = hash(s.a, s.b) & mask_;
+    while (slots_[k].value != kEmpty) k = (k + 1) & mask_;
+    slots_[k] = s;
+  }
+  void grow() {
+    LargeVector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()));
+    old.swap(slots_);
+    mask_ = slots_.size() - 1;
+    for (const Slot& s : old)
+      if (s.value != kEmpty) place(s);
+  }
+  LargeVector<Slot> slots_;
+  LargeVector<std::pair<std::uint32_t, std::uint32_t>> ranges_;  // (first pixel, count) per non-final answer
+  LargeVector<IPoint> pixels_;
+  std::size_t size_ = 0, mask_ = 0;
 };
 
 // Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
@@ -771,6 +855,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   LargeVector<Frag> frags;
   LargeVector<std::uint8_t> rerouted_chord(chords.size(), 0);
   LargeVector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
+  FragmentMemo memo;
   bool pixels_current = false;
   bool redone = false;  // the check added pixels and the rounding was redone
   for (int round = 0;; ++round) {
@@ -797,15 +882,60 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    meets, in order along it. In the first round a chord that is not near meets only its
     //    own end pixels; later rounds (after the check below added pixels) query every chord.
     frags.clear();
-    LargeVector<Frag> pending;  // fragments that differ from their chord: to be checked again
-    // For each rerouted chord, the hot pixels close to it, sorted along it: its fragments (and
-    // theirs) meet only those while they stay within kTube - 1 of the chord, so step 5 needs no
-    // index query, only the stretch of the list its fragment spans (a chord along a dense run of
-    // pixels, as many near-collinear chords make, has hundreds). A list is kept when it is not
-    // much longer than the chord's own pixels (its fragments), so the lists take memory in
-    // proportion to the fragments.
+    memo.clear();
+    LargeVector<Frag> pending;  // fragments that meet more hot pixels: to be rerouted in turn
+    // For each rerouted chord, the hot pixels close to it, sorted along it when first needed:
+    // its fragments (and theirs) meet only those while they stay within kTube - 1 of the chord,
+    // so a fragment's query needs no index, only the stretch of the list it spans (a chord along
+    // a dense run of pixels, as many near-collinear chords make, has hundreds). A list is kept
+    // when it is not much longer than the chord's own pixels (its fragments), so the lists take
+    // memory in proportion to the fragments.
     LargeVector<IPoint> close;
     LargeVector<std::pair<std::uint32_t, std::uint32_t>> close_of(chords.size());
+    LargeVector<std::uint8_t> close_sorted(chords.size(), 0);
+    LargeVector<std::uint32_t> index_queries(chords.size(), 0);  // a chord's fragments asked the index while its list is unsorted
+    LargeVector<IPoint> met;
+    // The memo's answer for fragment f: kFinal, or the pixels it meets (its own two included).
+    auto meets = [&](const Frag& f) -> std::uint32_t {
+      if (const std::uint32_t* known = memo.find(f.a, f.b)) return *known;
+      const Frag& c = chords[f.chord];
+      constexpr std::int64_t reach = HotIndex::kTube - 1;
+      auto& [cb, ce] = close_of[f.chord];
+      // An unsorted list is sorted once its chord has asked the index about as many times as
+      // sorting the list would cost (a query walks a cell or two; most fragments are answered by
+      // the memo, so most lists are never sorted).
+      const bool use_list = ce != UINT32_MAX && (close_sorted[f.chord] || ++index_queries[f.chord] > (ce - cb) / 4 + 8);
+      if (use_list && detail::segment_meets_square(c.a, c.b, f.a, reach) && detail::segment_meets_square(c.a, c.b, f.b, reach)) {
+        if (!close_sorted[f.chord]) {
+          std::size_t kept_close = 0;
+          HotIndex::sort_by_projection(c.a, c.b, std::span<IPoint>(close).subspan(cb, ce - cb), kept_close);
+          ce = cb + static_cast<std::uint32_t>(kept_close);
+          close_sorted[f.chord] = 1;
+        }
+        HotIndex::along_among(f.a, f.b, HotIndex::projection_range(c.a, c.b, std::span<const IPoint>(close).subspan(cb, ce - cb), f.a, f.b), met);
+      } else {
+        index.along(f.a, f.b, met);
+      }
+      return memo.add(f.a, f.b, met);
+    };
+    // f becomes final, or its pieces through the further pixels it meets go to `out`.
+    auto reroute = [&](const Frag& f, LargeVector<Frag>& out) -> bool {
+      const std::uint32_t m = meets(f);
+      if (m == FragmentMemo::kFinal) {
+        frags.push_back(f);
+        return true;
+      }
+      const std::span<const IPoint> sub = memo.pixels(m);
+      st.fragments += sub.size() - 1;
+      if (st.fragments > options.max_fragments) return false;
+      double t = lerp_param(f.ta, f.tb, f.a, f.b, sub[0]);
+      for (std::size_t k = 1; k < sub.size(); ++k) {
+        const double u = lerp_param(f.ta, f.tb, f.a, f.b, sub[k]);
+        out.push_back({sub[k - 1], sub[k], f.curve, t, u, f.chord, f.connector});
+        t = u;
+      }
+      return true;
+    };
     for (std::uint32_t ci = 0; ci < chords.size(); ++ci) {
       const Frag& c = chords[ci];
       rerouted_chord[ci] = 0;
@@ -818,12 +948,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       // The pixels near the chord but not on it, then those on it (the chain, sorted along it
       // the same way): only a list with some of the former needs sorting.
-      const bool sorted = close.size() == begin;
-      close.insert(close.end(), chain.begin(), chain.end());
-      std::size_t kept_close = chain.size();
-      if (!sorted) HotIndex::sort_by_projection(c.a, c.b, std::span<IPoint>(close).subspan(begin), kept_close);
-      if (kept_close <= 4 * chain.size() + 64) {
-        close.resize(begin + kept_close);
+      close_sorted[ci] = close.size() == begin;
+      if (close.size() - begin <= 3 * chain.size() + 64) {
+        close.insert(close.end(), chain.begin(), chain.end());
         close_of[ci] = {begin, static_cast<std::uint32_t>(close.size())};
       } else {  // far more pixels near it than on it: not kept (memory), its fragments use the index
         close.resize(begin);
@@ -832,35 +959,22 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       rerouted_chord[ci] = 1;
       st.fragments += chain.size() - 1;
       if (st.fragments > options.max_fragments) return work_limit("snap-rounded fragments", options.max_fragments);
-      for (std::size_t k = 1; k < chain.size(); ++k)
-        pending.push_back({chain[k - 1], chain[k], c.curve, lerp_param(c.ta, c.tb, c.a, c.b, chain[k - 1]),
-                           lerp_param(c.ta, c.tb, c.a, c.b, chain[k]), c.chord, c.connector});
+      // 5. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through
+      //    it, until no fragment meets a hot pixel other than its own two. Only new fragments can.
+      double t = lerp_param(c.ta, c.tb, c.a, c.b, chain[0]);
+      for (std::size_t k = 1; k < chain.size(); ++k) {
+        const double u = lerp_param(c.ta, c.tb, c.a, c.b, chain[k]);
+        if (!reroute({chain[k - 1], chain[k], c.curve, t, u, c.chord, c.connector}, pending))
+          return work_limit("snap-rounded fragments", options.max_fragments);
+        t = u;
+      }
     }
-    // 5. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through it,
-    //    until no fragment meets a hot pixel other than its own two. Only new fragments can.
+    if (std::find(rerouted_chord.begin(), rerouted_chord.end(), 1) != rerouted_chord.end()) ++st.snap_rounds;  // the first generation, above
     while (!pending.empty()) {
       ++st.snap_rounds;
       LargeVector<Frag> next;
-      for (const Frag& f : pending) {
-        const Frag& c = chords[f.chord];
-        constexpr std::int64_t reach = HotIndex::kTube - 1;
-        const auto [cb, ce] = close_of[f.chord];
-        if (ce != UINT32_MAX && detail::segment_meets_square(c.a, c.b, f.a, reach) &&
-            detail::segment_meets_square(c.a, c.b, f.b, reach)) {
-          HotIndex::along_among(f.a, f.b, HotIndex::projection_range(c.a, c.b, std::span<const IPoint>(close).subspan(cb, ce - cb), f.a, f.b), chain);
-        } else {
-          index.along(f.a, f.b, chain);
-        }
-        if (chain.size() <= 2) {
-          frags.push_back(f);
-          continue;
-        }
-        st.fragments += chain.size() - 1;
-        if (st.fragments > options.max_fragments) return work_limit("snap-rounded fragments", options.max_fragments);
-        for (std::size_t k = 1; k < chain.size(); ++k)
-          next.push_back({chain[k - 1], chain[k], f.curve, lerp_param(f.ta, f.tb, f.a, f.b, chain[k - 1]),
-                          lerp_param(f.ta, f.tb, f.a, f.b, chain[k]), f.chord, f.connector});
-      }
+      for (const Frag& f : pending)
+        if (!reroute(f, next)) return work_limit("snap-rounded fragments", options.max_fragments);
       pending = std::move(next);
     }
     // 6. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
@@ -871,11 +985,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    overlaps one of them, with cells sized to these segments.
     std::size_t added = 0;
     if (!frags.empty()) {
+      // The distinct fragments are the memo's final answers (every fragment went through it).
       LargeVector<std::pair<IPoint, IPoint>> uniq;
-      uniq.reserve(frags.size());
-      for (const Frag& f : frags) {
-        uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b});
-      }
+      uniq.reserve(memo.finals());
+      memo.for_each_final([&](IPoint a, IPoint b) { uniq.push_back(b < a ? std::pair{b, a} : std::pair{a, b}); });
       const auto by_ends = [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second < y.second); };
       std::sort(uniq.begin(), uniq.end(), by_ends);
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
