@@ -170,13 +170,56 @@ class Chains {
 class HotIndex {
  public:
   HotIndex(const Chains* chains, const LargeVector<Frag>& chords, const LargeVector<IPoint>& extra, std::int64_t cell)
-      : chains_(chains), chords_(chords), grid_(cell), extra_(extra), stamp_(extra.size(), 0) {
+      : chains_(chains), chords_(chords), extra_(extra), stamp_(extra.size(), 0) {
     // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
     // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
-    grid_.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
+    levels_.push_back({CellGrid(cell), CellGrid(cell)});
+    CellGrid& top = levels_[0].grid;
+    top.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
     // Added last to first: a cell lists its items newest first, so each cell gives its pixels in
     // point order (as sort_along mostly finds them).
-    for (auto i = static_cast<std::uint32_t>(extra.size()); i-- > 0;) grid_.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
+    for (auto i = static_cast<std::uint32_t>(extra.size()); i-- > 0;) top.add(i, extra[i].x - 1, extra[i].y - 1, extra[i].x + 1, extra[i].y + 1);
+    // Cells are sized as if the pixels spread evenly; where they crowd (many lines crossing near
+    // one point: a million crossing pixels within a micrometre), a cell holding more than kDense
+    // is split into cells an eighth the side, recursively, and a query descends into them, so no
+    // query scans a crowd it only passes near.
+    for (std::size_t lv = 0; levels_[lv].grid.shift() > 4; ++lv) {
+      LargeVector<std::pair<std::uint64_t, std::uint32_t>> crowded;  // (cell key, first entry)
+      {
+        const CellGrid& g = levels_[lv].grid;
+        g.cells([&](std::uint64_t key, std::uint32_t head) {
+          std::size_t count = 0;
+          for (std::uint32_t e = head; e != 0 && count <= kDense; e = g.next_entry(e)) ++count;
+          if (count > kDense) crowded.emplace_back(key, head);
+        });
+      }
+      if (crowded.empty()) break;
+      const int parent_shift = levels_[lv].grid.shift();
+      const int child_shift = std::max(4, parent_shift - 3);
+      levels_.push_back({CellGrid::with_shift(child_shift), CellGrid::with_shift(child_shift)});  // cells and split cells alike
+      Level &parent = levels_[lv], &child = levels_[lv + 1];
+      parent.split.reserve(crowded.size(), crowded.size());
+      child.grid.reserve(2 * extra.size() / 8 + 64, extra.size() / 16 + 64);
+      const std::int64_t side = parent.grid.cell_size();
+      for (const auto& [key, head] : crowded) {
+        // The cell's coordinates, from a pixel its list holds (the key keeps 32 bits of each:
+        // lists of far cells may share a key, and only the cell found here is split; the other
+        // keeps its list).
+        const IPoint p = extra[parent.grid.entry_item(head)];
+        std::int64_t cx = 0, cy = 0;
+        for (std::int64_t x : {p.x - 1, p.x + 1})
+          for (std::int64_t y : {p.y - 1, p.y + 1})
+            if (CellGrid::key(parent.grid.cell_of(x), parent.grid.cell_of(y)) == key) cx = parent.grid.cell_of(x), cy = parent.grid.cell_of(y);
+        parent.split.add(static_cast<std::uint32_t>(parent.split_cells.size()), cx * side, cy * side, cx * side, cy * side);  // the same cells
+        parent.split_cells.push_back({cx, cy});
+        const IBox box{cx * side, cy * side, cx * side + side - 1, cy * side + side - 1};
+        for (std::uint32_t e = head; e != 0; e = parent.grid.next_entry(e)) {  // the list runs last to first already
+          const std::uint32_t i = parent.grid.entry_item(e);
+          const IBox sq{std::max(extra[i].x - 1, box.x0), std::max(extra[i].y - 1, box.y0), std::min(extra[i].x + 1, box.x1), std::min(extra[i].y + 1, box.y1)};
+          if (sq.x0 <= sq.x1 && sq.y0 <= sq.y1) child.grid.add(i, sq.x0, sq.y0, sq.x1, sq.y1);
+        }
+      }
+    }
   }
 
   // Hot pixels met by segment ab (including those of a and b), sorted along a -> b. For the
@@ -265,22 +308,40 @@ class HotIndex {
     if (!extra_.empty()) walk_extra(a, b, grow, f);
   }
   // Extra pixels are registered in the cells their squares [p - 1, p + 1]^2 overlap, so visiting
-  // the cells that meet the segment grown by `grow` finds every pixel within grow + 1 of it.
+  // the cells that meet the segment grown by `grow` finds every pixel within grow + 1 of it; in a
+  // split cell, the finer cells within it that meet the grown segment hold those pixels.
   template <class F>
   void walk_extra(IPoint a, IPoint b, std::int64_t grow, F& f) {
     ++query_;
-    auto visit_cell = [&](std::uint64_t k) {
-      grid_.items(k, [&](std::uint32_t i) {
+    IPoint l = a, r = b;
+    if (r.x < l.x) std::swap(l, r);
+    walk_level(0, l, r, grow, IBox{INT64_MIN / 4, INT64_MIN / 4, INT64_MAX / 4, INT64_MAX / 4}, f);
+  }
+  // The cells of level lv within `region` that meet segment lr (l.x <= r.x) grown by `grow`.
+  template <class F>
+  void walk_level(std::size_t lv, IPoint l, IPoint r, std::int64_t grow, const IBox& region, F& f) {
+    const Level& level = levels_[lv];
+    const CellGrid& grid = level.grid;
+    const bool deeper = lv + 1 < levels_.size();
+    auto visit_cell = [&](std::int64_t cx, std::int64_t cy) {
+      if (deeper) {
+        bool split = false;
+        level.split.items(CellGrid::key(cx, cy), [&](std::uint32_t k) { split |= level.split_cells[k] == IPoint{cx, cy}; });
+        if (split) {
+          const std::int64_t side = grid.cell_size();
+          return walk_level(lv + 1, l, r, grow, IBox{cx * side, cy * side, cx * side + side - 1, cy * side + side - 1}, f);
+        }
+      }
+      grid.items(CellGrid::key(cx, cy), [&](std::uint32_t i) {
         if (stamp_[i] == query_) return;
         stamp_[i] = query_;
         f(extra_[i]);
       });
     };
-    IPoint l = a, r = b;
-    if (r.x < l.x) std::swap(l, r);
-    const std::int64_t c0 = grid_.cell_of(l.x - 1 - grow), c1 = grid_.cell_of(r.x + 1 + grow);
+    const std::int64_t c0 = std::max(grid.cell_of(l.x - 1 - grow), grid.cell_of(region.x0)), c1 = std::min(grid.cell_of(r.x + 1 + grow), grid.cell_of(region.x1));
+    const std::int64_t rlo = grid.cell_of(region.y0), rhi = grid.cell_of(region.y1);
     const double dx = static_cast<double>(r.x - l.x), dy = static_cast<double>(r.y - l.y);
-    const double cell = static_cast<double>(grid_.cell_size()), g = static_cast<double>(grow);
+    const double cell = static_cast<double>(grid.cell_size()), g = static_cast<double>(grow);
     for (std::int64_t cx = c0; cx <= c1; ++cx) {
       double y0 = static_cast<double>(l.y), y1 = static_cast<double>(r.y);
       if (dx > 0) {
@@ -290,15 +351,21 @@ class HotIndex {
         y1 = static_cast<double>(l.y) + dy * std::clamp((xr - static_cast<double>(l.x)) / dx, 0.0, 1.0);
       }
       if (y1 < y0) std::swap(y0, y1);
-      const std::int64_t r0 = grid_.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2 - grow);
-      const std::int64_t r1 = grid_.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2 + grow);
-      for (std::int64_t cy = r0; cy <= r1; ++cy) visit_cell(CellGrid::key(cx, cy));
+      const std::int64_t r0 = std::max(rlo, grid.cell_of(static_cast<std::int64_t>(std::floor(y0)) - 2 - grow));
+      const std::int64_t r1 = std::min(rhi, grid.cell_of(static_cast<std::int64_t>(std::ceil(y1)) + 2 + grow));
+      for (std::int64_t cy = r0; cy <= r1; ++cy) visit_cell(cx, cy);
     }
   }
 
+  static constexpr std::size_t kDense = 64;  // pixels in a cell beyond which it is split
+  struct Level {
+    CellGrid grid;   // the pixels of this level's cells
+    CellGrid split;                 // cells of `grid` whose pixels are in the next level instead:
+    LargeVector<IPoint> split_cells;  // their coordinates, by the index `split` holds
+  };
   const Chains* chains_;
   const LargeVector<Frag>& chords_;
-  CellGrid grid_;
+  LargeVector<Level> levels_;
   const LargeVector<IPoint>& extra_;
   LargeVector<std::uint32_t> stamp_;
   std::uint32_t query_ = 0;
@@ -308,83 +375,122 @@ class HotIndex {
 // (whose hot pixels are fixed): the answer is a function of the segment alone, and chords lying
 // along one another (near-collinear strokes, duplicated outlines a pixel apart) are rerouted
 // through the same pixels into the same fragments, so each distinct fragment is queried once.
+// A slot is 8 bytes (a tag from the hash and a reference): a final fragment's segment is read
+// from the round's fragment list, where it is put as soon as it is answered, so the memo adds
+// 16-32 bytes per distinct fragment to the 64 its first copy takes anyway.
 class FragmentMemo {
  public:
   static constexpr std::uint32_t kFinal = UINT32_MAX;  ///< meets only its own two end pixels
-  // The answer stored for ab, or nullptr.
-  const std::uint32_t* find(IPoint a, IPoint b) const {
-    if (slots_.empty()) return nullptr;
-    for (std::size_t k = hash(a, b) & mask_;; k = (k + 1) & mask_) {
+  explicit FragmentMemo(const LargeVector<Frag>& frags) : frags_(frags) {}
+  // ab's answer (kFinal, or an id for pixels()), if stored.
+  std::optional<std::uint32_t> find(IPoint a, IPoint b) const {
+    if (slots_.empty()) return std::nullopt;
+    const std::size_t h = hash(a, b);
+    const auto tag = static_cast<std::uint32_t>(h >> 32);
+    for (std::size_t k = h & mask_;; k = (k + 1) & mask_) {
       const Slot& s = slots_[k];
-      if (s.value == kEmpty) return nullptr;
-      if (s.a == a && s.b == b) return &s.value;
+      if (s.ref == kEmpty) return std::nullopt;
+      if (s.tag != tag) continue;
+      if (s.ref & kOpen) {
+        const Open& o = open_[s.ref & ~kOpen];
+        if (o.a == a && o.b == b) return s.ref & ~kOpen;
+      } else if (frags_[s.ref].a == a && frags_[s.ref].b == b) {
+        return kFinal;
+      }
     }
   }
-  // Stores ab's answer: kFinal, or the pixels met (sorted along a -> b), kept here.
+  // Stores ab's answer, the pixels it meets sorted along a -> b (its own two included), and
+  // returns it as find() will. A final ab must be the next fragment put on the list.
   std::uint32_t add(IPoint a, IPoint b, const LargeVector<IPoint>& met) {
     if (2 * (size_ + 1) > slots_.size()) grow();
-    std::uint32_t value = kFinal;
+    std::uint32_t ref = static_cast<std::uint32_t>(frags_.size()), answer = kFinal;
     if (met.size() > 2) {
-      value = static_cast<std::uint32_t>(ranges_.size());
-      ranges_.emplace_back(static_cast<std::uint32_t>(pixels_.size()), static_cast<std::uint32_t>(met.size()));
+      answer = static_cast<std::uint32_t>(open_.size());
+      ref = answer | kOpen;
+      open_.push_back({a, b, static_cast<std::uint32_t>(pixels_.size()), static_cast<std::uint32_t>(met.size())});
       pixels_.insert(pixels_.end(), met.begin(), met.end());
     }
-    place({a, b, value});
+    const std::size_t h = hash(a, b);
+    place(static_cast<std::uint32_t>(h >> 32), h, ref);
     ++size_;
-    return value;
+    return answer;
   }
-  std::span<const IPoint> pixels(std::uint32_t value) const {
-    const auto [begin, count] = ranges_[value];
-    return {pixels_.data() + begin, count};
+  std::span<const IPoint> pixels(std::uint32_t answer) const {
+    const Open& o = open_[answer];
+    return {pixels_.data() + o.begin, o.count};
   }
-  // f(a, b) for every segment stored as final.
+  // f(fragment) for the first copy of every distinct final fragment.
   template <class F>
   void for_each_final(F&& f) const {
     for (const Slot& s : slots_)
-      if (s.value == kFinal) f(s.a, s.b);
+      if (s.ref != kEmpty && !(s.ref & kOpen)) f(frags_[s.ref]);
   }
-  std::size_t finals() const { return size_ - ranges_.size(); }
+  std::size_t finals() const { return size_ - open_.size(); }
   void clear() {
     slots_.clear();
-    ranges_.clear();
+    open_.clear();
     pixels_.clear();
     size_ = 0;
     mask_ = 0;
   }
 
  private:
-  static constexpr std::uint32_t kEmpty = UINT32_MAX - 1;
+  static constexpr std::uint32_t kEmpty = UINT32_MAX, kOpen = 0x80000000u;  // fragment lists stay below 2^31 (the work limit)
   struct Slot {
+    std::uint32_t tag = 0, ref = kEmpty;  // ref: index in the fragment list, or kOpen | index in open_
+  };
+  struct Open {  // a fragment that meets further pixels
     IPoint a, b;
-    std::uint32_t value = kEmpty;
+    std::uint32_t begin, count;  // its pixels in pixels_
   };
   static std::size_t hash(IPoint a, IPoint b) {
     const std::hash<IPoint> h;
-    return h(a) * 31 + h(b);
+    const std::uint64_t x = h(a) * 0x9E3779B97F4A7C15ull ^ h(b);
+    return static_cast<std::size_t>(x ^ (x >> 31));
   }
-  void place(const Slot& s) {
-    std::size_t k = hash(s.a, s.b) & mask_;
-    while (slots_[k].value != kEmpty) k = (k + 1) & mask_;
-    slots_[k] = s;
+  void place(std::uint32_t tag, std::size_t h, std::uint32_t ref) {
+    std::size_t k = h & mask_;
+    while (slots_[k].ref != kEmpty) k = (k + 1) & mask_;
+    slots_[k] = {tag, ref};
   }
   void grow() {
     LargeVector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()));
     old.swap(slots_);
     mask_ = slots_.size() - 1;
-    for (const Slot& s : old)
-      if (s.value != kEmpty) place(s);
+    for (const Slot& s : old) {
+      if (s.ref == kEmpty) continue;
+      const IPoint a = s.ref & kOpen ? open_[s.ref & ~kOpen].a : frags_[s.ref].a, b = s.ref & kOpen ? open_[s.ref & ~kOpen].b : frags_[s.ref].b;
+      place(s.tag, hash(a, b), s.ref);
+    }
   }
+  const LargeVector<Frag>& frags_;
   LargeVector<Slot> slots_;
-  LargeVector<std::pair<std::uint32_t, std::uint32_t>> ranges_;  // (first pixel, count) per non-final answer
+  LargeVector<Open> open_;
   LargeVector<IPoint> pixels_;
   std::size_t size_ = 0, mask_ = 0;
 };
+
+// Cell size for a grid of boxes whose sizes may differ widely: twice the median extent. The
+// grid's coarser levels take the large boxes, so a mean that a few long segments dominate must
+// not size the cells: thousands of tiny fragments in one spot (many lines crossing near one
+// point) would share one cell and be tested pairwise.
+template <class GetSeg>
+std::int64_t median_cell(std::size_t n, GetSeg&& seg) {
+  if (n == 0) return 16;
+  LargeVector<std::int64_t> extent(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto [a, b] = seg(i);
+    extent[i] = std::max(std::abs(b.x - a.x), std::abs(b.y - a.y));
+  }
+  std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(n / 2), extent.end());
+  return std::max<std::int64_t>(16, 2 * extent[n / 2]);
+}
 
 // Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
 // Small sets are swept along x instead (sorted by left side; no grid to set up).
 template <class GetSeg, class F>
 void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
-  if (n > 2048) return BoxGrid(n, pick_cell(n, seg), 0, seg).pairs(f);
+  if (n > 2048) return BoxGrid(n, median_cell(n, seg), 0, seg).pairs(f);
   struct Item {
     IBox box;
     std::uint32_t i;
@@ -700,6 +806,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   if (!(q > 0) || std::frexp(q, &exp2) != 0.5 || exp2 - 1 < -30 || exp2 - 1 > -4)
     return Error{ErrorKind::InvalidArgument, "the planar-map quantum must be a power of two in [2^-30, 2^-4] mm", {}};
   PlanarMapStats st;
+  // Fragment lists are indexed by 31 bits (FragmentMemo), whatever the option says.
+  const std::size_t max_fragments = std::min<std::size_t>(options.max_fragments, 0x7fffffff);
   // 1. Chords on the grid, with curve parameters at their ends, in input order (docs/planar_map.md
   //    numbers the steps the same way).
   LargeVector<Frag> chords;
@@ -855,7 +963,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   LargeVector<Frag> frags;
   LargeVector<std::uint8_t> rerouted_chord(chords.size(), 0);
   LargeVector<IPoint> pixels;  // every hot pixel, sorted, when the last round indexed them all
-  FragmentMemo memo;
+  FragmentMemo memo(frags);
   bool pixels_current = false;
   bool redone = false;  // the check added pixels and the rounding was redone
   for (int round = 0;; ++round) {
@@ -897,7 +1005,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     LargeVector<IPoint> met;
     // The memo's answer for fragment f: kFinal, or the pixels it meets (its own two included).
     auto meets = [&](const Frag& f) -> std::uint32_t {
-      if (const std::uint32_t* known = memo.find(f.a, f.b)) return *known;
+      if (const std::optional<std::uint32_t> known = memo.find(f.a, f.b)) return *known;
       const Frag& c = chords[f.chord];
       constexpr std::int64_t reach = HotIndex::kTube - 1;
       auto& [cb, ce] = close_of[f.chord];
@@ -927,7 +1035,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       const std::span<const IPoint> sub = memo.pixels(m);
       st.fragments += sub.size() - 1;
-      if (st.fragments > options.max_fragments) return false;
+      if (st.fragments > max_fragments) return false;
       double t = lerp_param(f.ta, f.tb, f.a, f.b, sub[0]);
       for (std::size_t k = 1; k < sub.size(); ++k) {
         const double u = lerp_param(f.ta, f.tb, f.a, f.b, sub[k]);
@@ -958,14 +1066,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       }
       rerouted_chord[ci] = 1;
       st.fragments += chain.size() - 1;
-      if (st.fragments > options.max_fragments) return work_limit("snap-rounded fragments", options.max_fragments);
+      if (st.fragments > max_fragments) return work_limit("snap-rounded fragments", max_fragments);
       // 5. Iterated snap rounding: a fragment that meets another hot pixel is rerouted through
       //    it, until no fragment meets a hot pixel other than its own two. Only new fragments can.
       double t = lerp_param(c.ta, c.tb, c.a, c.b, chain[0]);
       for (std::size_t k = 1; k < chain.size(); ++k) {
         const double u = lerp_param(c.ta, c.tb, c.a, c.b, chain[k]);
         if (!reroute({chain[k - 1], chain[k], c.curve, t, u, c.chord, c.connector}, pending))
-          return work_limit("snap-rounded fragments", options.max_fragments);
+          return work_limit("snap-rounded fragments", max_fragments);
         t = u;
       }
     }
@@ -974,7 +1082,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       ++st.snap_rounds;
       LargeVector<Frag> next;
       for (const Frag& f : pending)
-        if (!reroute(f, next)) return work_limit("snap-rounded fragments", options.max_fragments);
+        if (!reroute(f, next)) return work_limit("snap-rounded fragments", max_fragments);
       pending = std::move(next);
     }
     // 6. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
@@ -988,7 +1096,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       // The distinct fragments are the memo's final answers (every fragment went through it).
       LargeVector<std::pair<IPoint, IPoint>> uniq;
       uniq.reserve(memo.finals());
-      memo.for_each_final([&](IPoint a, IPoint b) { uniq.push_back(b < a ? std::pair{b, a} : std::pair{a, b}); });
+      memo.for_each_final([&](const Frag& f) { uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b}); });
       const auto by_ends = [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second < y.second); };
       std::sort(uniq.begin(), uniq.end(), by_ends);
       uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());

@@ -222,6 +222,39 @@ TEST(PlanarMap, StarClosedByACircleHasTwoWedgesPerLine) {
   EXPECT_NEAR(total, 3.14159265358979 * 80 * 80, 1.0);  // flattening at 1 µm
 }
 
+// Lines through one point, each end moved by up to `jitter` mm: they cross pairwise in a crowd
+// around the point, hundreds of crossing pixels in one cell of the hot-pixel index, which then
+// splits its crowded cells (src/planar_map.cpp, HotIndex). A pixel the finer cells missed would
+// leave an edge passing through another vertex's pixel, which the exact check below finds.
+TEST(PlanarMap, CrowdedCrossingsNearOnePointAreAllSnapped) {
+  for (const double jitter : {1e-3, 1e-5}) {
+    Linework lw;
+    lw.tolerance_mm = 0.001;
+    std::uint64_t state = 12345;
+    auto u = [&] {  // in [-1, 1)
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(state >> 11) * 0x1p-52 - 1;
+    };
+    const int n = 300;
+    for (int i = 0; i < n; ++i) {
+      const double t = 3.14159265358979 * (i + 0.5) / n;
+      Polyline pl;
+      pl.curve = static_cast<std::uint32_t>(i);
+      pl.points = {{50 + 48 * std::cos(t) + jitter * u(), 50 + 48 * std::sin(t) + jitter * u()},
+                   {50 - 48 * std::cos(t) + jitter * u(), 50 - 48 * std::sin(t) + jitter * u()}};
+      pl.provenance = {{0, 0.0}, {0, 1.0}};
+      lw.polylines.push_back(pl);
+    }
+    PlanarMapStats st;
+    auto m = build_planar_map(lw, {}, &st);
+    ASSERT_TRUE(m) << m.error().describe();
+    EXPECT_GT(st.crossings, 40000u);  // nearly every pair crosses (n (n - 1) / 2 = 44,850)
+    EXPECT_EQ(m->euler_defect(), 0);
+    const auto v = test::validate_map_edges(*m);
+    EXPECT_TRUE(v.problems.empty()) << "jitter " << jitter << ": " << (v.problems.empty() ? "" : v.problems.front());
+  }
+}
+
 TEST(PlanarMap, ScaleInvariantPieceCounts) {
   const std::string art = R"~(<circle cx="50" cy="50" r="30"/><rect x="30" y="20" width="40" height="60"/>
                               <path d="M10 90 C 40 10 60 10 90 90 Z"/><line x1="0" y1="50" x2="100" y2="50"/>)~";

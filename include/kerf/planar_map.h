@@ -88,7 +88,7 @@ struct PlanarMapOptions {
   /// memory growing with the square of the input on segment soups.
   std::size_t max_crossings = kMaxMapCrossings;
   std::size_t max_candidate_pairs = kMaxMapCandidatePairs;
-  std::size_t max_fragments = kMaxMapFragments;
+  std::size_t max_fragments = kMaxMapFragments;  ///< at most 2^31 - 1 are ever allowed
 };
 
 /// Builds the planar map of all polylines. Exact: crossings, touching and overlaps are decided
