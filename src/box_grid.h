@@ -67,6 +67,7 @@ class CellGrid {
       item_.push_back(item);
       next_.push_back(s.head);
       s.head = static_cast<std::uint32_t>(item_.size());  // 1-based: 0 ends a list
+      ++s.count;
     });
   }
 
@@ -88,13 +89,20 @@ class CellGrid {
     for (const Slot& s : slots_)
       if (s.head != 0) f(s.key, s.head);
   }
+  // Calls f(key, first entry) for every cell with more than `n` entries.
+  template <class F>
+  void cells_above(std::uint32_t n, F&& f) const {
+    for (const Slot& s : slots_)
+      if (s.count > n) f(s.key, s.head);
+  }
   std::uint32_t entry_item(std::uint32_t e) const { return item_[e - 1]; }
   std::uint32_t next_entry(std::uint32_t e) const { return next_[e - 1]; }
 
  private:
   struct Slot {
     std::uint64_t key = 0;
-    std::uint32_t head = 0;  // 0: empty slot
+    std::uint32_t head = 0;   // 0: empty slot
+    std::uint32_t count = 0;  // entries
   };
   static std::size_t hash(std::uint64_t k) {
     k ^= k >> 33;
@@ -119,7 +127,11 @@ class CellGrid {
     mask_ = slots_.size() - 1;
     used_ = 0;
     for (const Slot& s : old)
-      if (s.head != 0) slot_for(s.key).head = s.head;
+      if (s.head != 0) {
+        Slot& t = slot_for(s.key);
+        t.head = s.head;
+        t.count = s.count;
+      }
   }
 
   int shift_;

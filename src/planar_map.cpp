@@ -185,14 +185,7 @@ class HotIndex {
     // query scans a crowd it only passes near.
     for (std::size_t lv = 0; levels_[lv].grid.shift() > 4; ++lv) {
       LargeVector<std::pair<std::uint64_t, std::uint32_t>> crowded;  // (cell key, first entry)
-      {
-        const CellGrid& g = levels_[lv].grid;
-        g.cells([&](std::uint64_t key, std::uint32_t head) {
-          std::size_t count = 0;
-          for (std::uint32_t e = head; e != 0 && count <= kDense; e = g.next_entry(e)) ++count;
-          if (count > kDense) crowded.emplace_back(key, head);
-        });
-      }
+      levels_[lv].grid.cells_above(kDense, [&](std::uint64_t key, std::uint32_t head) { crowded.emplace_back(key, head); });
       if (crowded.empty()) break;
       const int parent_shift = levels_[lv].grid.shift();
       const int child_shift = std::max(4, parent_shift - 3);
