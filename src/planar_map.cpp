@@ -173,7 +173,7 @@ class HotIndex {
       : chains_(chains), chords_(chords), extra_(extra), stamp_(extra.size(), 0) {
     // A pixel's square (side 2) lies in one cell of side >= 16 mostly: ~1.3 entries per pixel.
     // The cells are sized for a few pixels each, so fewer cells than pixels are occupied.
-    levels_.push_back({CellGrid(cell), CellGrid(cell)});
+    levels_.push_back({CellGrid(cell), CellGrid(cell), {}});
     CellGrid& top = levels_[0].grid;
     top.reserve(extra.size() + extra.size() / 2, extra.size() / 4);
     // Added last to first: a cell lists its items newest first, so each cell gives its pixels in
@@ -189,7 +189,7 @@ class HotIndex {
       if (crowded.empty()) break;
       const int parent_shift = levels_[lv].grid.shift();
       const int child_shift = std::max(4, parent_shift - 3);
-      levels_.push_back({CellGrid::with_shift(child_shift), CellGrid::with_shift(child_shift)});  // cells and split cells alike
+      levels_.push_back({CellGrid::with_shift(child_shift), CellGrid::with_shift(child_shift), {}});  // cells and split cells alike
       Level &parent = levels_[lv], &child = levels_[lv + 1];
       parent.split.reserve(crowded.size(), crowded.size());
       child.grid.reserve(2 * extra.size() / 8 + 64, extra.size() / 16 + 64);
