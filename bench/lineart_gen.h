@@ -119,4 +119,19 @@ inline Linework degenerate(int family, std::size_t n, double jitter, unsigned se
   return lw;
 }
 
+/// `lines` straight lines through (50, 50), 96 mm long, each end moved by up to `jitter` mm
+/// (seeded): nearly every pair crosses, within jitter / sin(angle) of the centre, so the
+/// crossings crowd into a few micrometres (docs/planar_map.md, step 4).
+inline Linework crowded_star(int lines, double jitter, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  for (int i = 0; i < lines; ++i) {
+    const double t = 3.141592653589793 * (i + 0.5) / lines, c = 48 * std::cos(t), s = 48 * std::sin(t);
+    add_polyline(lw, {{50 + c + jitter * u(rng), 50 + s + jitter * u(rng)}, {50 - c + jitter * u(rng), 50 - s + jitter * u(rng)}}, false);
+  }
+  return lw;
+}
+
 }  // namespace kerf::bench

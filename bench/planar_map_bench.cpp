@@ -176,6 +176,16 @@ BENCHMARK(BM_KerfJigsaw)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 // Arg = 2 * family + perturbed: 0/1 collinear overlaps, 2/3 lines through one point, 4/5 near-tangent circles.
 void BM_KerfDegenerate(benchmark::State& st) { run_kerf(st, degenerate_input(static_cast<int>(st.range(0)))); }
 BENCHMARK(BM_KerfDegenerate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+// Lines crossing in a crowd (bench/lineart_gen.h crowded_star, ends moved by 1 µm): kerf alone,
+// its growth with the line count (the crossings grow with its square).
+void BM_KerfCrowdedStar(benchmark::State& st) {
+  static std::map<std::int64_t, Linework> cache;
+  auto it = cache.find(st.range(0));
+  if (it == cache.end()) it = cache.emplace(st.range(0), kerf::bench::crowded_star(static_cast<int>(st.range(0)), 1e-3, 9)).first;
+  run_kerf(st, it->second);
+  st.SetComplexityN(st.range(0) * st.range(0));
+}
+BENCHMARK(BM_KerfCrowdedStar)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oNLogN);
 void BM_KerfKeptSynthetic(benchmark::State& st) { run_kerf(st, synthetic(static_cast<std::size_t>(st.range(0))), true); }
 void BM_KerfKeptJigsaw(benchmark::State& st) { run_kerf(st, jigsaw(static_cast<int>(st.range(0))), true); }
 void BM_KerfKeptDegenerate(benchmark::State& st) { run_kerf(st, degenerate_input(static_cast<int>(st.range(0))), true); }
