@@ -255,6 +255,40 @@ TEST(PlanarMap, CrowdedCrossingsNearOnePointAreAllSnapped) {
   }
 }
 
+// Overlapping chords along three lines, each end moved by up to a grid step: iterated snap
+// rounding reroutes them through the same pixels into the same fragments, which the map
+// queries once each (FragmentMemo, src/planar_map.cpp). A wrong reused answer would leave
+// fragments crossing or passing through other vertices' pixels, which the exact check finds.
+TEST(PlanarMap, NearCollinearChordsAGridStepApartMakeAValidMap) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  std::uint64_t state = 777;
+  auto u = [&] {  // in [0, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53;
+  };
+  for (int i = 0; i < 400; ++i) {
+    const double y = 10.0 * (1 + i % 3), a = std::floor(40 * u()), b = a + 1 + std::floor((49 - a) * u());
+    Polyline pl;
+    pl.curve = static_cast<std::uint32_t>(i);
+    pl.points = {{a + 2e-6 * (u() - 0.5), y + 2e-6 * (u() - 0.5)}, {b + 2e-6 * (u() - 0.5), y + 2e-6 * (u() - 0.5)}};
+    pl.provenance = {{0, 0.0}, {0, 1.0}};
+    lw.polylines.push_back(pl);
+  }
+  PlanarMapStats st;
+  auto m = build_planar_map(lw, {}, &st);
+  ASSERT_TRUE(m) << m.error().describe();
+  EXPECT_GT(st.fragments, 10 * m->edges.size());  // most fragments are shared by many chords
+  EXPECT_EQ(m->euler_defect(), 0);
+  const auto v = test::validate_map_edges(*m);
+  EXPECT_TRUE(v.problems.empty()) << (v.problems.empty() ? "" : v.problems.front());
+  // Every chord is still covered by the edges that name it: its sources span [0, 1].
+  std::vector<double> covered(lw.polylines.size(), 0);
+  for (const MapEdge& e : m->edges)
+    for (const EdgeSource& s : m->sources_of(e)) covered[s.curve] += std::abs(s.t1 - s.t0);
+  for (std::size_t i = 0; i < covered.size(); ++i) EXPECT_NEAR(covered[i], 1.0, 1e-9) << "chord " << i;
+}
+
 TEST(PlanarMap, ScaleInvariantPieceCounts) {
   const std::string art = R"~(<circle cx="50" cy="50" r="30"/><rect x="30" y="20" width="40" height="60"/>
                               <path d="M10 90 C 40 10 60 10 90 90 Z"/><line x1="0" y1="50" x2="100" y2="50"/>)~";
