@@ -206,7 +206,9 @@ class HotIndex {
         parent.split.add(static_cast<std::uint32_t>(parent.split_cells.size()), cx * side, cy * side, cx * side, cy * side);  // the same cells
         parent.split_cells.push_back({cx, cy});
         const IBox box{cx * side, cy * side, cx * side + side - 1, cy * side + side - 1};
-        for (std::uint32_t e = head; e != 0; e = parent.grid.next_entry(e)) {  // the list runs last to first already
+        // (The parent's list is in point order, so the finer cells list their pixels in reverse:
+        // sort_along then sorts instead of checking; the answers are the same.)
+        for (std::uint32_t e = head; e != 0; e = parent.grid.next_entry(e)) {
           const std::uint32_t i = parent.grid.entry_item(e);
           const IBox sq{std::max(extra[i].x - 1, box.x0), std::max(extra[i].y - 1, box.y0), std::min(extra[i].x + 1, box.x1), std::min(extra[i].y + 1, box.y1)};
           if (sq.x0 <= sq.x1 && sq.y0 <= sq.y1) child.grid.add(i, sq.x0, sq.y0, sq.x1, sq.y1);
