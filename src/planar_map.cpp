@@ -73,6 +73,21 @@ std::int64_t pick_cell(std::size_t n, GetSeg&& seg) {
   return std::max<std::int64_t>(16, static_cast<std::int64_t>(2 * sum / static_cast<double>(n)));
 }
 
+// The median extent of a set of segments (or boxes given by their corners), 0 for none: what
+// sizes the cells of a grid whose coarser levels take the large boxes, where a mean that a few
+// long segments dominate would make the cells hold whole crowds of small ones.
+template <class GetSeg>
+std::int64_t median_extent(std::size_t n, GetSeg&& seg) {
+  if (n == 0) return 0;
+  LargeVector<std::int64_t> extent(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto [a, b] = seg(i);
+    extent[i] = std::max(std::abs(b.x - a.x), std::abs(b.y - a.y));
+  }
+  std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(n / 2), extent.end());
+  return extent[n / 2];
+}
+
 // Chords split into monotone chains: maximal runs of consecutive chords (in input order), each
 // starting where the previous one ends, that never turn back in x or in y. Within a chain no
 // two chords cross, and no chord meets the pixel of a chain vertex other than its own two end
@@ -201,8 +216,10 @@ class HotIndex {
         const IPoint p = extra[parent.grid.entry_item(head)];
         std::int64_t cx = 0, cy = 0;
         for (std::int64_t x : {p.x - 1, p.x + 1})
-          for (std::int64_t y : {p.y - 1, p.y + 1})
-            if (CellGrid::key(parent.grid.cell_of(x), parent.grid.cell_of(y)) == key) cx = parent.grid.cell_of(x), cy = parent.grid.cell_of(y);
+          for (std::int64_t y : {p.y - 1, p.y + 1}) {
+            const std::int64_t gx = parent.grid.cell_of(x), gy = parent.grid.cell_of(y);
+            if (CellGrid::key(gx, gy) == key) cx = gx, cy = gy;
+          }
         parent.split.add(static_cast<std::uint32_t>(parent.split_cells.size()), cx * side, cy * side, cx * side, cy * side);  // the same cells
         parent.split_cells.push_back({cx, cy});
         const IBox box{cx * side, cy * side, cx * side + side - 1, cy * side + side - 1};
@@ -465,27 +482,13 @@ class FragmentMemo {
   std::size_t size_ = 0, mask_ = 0;
 };
 
-// Cell size for a grid of boxes whose sizes may differ widely: twice the median extent. The
-// grid's coarser levels take the large boxes, so a mean that a few long segments dominate must
-// not size the cells: thousands of tiny fragments in one spot (many lines crossing near one
-// point) would share one cell and be tested pairwise.
-template <class GetSeg>
-std::int64_t median_cell(std::size_t n, GetSeg&& seg) {
-  if (n == 0) return 16;
-  LargeVector<std::int64_t> extent(n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const auto [a, b] = seg(i);
-    extent[i] = std::max(std::abs(b.x - a.x), std::abs(b.y - a.y));
-  }
-  std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(n / 2), extent.end());
-  return std::max<std::int64_t>(16, 2 * extent[n / 2]);
-}
-
 // Calls f(i, j) once for every pair of segments whose bounding boxes overlap (i < j).
 // Small sets are swept along x instead (sorted by left side; no grid to set up).
 template <class GetSeg, class F>
 void for_overlapping_pairs(std::size_t n, GetSeg&& seg, F&& f) {
-  if (n > 2048) return BoxGrid(n, median_cell(n, seg), 0, seg).pairs(f);
+  // Cells of twice the median fragment: thousands of tiny fragments in one spot (many lines
+  // crossing near one point) must not share a cell that a few long ones sized.
+  if (n > 2048) return BoxGrid(n, std::max<std::int64_t>(16, 2 * median_extent(n, seg)), 0, seg).pairs(f);
   struct Item {
     IBox box;
     std::uint32_t i;
@@ -712,16 +715,11 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
   const bool use_grid = comps > 1 && negatives * positives.size() > 4096;
   // Cells of the median box's size: the grid's levels take the few large boxes (the outer ring
   // around thousands of small faces), so a mean they dominate must not size the cells.
-  std::int64_t pos_cell = 16;
-  if (use_grid) {
-    LargeVector<std::int64_t> extent;
-    for (const Pos& p : positives) extent.push_back(std::max(p.box.x1 - p.box.x0, p.box.y1 - p.box.y0));
-    std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
-    pos_cell = std::max<std::int64_t>(16, extent[extent.size() / 2]);
-  }
-  const BoxGrid pos_grid(use_grid ? positives.size() : 0, pos_cell, 0, [&](std::uint32_t k) {
+  const auto pos_box = [&](std::uint32_t k) {
     return std::pair{IPoint{positives[k].box.x0, positives[k].box.y0}, IPoint{positives[k].box.x1, positives[k].box.y1}};
-  });
+  };
+  const std::size_t n_pos = use_grid ? positives.size() : 0;
+  const BoxGrid pos_grid(n_pos, std::max<std::int64_t>(16, median_extent(n_pos, pos_box)), 0, pos_box);
   LargeVector<std::uint32_t> candidates;
   auto inside = [&](const std::vector<HalfEdge>& cyc, IPoint pt) {  // crossing number, exact
     bool in = false;
