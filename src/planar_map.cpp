@@ -93,7 +93,8 @@ std::int64_t median_extent(std::size_t n, GetSeg&& seg) {
 // two chords cross, and no chord meets the pixel of a chain vertex other than its own two end
 // points (the chain moves away from it by at least one grid step in some coordinate), so pairs
 // are only sought between chains. The box of a run of a chain is the box of its two ends; runs
-// are bisected to find chord pairs (as in GEOS's monotone chains). Boxes are grown by one grid
+// are bisected to find chord pairs (as in GEOS's monotone chains), starting from the pairs of
+// overlapping pieces (runs of bounded extent) that the broad phase finds. Boxes are grown by one grid
 // step: a chord meets a pixel only within half a step of its box.
 class Chains {
  public:
@@ -111,8 +112,24 @@ class Chains {
       chain_of_[i] = static_cast<std::uint32_t>(start_.size() - 1);
     }
     start_.push_back(static_cast<std::uint32_t>(chords.size()));
-    const std::size_t n = start_.size() - 1;
-    auto ends = [&](std::uint32_t k) { return std::pair{a_[start_[k]], b_[start_[k + 1] - 1]}; };  // a chain's box is its ends'
+    // The broad phase works on pieces of chains no wider or taller than twice the median
+    // chain: a long slanted chain's box is mostly empty, and overlaps the boxes of many chains
+    // it never comes near (200 k segments of synthetic art: 268 k chain pairs, of which 30 k
+    // hold a chord pair). Pieces of one chain are not paired with each other.
+    const std::size_t chains = start_.size() - 1;
+    auto chain_ends = [&](std::uint32_t k) { return std::pair{a_[start_[k]], b_[start_[k + 1] - 1]}; };
+    const std::int64_t limit = std::max<std::int64_t>(16, 2 * median_extent(chains, chain_ends));
+    for (std::uint32_t k = 0; k < chains; ++k) {
+      piece_.push_back(start_[k]), piece_chain_.push_back(k);
+      for (std::uint32_t i = start_[k] + 1; i < start_[k + 1]; ++i) {
+        const IPoint p = a_[piece_.back()], q = b_[i];
+        if (std::max(std::abs(q.x - p.x), std::abs(q.y - p.y)) > limit) piece_.push_back(i), piece_chain_.push_back(k);
+      }
+    }
+    piece_.push_back(static_cast<std::uint32_t>(chords.size()));
+    const std::size_t n = piece_.size() - 1;
+    split_ = n > chains;
+    auto ends = [&](std::uint32_t k) { return std::pair{a_[piece_[k]], b_[piece_end(k) - 1]}; };  // a run's box is its ends'
     grid_.emplace(n, pick_cell(n, ends), 1, ends);
   }
 
@@ -124,12 +141,14 @@ class Chains {
   template <class F>
   void pairs(F&& f) const {
     if (!grid_) return;
-    grid_->pairs([&](std::uint32_t k, std::uint32_t l) { bisect(start_[k], start_[k + 1], start_[l], start_[l + 1], f); });
+    grid_->pairs([&](std::uint32_t k, std::uint32_t l) {
+      if (!split_ || piece_chain_[k] != piece_chain_[l]) bisect(piece_[k], piece_end(k), piece_[l], piece_end(l), f);
+    });
   }
   // f(i) for every chord whose grown box overlaps q (a chord may be reported more than once).
   template <class F>
   void overlapping(const IBox& q, F&& f) const {
-    grid_->overlapping(q, [&](std::uint32_t k) { descend(start_[k], start_[k + 1], q, f); });
+    grid_->overlapping(q, [&](std::uint32_t k) { descend(piece_[k], piece_end(k), q, f); });
   }
   // f(j) for every other chord of i's chain whose grown box overlaps i's: they are consecutive
   // around i (the chain moves monotonically away).
@@ -142,6 +161,7 @@ class Chains {
   }
 
  private:
+  std::uint32_t piece_end(std::uint32_t k) const { return piece_[k + 1]; }
   IBox run_box(std::uint32_t s, std::uint32_t e) const {  // chords [s, e) of one chain, grown
     return IBox::around(a_[s], b_[e - 1], 1);
   }
@@ -176,6 +196,8 @@ class Chains {
   LargeVector<IPoint> a_, b_;         // chord end points, compact
   LargeVector<std::uint32_t> start_;  // chain k is chords [start_[k], start_[k + 1])
   LargeVector<std::uint32_t> chain_of_;
+  LargeVector<std::uint32_t> piece_, piece_chain_;  // piece k: chords [piece_[k], piece_end(k)) of chain piece_chain_[k]
+  bool split_ = false;  // some chain has several pieces
   std::optional<BoxGrid> grid_;
 };
 
@@ -1161,7 +1183,12 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     LargeVector<std::uint32_t> first(chords.size() + 1, 0);
     for (const Frag& d : dups) ++first[d.chord + 1];
     for (std::size_t i = 0; i < chords.size(); ++i) first[i + 1] += first[i];
-    std::sort(dups.begin(), dups.end(), [](const Frag& x, const Frag& y) { return x.chord < y.chord; });
+    {  // grouped by chord (a counting sort, stable)
+      LargeVector<Frag> by_chord(dups.size());
+      LargeVector<std::uint32_t> at(first.begin(), first.end() - 1);
+      for (const Frag& d : dups) by_chord[at[d.chord]++] = d;
+      dups = std::move(by_chord);
+    }
     const std::size_t n = frags.size();
     frags.reserve(n + dups.size());
     for_each_fragment(n, [&](const Frag& fr) {
