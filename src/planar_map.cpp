@@ -1107,58 +1107,121 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    are tested against each other and against every unrerouted chord whose grown box
     //    overlaps one of them, with cells sized to these segments.
     std::size_t added = 0;
+    auto check = [&](IPoint a, IPoint b, IPoint c, IPoint d) {
+      if (detail::properly_cross(a, b, c, d)) {
+        extra.push_back(detail::crossing_pixel(a, b, c, d));
+        ++added;
+      }
+    };
     if (!frags.empty()) {
-      // The distinct fragments are the memo's final answers (every fragment went through it).
-      LargeVector<std::pair<IPoint, IPoint>> uniq;
-      uniq.reserve(memo.finals());
-      memo.for_each_final([&](const Frag& f) { uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b}); });
-      const auto by_ends = [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second < y.second); };
-      std::sort(uniq.begin(), uniq.end(), by_ends);
-      uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
       // The box of each rerouted chord's final fragments (iterated rerouting may drift beyond
       // the chord's own box), one per rerouted chord (few of all, as a rule).
       LargeVector<std::uint32_t> reach_of(chords.size(), UINT32_MAX);
       LargeVector<IBox> reach;
+      LargeVector<std::uint32_t> chord_of, from(1, 0);  // group k: chord_of[k]'s fragments, [from[k], from[k + 1]) of by_chord below
       for (const Frag& f : frags) {
         std::uint32_t& k = reach_of[f.chord];
-        if (k == UINT32_MAX) k = static_cast<std::uint32_t>(reach.size()), reach.push_back(IBox::none());
+        if (k == UINT32_MAX) k = static_cast<std::uint32_t>(reach.size()), reach.push_back(IBox::none()), chord_of.push_back(f.chord), from.push_back(0);
         reach[k].add(f.a);
         reach[k].add(f.b);
+        ++from[k + 1];
       }
-      // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
-      // chord's fragments stay within its grown box, those chords are among its pairs from
-      // step 3; otherwise the grid is asked.
-      LargeVector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
-      for (std::uint32_t c = 0; c < chords.size(); ++c) {
-        if (!rerouted_chord[c]) continue;
-        const IBox r = reach_of[c] == UINT32_MAX ? IBox::none() : reach[reach_of[c]];
-        if (chains.grown(c).contains(r)) {
-          chains.chain_neighbours(c, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
-          continue;
+      // Where every rerouted chord's fragments stay within its grown box, two segments that
+      // cross come from chords whose grown boxes overlap: the same chord, a pair of step 3, or
+      // neighbours in one chain. Testing those pairs' fragments is then complete, and far
+      // cheaper than sorting all fragments, unless a crowd makes the products large.
+      const auto groups = static_cast<std::uint32_t>(reach.size());
+      bool local = true;
+      for (std::uint32_t k = 0; k < groups && local; ++k) local = chains.grown(chord_of[k]).contains(reach[k]);
+      if (local) {
+        for (std::uint32_t k = 0; k < groups; ++k) from[k + 1] += from[k];
+        const auto count = [&](std::uint32_t c) -> std::uint64_t {
+          const std::uint32_t k = reach_of[c];
+          return k == UINT32_MAX ? 1 : from[k + 1] - from[k];
+        };
+        const std::uint64_t budget = 16 * static_cast<std::uint64_t>(frags.size()) + 4096;
+        std::uint64_t tests = 0;
+        for (std::uint32_t k = 0; k < groups && tests <= budget; ++k) {
+          const std::uint32_t c = chord_of[k];
+          tests += count(c) * (count(c) - 1) / 2;
+          chains.chain_neighbours(c, [&](std::uint32_t d) { tests += count(c) * count(d); });
         }
-        drifted[c] = 1;
-        chains.overlapping(r, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
-      }
-      for (const auto& [i, j] : grown_pairs) {
-        if (rerouted_chord[i] && !drifted[i] && !rerouted_chord[j]) involved[j] = 1;
-        if (rerouted_chord[j] && !drifted[j] && !rerouted_chord[i]) involved[i] = 1;
-      }
-      const auto fragments_end = static_cast<std::ptrdiff_t>(uniq.size());
-      uniq.reserve(uniq.size() + static_cast<std::size_t>(std::count(involved.begin(), involved.end(), 1)));
-      for (std::uint32_t i = 0; i < chords.size(); ++i)
-        if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
-      // All sorted by lower end point, hence by the boxes' left sides: the sweep below then
-      // finds its input in order and does not sort it again.
-      std::sort(uniq.begin() + fragments_end, uniq.end(), by_ends);
-      std::inplace_merge(uniq.begin(), uniq.begin() + fragments_end, uniq.end(), by_ends);
-      auto useg = [&](std::uint32_t i) { return uniq[i]; };
-      for_overlapping_pairs(uniq.size(), useg, [&](std::uint32_t i, std::uint32_t j) {
-        const auto &x = uniq[i], &y = uniq[j];
-        if (detail::properly_cross(x.first, x.second, y.first, y.second)) {
-          extra.push_back(detail::crossing_pixel(x.first, x.second, y.first, y.second));
-          ++added;
+        for (std::size_t p = 0; p < grown_pairs.size() && tests <= budget; ++p) {
+          const auto [i, j] = grown_pairs[p];
+          if (rerouted_chord[i] | rerouted_chord[j]) tests += count(i) * count(j);
         }
-      });
+        local = tests <= budget;
+      }
+      if (local) {
+        LargeVector<std::pair<IPoint, IPoint>> by_chord(frags.size());
+        {
+          LargeVector<std::uint32_t> at(from.begin(), from.end() - 1);
+          for (const Frag& f : frags) by_chord[at[reach_of[f.chord]]++] = {f.a, f.b};
+        }
+        auto test = [&](std::uint32_t c, std::uint32_t d) {  // c rerouted
+          const std::pair<IPoint, IPoint> plain{chords[d].a, chords[d].b};
+          const std::uint32_t kc = reach_of[c], kd = reach_of[d];
+          const std::pair<IPoint, IPoint>* const ys = kd == UINT32_MAX ? &plain : &by_chord[from[kd]];
+          const std::uint32_t ny = kd == UINT32_MAX ? 1 : from[kd + 1] - from[kd];
+          for (std::uint32_t k = from[kc]; k < from[kc + 1]; ++k) {
+            const auto& [a, b] = by_chord[k];
+            const IBox bx = IBox::around(a, b);
+            for (std::uint32_t l = 0; l < ny; ++l)
+              if (bx.overlaps(IBox::around(ys[l].first, ys[l].second))) check(a, b, ys[l].first, ys[l].second);
+          }
+        };
+        for (const auto& [i, j] : grown_pairs) {
+          if (rerouted_chord[i]) test(i, j);
+          else if (rerouted_chord[j]) test(j, i);
+        }
+        for (std::uint32_t g = 0; g < groups; ++g) {
+          const std::uint32_t c = chord_of[g];
+          for (std::uint32_t k = from[g]; k < from[g + 1]; ++k)
+            for (std::uint32_t l = k + 1; l < from[g + 1]; ++l) check(by_chord[k].first, by_chord[k].second, by_chord[l].first, by_chord[l].second);
+          chains.chain_neighbours(c, [&](std::uint32_t d) {
+            if (!rerouted_chord[d] || d > c) test(c, d);
+          });
+        }
+      } else {
+        // The distinct fragments are the memo's final answers (every fragment went through it).
+        LargeVector<std::pair<IPoint, IPoint>> uniq;
+        uniq.reserve(memo.finals());
+        memo.for_each_final([&](const Frag& f) { uniq.push_back(f.b < f.a ? std::pair{f.b, f.a} : std::pair{f.a, f.b}); });
+        const auto by_ends = [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second < y.second); };
+        std::sort(uniq.begin(), uniq.end(), by_ends);
+        uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
+        // An unrerouted chord can only cross a fragment whose box its own meets. Where a rerouted
+        // chord's fragments stay within its grown box, those chords are among its pairs from
+        // step 3; otherwise the grid is asked.
+        LargeVector<std::uint8_t> involved(chords.size(), 0), drifted(chords.size(), 0);
+        for (std::uint32_t c = 0; c < chords.size(); ++c) {
+          if (!rerouted_chord[c]) continue;
+          const IBox r = reach_of[c] == UINT32_MAX ? IBox::none() : reach[reach_of[c]];
+          if (chains.grown(c).contains(r)) {
+            chains.chain_neighbours(c, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
+            continue;
+          }
+          drifted[c] = 1;
+          chains.overlapping(r, [&](std::uint32_t i) { involved[i] |= !rerouted_chord[i]; });
+        }
+        for (const auto& [i, j] : grown_pairs) {
+          if (rerouted_chord[i] && !drifted[i] && !rerouted_chord[j]) involved[j] = 1;
+          if (rerouted_chord[j] && !drifted[j] && !rerouted_chord[i]) involved[i] = 1;
+        }
+        const auto fragments_end = static_cast<std::ptrdiff_t>(uniq.size());
+        uniq.reserve(uniq.size() + static_cast<std::size_t>(std::count(involved.begin(), involved.end(), 1)));
+        for (std::uint32_t i = 0; i < chords.size(); ++i)
+          if (involved[i]) uniq.push_back(chords[i].b < chords[i].a ? std::pair{chords[i].b, chords[i].a} : std::pair{chords[i].a, chords[i].b});
+        // All sorted by lower end point, hence by the boxes' left sides: the sweep below then
+        // finds its input in order and does not sort it again.
+        std::sort(uniq.begin() + fragments_end, uniq.end(), by_ends);
+        std::inplace_merge(uniq.begin(), uniq.begin() + fragments_end, uniq.end(), by_ends);
+        auto useg = [&](std::uint32_t i) { return uniq[i]; };
+        for_overlapping_pairs(uniq.size(), useg, [&](std::uint32_t i, std::uint32_t j) {
+          const auto &x = uniq[i], &y = uniq[j];
+          check(x.first, x.second, y.first, y.second);
+        });
+      }
     }
     if (added == 0) break;
     redone = true;
