@@ -255,6 +255,74 @@ TEST(PlanarMap, CrowdedCrossingsNearOnePointAreAllSnapped) {
   }
 }
 
+// Long slanted wavy strokes among small closed blobs: the strokes' monotone chains are far
+// longer than the blobs', so the broad phase pairs pieces of them (src/planar_map.cpp, Chains),
+// and most rerouted chords take the crossing check's per-pair path. Every proper crossing of
+// two chords must be found: the count is compared with a brute-force count over all chord
+// pairs (coordinates on a 2^-10 mm grid, so rounding to the map's grid is exact), and the map
+// is checked exactly.
+TEST(PlanarMap, LongSlantedStrokesAmongBlobsFindEveryCrossing) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  std::uint64_t state = 4242;
+  auto u = [&] {  // in [0, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53;
+  };
+  auto on_grid = [](double v) { return std::round(v * 1024) / 1024; };
+  std::uint32_t curve = 0;
+  for (int s = 0; s < 40; ++s) {  // strokes ~100-200 mm long, two or three waves
+    Polyline pl;
+    pl.curve = curve++;
+    const double x0 = 150 * u(), y0 = 150 * u(), ang = 6.283185307179586 * u(), len = 100 + 100 * u(), amp = 1 + 3 * u(), waves = 2 + u();
+    for (int k = 0; k <= 160; ++k) {
+      const double t = len * k / 160, off = amp * std::sin(waves * 6.283185307179586 * k / 160);
+      pl.points.push_back({on_grid(x0 + t * std::cos(ang) - off * std::sin(ang)), on_grid(y0 + t * std::sin(ang) + off * std::cos(ang))});
+      pl.provenance.push_back({static_cast<std::uint32_t>(k == 0 ? 0 : k - 1), k == 0 ? 0.0 : 1.0});
+    }
+    lw.polylines.push_back(pl);
+  }
+  for (int b = 0; b < 240; ++b) {  // blobs of radius 1-4 mm
+    Polyline pl;
+    pl.curve = curve++;
+    pl.closed = true;
+    const double cx = 150 * u(), cy = 150 * u(), r = 1 + 3 * u();
+    for (int k = 0; k <= 32; ++k) {
+      const double a = 6.283185307179586 * (k % 32) / 32;
+      pl.points.push_back({on_grid(cx + r * std::cos(a)), on_grid(cy + r * std::sin(a))});
+      pl.provenance.push_back({static_cast<std::uint32_t>(k == 0 ? 0 : k - 1), k == 0 ? 0.0 : 1.0});
+    }
+    lw.polylines.push_back(pl);
+  }
+  // Brute force: chords in grid units, sorted by their left end, every pair overlapping in x.
+  struct C {
+    test::GP a, b;
+  };
+  std::vector<C> cs;
+  for (const Polyline& pl : lw.polylines)
+    for (std::size_t k = 1; k < pl.points.size(); ++k) {
+      const test::GP a{std::llround(std::ldexp(pl.points[k - 1].x, 20)), std::llround(std::ldexp(pl.points[k - 1].y, 20))};
+      const test::GP b{std::llround(std::ldexp(pl.points[k].x, 20)), std::llround(std::ldexp(pl.points[k].y, 20))};
+      if (!(a == b)) cs.push_back(b < a ? C{b, a} : C{a, b});
+    }
+  std::sort(cs.begin(), cs.end(), [](const C& x, const C& y) { return x.a < y.a; });
+  std::size_t crossings = 0;
+  for (std::size_t i = 0; i < cs.size(); ++i)
+    for (std::size_t j = i + 1; j < cs.size() && cs[j].a.x <= cs[i].b.x; ++j) {
+      const int o1 = test::sgn(test::orient3(cs[i].a, cs[i].b, cs[j].a)), o2 = test::sgn(test::orient3(cs[i].a, cs[i].b, cs[j].b));
+      const int o3 = test::sgn(test::orient3(cs[j].a, cs[j].b, cs[i].a)), o4 = test::sgn(test::orient3(cs[j].a, cs[j].b, cs[i].b));
+      crossings += o1 * o2 < 0 && o3 * o4 < 0;
+    }
+  PlanarMapStats st;
+  auto m = build_planar_map(lw, {}, &st);
+  ASSERT_TRUE(m) << m.error().describe();
+  ASSERT_GT(crossings, 300u);  // the input must exercise the pair search
+  EXPECT_EQ(st.crossings, crossings);
+  EXPECT_EQ(m->euler_defect(), 0);
+  const auto v = test::validate_map_edges(*m);
+  EXPECT_TRUE(v.problems.empty()) << (v.problems.empty() ? "" : v.problems.front());
+}
+
 // Overlapping chords along three lines, each end moved by up to a grid step: iterated snap
 // rounding reroutes them through the same pixels into the same fragments, which the map
 // queries once each (FragmentMemo, src/planar_map.cpp). A wrong reused answer would leave
