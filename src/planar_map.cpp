@@ -1103,9 +1103,10 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     // 6. Check: fragments must not cross. Snap rounding guarantees it; a crossing found here
     //    becomes one more hot pixel and the rounding is redone. Two unrerouted chords cannot
     //    cross (step 3 tested every pair, and a crossing pixel reroutes both chords unless it is
-    //    an end pixel of both, i.e. they share an end point). So the distinct rerouted fragments
-    //    are tested against each other and against every unrerouted chord whose grown box
-    //    overlaps one of them, with cells sized to these segments.
+    //    an end pixel of both, i.e. they share an end point). So the rerouted fragments are
+    //    tested against each other and against every unrerouted chord whose grown box overlaps
+    //    one of them: pair by pair where the fragments stay in their chords' grown boxes, else
+    //    by a sweep of the distinct fragments and those chords, with cells sized to them.
     std::size_t added = 0;
     auto check = [&](IPoint a, IPoint b, IPoint c, IPoint d) {
       if (detail::properly_cross(a, b, c, d)) {
