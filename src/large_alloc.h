@@ -177,11 +177,13 @@ inline bool map_blocks() {
 #endif
 }
 
-/// True the first time a block of class c is allocated in the process. That block comes from
-/// operator new (and goes back to operator delete), as every block did before blocks were
-/// mapped: an allocator that adapts to the sizes it sees freed (glibc raises its mmap and trim
-/// thresholds to them, so that the caller's own medium-sized arrays are served from a heap that
-/// stays backed) keeps seeing each size once.
+/// True the first time a block of class c is allocated in the process. Before that block is
+/// mapped, a block of its size is taken from operator new and given back untouched: an
+/// allocator that adapts to the sizes it sees freed (glibc raises its mmap and trim thresholds
+/// to them, so that the caller's own medium-sized arrays are served from a heap that stays
+/// backed) keeps seeing each size once, as when every block came from operator new. (Until the
+/// fourteenth session that first block itself came from operator new and was used: in 4 KiB
+/// pages, which made the first planar map of a process fault ~3,000 times, docs/memory.md.)
 inline bool first_of_class(int c) noexcept {
   static std::atomic<bool> seen[BlockCache::kClasses] = {};
   return !seen[c].exchange(true, std::memory_order_relaxed);
@@ -390,7 +392,11 @@ inline void* large_allocate(std::size_t n) {
   }
   if (!p) {
     const std::size_t bytes = BlockCache::class_bytes(c);
-    if (bytes >= kMapMinBytes && map_blocks() && !first_of_class(c) && (p = map_block(bytes))) {
+    if (bytes >= kMapMinBytes && map_blocks() && first_of_class(c)) {
+      void* volatile seen = ::operator new(bytes);  // untouched: the allocator sees the size freed
+      ::operator delete(seen);
+    }
+    if (bytes >= kMapMinBytes && map_blocks() && (p = map_block(bytes))) {
       static_cast<int*>(p)[1] = kMapped;
     } else {
       p = ::operator new(bytes);

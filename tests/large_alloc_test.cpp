@@ -9,6 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <fstream>
 #include <optional>
 #include <string>
@@ -59,10 +64,9 @@ TEST(LargeAlloc, AdviceCoversExactlyTheWholeHugePagesInside) {
 }
 
 // Where blocks are mapped (Linux with transparent huge pages, no AddressSanitizer), every block
-// of a class of at least kMapMinBytes but the first of its class is a mapping of its own: 2 MiB
-// aligned (the header at the start of a huge page) and a whole number of huge pages long, its
-// bytes intact; freed, it is unmapped, and the next block of its class is mapped again. The
-// first of each class comes from operator new (header flag 0), as before blocks were mapped.
+// of a class of at least kMapMinBytes, the first of its class included, is a mapping of its own:
+// 2 MiB aligned (the header at the start of a huge page) and a whole number of huge pages long,
+// its bytes intact; freed, it is unmapped, and the next block of its class is mapped again.
 TEST(LargeAlloc, LargeBlocksAreHugePageMappingsOfTheirOwn) {
   for (const std::size_t n : {kMapMinBytes - kBlockHeader, kMapMinBytes, kHugePage + 1, std::size_t{5} << 20, std::size_t{33} << 20}) {
     const int c = cached_class(n);
@@ -70,14 +74,12 @@ TEST(LargeAlloc, LargeBlocksAreHugePageMappingsOfTheirOwn) {
     ASSERT_GE(BlockCache::class_bytes(c), kMapMinBytes);
     ASSERT_GE(mapped_length(BlockCache::class_bytes(c)), BlockCache::class_bytes(c));
     ASSERT_EQ(mapped_length(BlockCache::class_bytes(c)) % kHugePage, 0u);
-    for (int round = 0; round < 3; ++round) {  // the first of the class (if no other test took it), then mapped ones
+    for (int round = 0; round < 3; ++round) {  // the first of the class (if no other test took it), then more
       auto* p = static_cast<unsigned char*>(large_allocate(n));
       const unsigned char* header = p - kBlockHeader;
       const int mapped = reinterpret_cast<const int*>(header)[1];
       EXPECT_EQ(reinterpret_cast<const int*>(header)[0], c);
-      if (round > 0) {
-        EXPECT_EQ(mapped, map_blocks() ? 1 : 0) << n;
-      }
+      EXPECT_EQ(mapped, map_blocks() ? 1 : 0) << n << " round " << round;
       if (mapped) {
         EXPECT_EQ(reinterpret_cast<std::uintptr_t>(header) % kHugePage, 0u);
       }
@@ -98,6 +100,37 @@ TEST(LargeAlloc, LargeBlocksAreHugePageMappingsOfTheirOwn) {
   EXPECT_EQ(mapped_length(1), kHugePage);
   EXPECT_EQ(mapped_length(kHugePage), kHugePage);
   EXPECT_EQ(mapped_length(kHugePage + 1), 2 * kHugePage);
+}
+
+// The first block of a class is mapped like the others, yet the C allocator still sees its size
+// freed once: glibc raises its mmap threshold to it, so the caller's own arrays of that size then
+// come from its heap instead of mappings of their own, as when that first block came from
+// operator new and was used (in 4 KiB pages).
+TEST(LargeAlloc, FirstBlockOfAClassIsMappedAndGlibcStillSeesItsSize) {
+#if defined(__GLIBC__) && defined(KERF_LARGE_PAGES) && !defined(KERF_ASAN)
+  if (!map_blocks()) GTEST_SKIP() << "blocks are not mapped here";
+  const std::size_t n = std::size_t{24} << 20;      // a class no other test here uses, under glibc's 32 MiB cap
+  const std::size_t probe = std::size_t{20} << 20;  // a caller's array below it
+  auto own_mappings = [] { return mallinfo2().hblks; };
+  // The first probe stays allocated until the end: freeing it would raise the threshold itself.
+  std::size_t before = own_mappings();
+  void* volatile first = std::malloc(probe);
+  if (own_mappings() == before) {
+    std::free(first);
+    GTEST_SKIP() << "glibc's mmap threshold is already above the probe";
+  }
+  void* p = large_allocate(n);
+  EXPECT_EQ(reinterpret_cast<const int*>(static_cast<unsigned char*>(p) - kBlockHeader)[1], kMapped);
+  fill_and_check(static_cast<unsigned char*>(p), n, 7);
+  large_deallocate(p, n);
+  before = own_mappings();
+  void* volatile second = std::malloc(probe);
+  EXPECT_EQ(own_mappings(), before) << "glibc mapped the array on its own: it never saw the class's size freed";
+  std::free(second);
+  std::free(first);
+#else
+  GTEST_SKIP() << "glibc with huge-page blocks only";
+#endif
 }
 
 TEST(LargeAlloc, VectorsStartValueInitialised) {
