@@ -392,13 +392,14 @@ inline void* large_allocate(std::size_t n) {
   }
   if (!p) {
     const std::size_t bytes = BlockCache::class_bytes(c);
-    if (bytes >= kMapMinBytes && map_blocks() && first_of_class(c)) {
-      void* volatile seen = ::operator new(bytes);  // untouched: the allocator sees the size freed
-      ::operator delete(seen);
+    if (bytes >= kMapMinBytes && map_blocks()) {
+      if (first_of_class(c)) {
+        void* volatile seen = ::operator new(bytes);  // untouched: the allocator sees the size freed
+        ::operator delete(seen);
+      }
+      if ((p = map_block(bytes))) static_cast<int*>(p)[1] = kMapped;
     }
-    if (bytes >= kMapMinBytes && map_blocks() && (p = map_block(bytes))) {
-      static_cast<int*>(p)[1] = kMapped;
-    } else {
+    if (!p) {
       p = ::operator new(bytes);
       static_cast<int*>(p)[1] = kFromNew;
 #ifdef KERF_LARGE_PAGES

@@ -222,6 +222,16 @@ TEST(PlanarMap, StarClosedByACircleHasTwoWedgesPerLine) {
   EXPECT_NEAR(total, 3.14159265358979 * 80 * 80, 1.0);  // flattening at 1 µm
 }
 
+// Seeded uniform doubles in [0, 1), 53 bits each, the same on every platform (a 64-bit linear
+// congruential generator, Knuth's MMIX constants): the tests below build their inputs from it.
+struct Lcg {
+  std::uint64_t state;
+  double unit() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53;
+  }
+};
+
 // Lines through one point, each end moved by up to `jitter` mm: they cross pairwise in a crowd
 // around the point, hundreds of crossing pixels in one cell of the hot-pixel index, which then
 // splits its crowded cells (src/planar_map.cpp, HotIndex). A pixel the finer cells missed would
@@ -230,11 +240,8 @@ TEST(PlanarMap, CrowdedCrossingsNearOnePointAreAllSnapped) {
   for (const double jitter : {1e-3, 1e-5}) {
     Linework lw;
     lw.tolerance_mm = 0.001;
-    std::uint64_t state = 12345;
-    auto u = [&] {  // in [-1, 1)
-      state = state * 6364136223846793005ull + 1442695040888963407ull;
-      return static_cast<double>(state >> 11) * 0x1p-52 - 1;
-    };
+    Lcg rng{12345};
+    auto u = [&] { return 2 * rng.unit() - 1; };  // in [-1, 1)
     const int n = 300;
     for (int i = 0; i < n; ++i) {
       const double t = 3.14159265358979 * (i + 0.5) / n;
@@ -264,11 +271,8 @@ TEST(PlanarMap, CrowdedCrossingsNearOnePointAreAllSnapped) {
 TEST(PlanarMap, LongSlantedStrokesAmongBlobsFindEveryCrossing) {
   Linework lw;
   lw.tolerance_mm = 0.001;
-  std::uint64_t state = 4242;
-  auto u = [&] {  // in [0, 1)
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53;
-  };
+  Lcg rng{4242};
+  auto u = [&] { return rng.unit(); };
   auto on_grid = [](double v) { return std::round(v * 1024) / 1024; };
   std::uint32_t curve = 0;
   for (int s = 0; s < 40; ++s) {  // strokes ~100-200 mm long, two or three waves
@@ -299,10 +303,10 @@ TEST(PlanarMap, LongSlantedStrokesAmongBlobsFindEveryCrossing) {
     test::GP a, b;
   };
   std::vector<C> cs;
+  const auto grid = [](Point p) { return test::GP{std::llround(p.x / kGridQuantumMm), std::llround(p.y / kGridQuantumMm)}; };
   for (const Polyline& pl : lw.polylines)
     for (std::size_t k = 1; k < pl.points.size(); ++k) {
-      const test::GP a{std::llround(std::ldexp(pl.points[k - 1].x, 20)), std::llround(std::ldexp(pl.points[k - 1].y, 20))};
-      const test::GP b{std::llround(std::ldexp(pl.points[k].x, 20)), std::llround(std::ldexp(pl.points[k].y, 20))};
+      const test::GP a = grid(pl.points[k - 1]), b = grid(pl.points[k]);
       if (!(a == b)) cs.push_back(b < a ? C{b, a} : C{a, b});
     }
   std::sort(cs.begin(), cs.end(), [](const C& x, const C& y) { return x.a < y.a; });
@@ -330,11 +334,8 @@ TEST(PlanarMap, LongSlantedStrokesAmongBlobsFindEveryCrossing) {
 TEST(PlanarMap, NearCollinearChordsAGridStepApartMakeAValidMap) {
   Linework lw;
   lw.tolerance_mm = 0.001;
-  std::uint64_t state = 777;
-  auto u = [&] {  // in [0, 1)
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53;
-  };
+  Lcg rng{777};
+  auto u = [&] { return rng.unit(); };
   for (int i = 0; i < 400; ++i) {
     const double y = 10.0 * (1 + i % 3), a = std::floor(40 * u()), b = a + 1 + std::floor((49 - a) * u());
     Polyline pl;
