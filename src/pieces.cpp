@@ -207,13 +207,16 @@ std::vector<const Polyline*> own_polylines(const Art& art, const Linework& lines
 // this puts it on the true curve: the parameter of the point nearest p on the stretch of curve
 // that chord flattens (the chord is within the tolerance of exactly that stretch). Searching only
 // there keeps the branch the run follows where the curve loops back through p. Vertices of the
-// polyline are on the curve already and keep their parameter. `pl` is the curve's own polyline.
+// polyline are on the curve already and keep their parameter, except those snap inserted on a
+// chord (`Polyline::on_chord`): for them, and for chords next to them, the stretch searched is
+// that of the flattener's chord they split. `pl` is the curve's own polyline.
 double refine(const ArtCurve& c, const Polyline* pl, double T, Point p) {
   if (!pl || pl->provenance.size() < 2 || c.segments.empty()) return T;
   const std::vector<Provenance>& at = pl->provenance;
   // Vertex parameters exactly as the planar map computes them (EdgeSource).
   const double nseg = static_cast<double>(at.back().segment + 1);
   auto knot = [&](std::size_t i) { return (at[i].segment + at[i].t) / nseg; };
+  auto inserted = [&](std::size_t i) { return std::binary_search(pl->on_chord.begin(), pl->on_chord.end(), i); };
   // First vertex with parameter >= T.
   std::size_t lo = 0, hi = at.size();
   while (lo < hi) {
@@ -221,13 +224,17 @@ double refine(const ArtCurve& c, const Polyline* pl, double T, Point p) {
     if (knot(mid) < T) lo = mid + 1;
     else hi = mid;
   }
-  const std::size_t i = lo;
-  if (i == at.size() || i == 0 || knot(i) == T) return T;
-  // The chord from vertex i-1 to i lies in one segment: it ends there or at the next one's start.
-  const Provenance pa = at[i - 1], pb = at[i];
+  std::size_t i = lo;
+  if (i == at.size() || i == 0 || (knot(i) == T && !inserted(i))) return T;
+  // The flattener's chord around T: from the last vertex of its own before, to the next.
+  std::size_t i0 = i - 1;
+  while (i0 > 0 && inserted(i0)) --i0;
+  while (i + 1 < at.size() && inserted(i)) ++i;
+  // The chord from vertex i0 to i lies in one segment: it ends there or at the next one's start.
+  const Provenance pa = at[i0], pb = at[i];
   if (pa.segment >= c.segments.size()) return T;
   const double a = pa.t, b = pb.segment == pa.segment ? pb.t : 1.0;
-  const double Ta = knot(i - 1), Tb = knot(i);
+  const double Ta = knot(i0), Tb = knot(i);
   if (!(b > a) || !(Tb > Ta)) return T;
   const Segment& s = c.segments[pa.segment];
   const Nearest near = nearest(subsegment(s, a, b), p);

@@ -61,25 +61,22 @@ bool own_nearby(const Polyline& pl, bool at_start, std::uint32_t chord, double g
   return false;
 }
 
-// The k-th chord counted from an end (a nearer the end), cut to at most `room` from a.
-void last_stretch(const std::vector<Point>& pts, bool at_start, std::size_t k, double room, Point& a, Point& b) {
-  const std::size_t n = pts.size();
-  a = at_start ? pts[k] : pts[n - 1 - k];
-  b = at_start ? pts[k + 1] : pts[n - 2 - k];
-  const double len = distance(a, b);
-  if (len > room) b = lerp(a, b, room / len);
-}
-
 // Calls hit(a, b) for each piece of the stroke's last stretch (arc length <= room from the end,
-// nearest first) until it returns true; returns whether one did.
+// nearest first) until it returns true; returns whether one did. The stretch ends inside the
+// first chord longer than the room left (measured on the whole chord: the length of a cut piece
+// can round below the room and must not let the next chord, farther than `room`, in).
 template <class Hit>
 bool last_stretch_any(const std::vector<Point>& pts, bool at_start, double room, Hit&& hit) {
+  const std::size_t n = pts.size();
   double s = 0;
-  for (std::size_t k = 0; k + 1 < pts.size() && s < room; ++k) {
-    Point a, b;
-    last_stretch(pts, at_start, k, room - s, a, b);
+  for (std::size_t k = 0; k + 1 < n && s < room; ++k) {
+    const Point a = at_start ? pts[k] : pts[n - 1 - k];
+    Point b = at_start ? pts[k + 1] : pts[n - 2 - k];
+    const double len = distance(a, b), left = room - s;
+    if (len > left) b = lerp(a, b, left / len);
     if (hit(a, b)) return true;
-    s += distance(a, b);
+    if (len > left) break;
+    s += len;
   }
   return false;
 }
@@ -92,6 +89,52 @@ bool segments_touch(Point a, Point b, Point c, Point d) {
     return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
   };
   return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b));
+}
+
+// Inserts each landing point into its chord, in order along it; provenance is interpolated
+// along the chord in the polyline's (segment + t) parameter, as the planar map does.
+template <class Landing>
+void insert_landings(Linework& lines, std::vector<Landing>& landings) {
+  if (landings.empty()) return;
+  std::sort(landings.begin(), landings.end(), [](const Landing& x, const Landing& y) {
+    if (x.line != y.line) return x.line < y.line;
+    if (x.index != y.index) return x.index < y.index;
+    if (x.u != y.u) return x.u < y.u;
+    return x.p.x < y.p.x || (x.p.x == y.p.x && x.p.y < y.p.y);
+  });
+  for (std::size_t k = 0; k < landings.size();) {
+    Polyline& pl = lines.polylines[landings[k].line];
+    const std::uint32_t last = pl.provenance.back().segment;
+    auto value = [](Provenance pr) { return pr.segment + pr.t; };
+    std::vector<Point> pts;
+    std::vector<Provenance> prov;
+    std::vector<std::uint32_t> on_chord;
+    pts.reserve(pl.points.size() + 4);
+    prov.reserve(pl.points.size() + 4);
+    std::size_t next = k, old_on_chord = 0;
+    for (std::uint32_t i = 0; i < pl.points.size(); ++i) {
+      if (old_on_chord < pl.on_chord.size() && pl.on_chord[old_on_chord] == i) {
+        on_chord.push_back(static_cast<std::uint32_t>(pts.size()));
+        ++old_on_chord;
+      }
+      pts.push_back(pl.points[i]);
+      prov.push_back(pl.provenance[i]);
+      for (; next < landings.size() && landings[next].line == landings[k].line && landings[next].index == i; ++next) {
+        const Landing& l = landings[next];
+        if (l.p == pts.back()) continue;  // two landings at one point
+        const double v0 = value(pl.provenance[i]), v1 = value(pl.provenance[i + 1]);
+        const double v = std::clamp(v0 + l.u * (v1 - v0), std::min(v0, v1), std::max(v0, v1));
+        const auto seg = std::min(static_cast<std::uint32_t>(std::max(v, 0.0)), last);
+        on_chord.push_back(static_cast<std::uint32_t>(pts.size()));
+        pts.push_back(l.p);
+        prov.push_back({seg, std::clamp(v - seg, 0.0, 1.0)});
+      }
+    }
+    pl.points = std::move(pts);
+    pl.provenance = std::move(prov);
+    pl.on_chord = std::move(on_chord);
+    k = next;  // every landing of this line was inserted (chord indices are below the size)
+  }
 }
 
 std::string junction_id(const char* kind, Point p) {
@@ -108,11 +151,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   if (!std::isfinite(gap) || gap < 0)
     return Error{ErrorKind::InvalidArgument, "the snapping gap must be a finite number of mm >= 0", {}};
   Snapped out;
-  if (gap == 0) {
-    out.lines = std::move(lines);
-    return out;
-  }
-  if (gap <= 2 * lines.tolerance_mm)
+  if (gap > 0 && gap <= 2 * lines.tolerance_mm)
     return Error{ErrorKind::InvalidArgument,
                  "the snapping gap must exceed twice the flattening tolerance (so flattening cannot decide a near miss)", {}};
 
@@ -135,17 +174,20 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     out.lines = std::move(lines);
     return out;
   }
+  // Closer than this to a chord, an end touches it as drawn (gap 0 still makes those exact).
+  const double on_curve = kGridQuantumMm / 4;
+  const double reach = gap > 0 ? gap : on_curve;  // how far every query below looks
 
   // Chords and the spatial index. Only chords that come within the gap of some end can be a
   // candidate of any query below (every query is a disk of radius gap around an end, and every
   // test on a candidate is exact), so only those are indexed: cells of size gap around the ends
   // mark where they may be; a chord whose box spans many cells is kept without looking.
   std::unordered_map<std::uint64_t, char> near_end;
-  auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / gap)); };
+  auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / reach)); };
   auto key = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x) << 32) ^ static_cast<std::uint32_t>(y); };
   for (const End& e : ends)
-    for (std::int64_t x = cell(e.p.x - gap); x <= cell(e.p.x + gap); ++x)
-      for (std::int64_t y = cell(e.p.y - gap); y <= cell(e.p.y + gap); ++y) near_end[key(x, y)] = 1;
+    for (std::int64_t x = cell(e.p.x - reach); x <= cell(e.p.x + reach); ++x)
+      for (std::int64_t y = cell(e.p.y - reach); y <= cell(e.p.y + reach); ++y) near_end[key(x, y)] = 1;
   auto may_be_near = [&](Point a, Point b) {
     const std::int64_t x0 = cell(std::min(a.x, b.x)), x1 = cell(std::max(a.x, b.x));
     const std::int64_t y0 = cell(std::min(a.y, b.y)), y1 = cell(std::max(a.y, b.y));
@@ -170,30 +212,49 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   // cells and every query a scan of most chords: 100,000 random lines took minutes to snap.)
   Box end_box;
   for (const End& e : ends) end_box.add(e.p);
-  const double query_cell = std::sqrt(end_box.width() * end_box.height() / static_cast<double>(ends.size()) + 4 * gap * gap);
-  const ChordIndex index(std::move(chords), std::max(gap, query_cell));
+  const double query_cell = std::sqrt(end_box.width() * end_box.height() / static_cast<double>(ends.size()) + 4 * reach * reach);
+  const ChordIndex index(std::move(chords), std::max(reach, query_cell));
   const auto& all = index.chords();
   std::vector<std::uint32_t> cand;
 
   auto target_ok = [&](const End& e, const Chord& c) {
-    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, gap);
+    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, reach);
   };
 
-  const double on_curve = kGridQuantumMm / 4;  // closer than this, the planar map connects it
+  // Where an end or a connector meets a chord inside it, the point becomes a vertex of that
+  // polyline (inserted at the end, below): the two then share an identical double point, hence
+  // one grid point in the planar map. A point computed on the chord in doubles (and an end that
+  // touches it as drawn) is generally not on the chord between the *rounded* end points, and
+  // can miss its pixel by a grid step, leaving the junction open.
+  struct Landing {
+    std::uint32_t line, index;  // the chord
+    double u;                   // where along it, in (0, 1)
+    Point p;
+  };
+  std::vector<Landing> landings;
+  auto land = [&](const Chord& c, Point p) {
+    if (p == c.a || p == c.b) return;  // a vertex already
+    const Vec2 cd = c.b - c.a;
+    const double len2 = dot(cd, cd);
+    const double u = len2 > 0 ? std::clamp(dot(p - c.a, cd) / len2, 0.0, 1.0) : 0.0;
+    landings.push_back({c.line, c.index, u, p});
+  };
+
   std::vector<char> free_end(ends.size(), 1);
   for (std::size_t i = 0; i < ends.size(); ++i) {
     const End& e = ends[i];
-    index.near(e.p, gap, cand);
+    index.near(e.p, reach, cand);
     const Polyline& pl = lines.polylines[e.line];
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
       if (!target_ok(e, c)) continue;
       if (distance_to_segment(e.p, c.a, c.b) <= on_curve) {
-        free_end[i] = 0;  // already on a curve
+        free_end[i] = 0;  // on a curve already: the chord is made to pass through the end
+        land(c, e.p);
         break;
       }
     }
-    if (!free_end[i]) continue;
+    if (!free_end[i] || gap == 0) continue;
     // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
     if (last_stretch_any(pl.points, e.at_start, gap, [&](Point a, Point b) {
           for (std::uint32_t ci : cand)
@@ -204,7 +265,8 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   }
 
   std::vector<Polyline> connectors;  // one per junction, same order
-  auto add = [&](const char* kind, const End& e, Point to, std::vector<std::uint32_t> curves) {
+  // `onto`: the chord the connector lands inside, if any.
+  auto add = [&](const char* kind, const End& e, Point to, std::vector<std::uint32_t> curves, const Chord* onto) {
     Junction j;
     j.kind = kind;
     j.id = junction_id(kind, e.p);
@@ -213,6 +275,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     j.to = to;
     j.distance = distance(e.p, to);
     if (std::find(options.veto.begin(), options.veto.end(), j.id) != options.veto.end()) return;
+    if (onto) land(*onto, to);
     const Polyline& src = lines.polylines[e.line];
     Polyline conn;
     conn.curve = src.curve;
@@ -229,13 +292,13 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   // 1. Extension: each free end along its tangent to the first curve it meets within the gap.
   //    Independent per end, so the result does not depend on the order of anything.
   std::vector<std::pair<Point, Point>> extensions;
-  for (std::size_t i = 0; i < ends.size(); ++i) {
+  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
     index.near(e.p, gap, cand);
     double best_t = gap;
     Point hit{};
-    std::uint32_t hit_line = 0;
+    std::uint32_t hit_chord = 0;
     bool found = false;
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
@@ -248,14 +311,15 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (t > 0 && u >= 0 && u <= 1 && (t < best_t || (t == best_t && found && before(c.a, hit)))) {
         best_t = t;
         hit = u <= 0 ? c.a : u >= 1 ? c.b : c.a + u * cd;
-        hit_line = c.line;
+        hit_chord = ci;
         found = true;
       }
     }
     if (!found) continue;
     free_end[i] = 0;
     extensions.emplace_back(e.p, hit);
-    add("extend", e, hit, {lines.polylines[e.line].curve, lines.polylines[hit_line].curve});
+    const Chord& c = all[hit_chord];
+    add("extend", e, hit, {lines.polylines[e.line].curve, lines.polylines[c.line].curve}, &c);
   }
 
   // 2. An end whose last stretch (arc length <= gap) meets a connector just made overshoots the
@@ -281,7 +345,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     std::size_t i, j;
   };
   std::vector<Pair> pairs;
-  for (std::size_t i = 0; i < ends.size(); ++i) {
+  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
     if (!free_end[i]) continue;
     for (std::size_t j = i + 1; j < ends.size(); ++j) {
       if (!free_end[j]) continue;
@@ -309,17 +373,17 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     const bool i_first = before(ends[pr.i].p, ends[pr.j].p);
     const End& a = ends[i_first ? pr.i : pr.j];
     const End& b = ends[i_first ? pr.j : pr.i];
-    add("join-ends", a, b.p, {lines.polylines[a.line].curve, lines.polylines[b.line].curve});
+    add("join-ends", a, b.p, {lines.polylines[a.line].curve, lines.polylines[b.line].curve}, nullptr);
   }
 
   // 4. Remaining free ends: to the nearest curve point within the gap.
-  for (std::size_t i = 0; i < ends.size(); ++i) {
+  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
     index.near(e.p, gap, cand);
     double best_d = gap;
     Point nearest_pt{};
-    std::uint32_t near_line = 0;
+    std::uint32_t near_chord = 0;
     bool near_found = false;
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
@@ -332,12 +396,15 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (d < best_d || (d == best_d && near_found && before(q, nearest_pt))) {
         best_d = d;
         nearest_pt = q;
-        near_line = c.line;
+        near_chord = ci;
         near_found = true;
       }
     }
-    if (near_found) add("join-curve", e, nearest_pt, {lines.polylines[e.line].curve, lines.polylines[near_line].curve});
+    if (!near_found) continue;
+    const Chord& c = all[near_chord];
+    add("join-curve", e, nearest_pt, {lines.polylines[e.line].curve, lines.polylines[c.line].curve}, &c);
   }
+  insert_landings(lines, landings);
   // Deterministic order: connectors and junctions sorted by junction id.
   std::vector<std::size_t> perm(out.junctions.size());
   for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = k;

@@ -15,12 +15,21 @@
 namespace kerf {
 namespace {
 
-std::string line_svg(const std::vector<std::pair<Point, Point>>& lines) {
+// Separate straight strokes, then polyline strokes.
+std::string line_svg(const std::vector<std::pair<Point, Point>>& lines, const std::vector<std::vector<Point>>& polylines = {}) {
   std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"100mm\" height=\"100mm\" viewBox=\"0 0 100 100\" fill=\"none\" stroke=\"black\">";
   char buf[200];
   for (const auto& [a, b] : lines) {
     std::snprintf(buf, sizeof buf, "<path d=\"M%.17g %.17g L%.17g %.17g\"/>", a.x, a.y, b.x, b.y);
     s += buf;
+  }
+  for (const auto& pl : polylines) {
+    s += "<path d=\"";
+    for (std::size_t i = 0; i < pl.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%s%.17g %.17g", i == 0 ? "M" : " L", pl[i].x, pl[i].y);
+      s += buf;
+    }
+    s += "\"/>";
   }
   return s + "</svg>";
 }
@@ -142,6 +151,63 @@ TEST(Snap, PerturbingStrokeEndsBelowHalfTheGapKeepsPiecesAndAdjacency) {
     EXPECT_EQ(f.pieces.size(), static_cast<std::size_t>(k * k)) << "trial " << trial;
     EXPECT_EQ(adjacencies(f), static_cast<std::size_t>(2 * k * (k - 1))) << "trial " << trial;
   }
+}
+
+// The same grids turned by arbitrary angles: extensions now land inside slanted chords, at points
+// computed in doubles that are generally not grid points, and the strokes' own T-junctions are
+// exact only up to rounding. Every junction must still close (a connector that misses its
+// target by a grid step leaves the region open), so the pieces and adjacencies are those of the
+// grid. Also with ends that stop exactly on the crossing stroke (no gap to close: the contact is
+// in the drawing, up to double rounding).
+std::vector<std::pair<Point, Point>> turned(std::vector<std::pair<Point, Point>> lines, double angle, Point centre) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  auto turn = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) - s * (p.y - centre.y), centre.y + s * (p.x - centre.x) + c * (p.y - centre.y)}; };
+  for (auto& [a, b] : lines) a = turn(a), b = turn(b);
+  return lines;
+}
+
+TEST(Snap, TurnedGridsCloseEveryJunction) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> angle(0, 2 * 3.141592653589793);
+  const double gap = 0.5;
+  std::size_t junctions = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int k = 2 + trial % 4;
+    // Even trials: ends within gap/2 of the crossing strokes (extensions and overshoots); odd
+    // trials: every end exactly on the first and last crossing strokes (T-junctions as drawn).
+    auto grid = perturbed_grid(k, 15, trial % 2 == 0 ? 0.999 * gap / 2 : 0.0, rng);
+    const double a = trial < 4 ? 1e-7 * (trial + 1) : angle(rng);
+    const auto f = run(line_svg(turned(grid, a, {40, 40})), gap);
+    expect_clean(f);
+    EXPECT_EQ(f.pieces.size(), static_cast<std::size_t>(k * k)) << "trial " << trial << ", angle " << a;
+    EXPECT_EQ(adjacencies(f), static_cast<std::size_t>(2 * k * (k - 1))) << "trial " << trial << ", angle " << a;
+    junctions += f.junctions.size();
+  }
+  EXPECT_GT(junctions, 0u);
+}
+
+// An end that stops just short of a stroke, at the end of a chord longer than the gap whose far
+// vertex lies on a third stroke (as in tabler's box-off icon): only the last `gap` of the stroke
+// may count as an overshoot, so the end is extended every time. (The stretch was measured by
+// its cut piece, whose length can round below the gap and let the far vertex's contact in.)
+TEST(Snap, OnlyTheLastGapOfAStrokeCanOvershoot) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> angle(0, 2 * 3.141592653589793), len(0.3, 3), miss(0.001, 0.04);
+  const double gap = 0.1;
+  int extended = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double a = angle(rng);
+    const Vec2 d{std::cos(a), std::sin(a)}, nrm{-d.y, d.x};
+    const Point p{50, 50};              // far vertex of the end's last chord, on another stroke
+    const Point e = p + len(rng) * d;   // the end
+    const Point q = p + 2.0 * (nrm - d);  // the stroke comes from here
+    const Point hit = e + miss(rng) * d;  // the target stroke crosses the end's line here
+    const auto f = run(line_svg({{q + 2.0 * (nrm + d), p}, {hit - 2 * nrm, hit + 2 * nrm}}, {{q, p, e}}), gap);
+    const bool ok = f.junctions.size() == 1 && f.junctions[0].kind == "extend";
+    extended += ok;
+    if (!ok) ADD_FAILURE() << "trial " << trial << ": " << f.junctions.size() << " junctions";
+  }
+  EXPECT_EQ(extended, 200);
 }
 
 TEST(Snap, OutputDoesNotDependOnCurveOrder) {

@@ -25,9 +25,10 @@ struct Provenance {
   friend bool operator==(Provenance, Provenance) = default;
 };
 
-/// The flattening of one art curve. `points[i]` lies on the curve at `provenance[i]`.
-/// Consecutive segments share their joint vertex once, recorded as (next segment, t = 0).
-/// A closed curve's polyline ends with a copy of its first point, recorded as (last, t = 1).
+/// The flattening of one art curve. `points[i]` lies on the curve at `provenance[i]`, except
+/// at the vertices listed in `on_chord`. Consecutive segments share their joint vertex once,
+/// recorded as (next segment, t = 0). A closed curve's polyline ends with a copy of its first
+/// point, recorded as (last, t = 1).
 struct Polyline {
   std::uint32_t curve = 0;  ///< index into Art::curves
   bool closed = false;
@@ -36,6 +37,11 @@ struct Polyline {
   bool connector = false;
   std::vector<Point> points;
   std::vector<Provenance> provenance;
+  /// Vertices `snap` inserted where an end or a connector meets a chord inside it (sorted
+  /// indices; empty after flattening): each lies on the chord between its neighbours, within the
+  /// flattening tolerance of the curve, and its provenance is interpolated along the chord as
+  /// the planar map does for any point of a chord.
+  std::vector<std::uint32_t> on_chord;
 };
 
 /// All curves of a drawing, flattened.

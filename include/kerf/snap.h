@@ -48,8 +48,12 @@ struct Snapped {
 /// the gap is extended to it; then remaining ends within the gap of each other are joined in
 /// pairs (closest first); then each remaining end goes to the nearest curve point within the
 /// gap. Ends already on a curve, and ends that overshoot a crossing or a new junction by less
-/// than the gap, are left alone (sanitize trims them as tails). Deterministic and independent
-/// of the order of the polylines. Spatially indexed: about O(n) for line art.
+/// than the gap, are left alone (sanitize trims them as tails). Where a connector lands inside
+/// a chord, or an end touches one (within a quarter grid step), that point is inserted into the
+/// chord's polyline as a vertex (listed in `Polyline::on_chord`), so the planar map joins them
+/// at one grid point whatever the rounding; with gap 0 only the touching ends are made exact.
+/// Deterministic and independent of the order of the polylines. Spatially indexed: about O(n)
+/// for line art.
 /// InvalidArgument when gap is negative or not more than twice the flattening tolerance.
 /// Takes the linework by value: pass an rvalue to reuse it for the result without a copy.
 Expected<Snapped> snap(Linework lines, const SnapOptions& options = {});
