@@ -201,7 +201,9 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   for (std::uint32_t l = 0; l < lines.polylines.size(); ++l) {
     const auto& pts = lines.polylines[l].points;
     for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
-      if (may_be_near(pts[i], pts[i + 1])) chords.push_back({l, i, pts[i], pts[i + 1]});
+      // A zero-length chord is no target: the map drops it, so an end "on" a lone dot would
+      // be joined to nothing (its neighbours cover the point where the polyline has extent).
+      if (!(pts[i] == pts[i + 1]) && may_be_near(pts[i], pts[i + 1])) chords.push_back({l, i, pts[i], pts[i + 1]});
     }
   }
   // Cells for the queries (a disk of radius gap around each end): with cells of side c, the
