@@ -2,6 +2,7 @@
 #include <kerf/fabricate.h>
 #include <kerf/planar_map.h>
 #include <kerf/report.h>
+#include <kerf/svg.h>
 
 #include "map_check.h"
 #include "test_util.h"
@@ -710,6 +711,43 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
   EXPECT_GT(files, 1000u);
   EXPECT_GT(fill_samples, pieces);  // the fill check saw most pieces (up to three samples each)
   EXPECT_GT(pieces, 10000u);
+}
+
+// The same drawings turned by an arbitrary angle and moved far from the origin (every eighth
+// file), then scaled to a hundredth: their coordinates are no longer the round numbers most
+// drawings use, so every junction, touch and crossing is decided on slanted, inexact input.
+// The invariants must hold all the same.
+TEST(PlanarMapCorpus, TurnedMovedAndShrunkDrawingsGiveValidPieces) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) {
+    if (test::in_ci()) FAIL() << "corpus missing";
+    GTEST_SKIP() << "corpus missing";
+  }
+  const double a = 23.7 * 3.141592653589793 / 180, c = std::cos(a), s = std::sin(a);
+  struct Motion {
+    double xx, xy, yx, yy, tx, ty;
+  };
+  const Motion motions[] = {{c, -s, s, c, 1234.567, -987.654}, {0.01, 0, 0, 0.01, 0, 0}};
+  std::size_t files = 0, pieces = 0;
+  const auto all = test::files_under(dir, ".svg");
+  for (std::size_t k = 0; k < all.size(); k += 8) {
+    auto art = read_svg(test::read_file(all[k]));
+    if (!art) continue;
+    ++files;
+    for (const Motion& m : motions) {
+      Art moved = *art;
+      for (auto& curve : moved.curves)
+        for (auto& seg : curve.segments)
+          for (Point& p : seg.p) p = {m.xx * p.x + m.xy * p.y + m.tx, m.yx * p.x + m.yy * p.y + m.ty};
+      auto r = fabricate(std::move(moved));
+      ASSERT_TRUE(r) << all[k] << ": " << r.error().describe();
+      expect_valid(*r, all[k]);
+      pieces += r->pieces.size();
+    }
+  }
+  std::cout << "  turned/moved and shrunk: " << files << " files, " << pieces << " pieces\n";
+  EXPECT_GT(files, 100u);
+  EXPECT_GT(pieces, 1000u);
 }
 
 }  // namespace
