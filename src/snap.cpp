@@ -310,7 +310,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (den == 0) continue;
       const Vec2 w = c.a - e.p;
       const double t = cross(w, cd) / den, u = cross(w, e.dir) / den;
-      if (t > 0 && u >= 0 && u <= 1 && (t < best_t || (t == best_t && found && before(c.a, hit)))) {
+      if (t > 0 && u >= 0 && u <= 1 && (t < best_t || (t == best_t && (!found || before(c.a, hit))))) {  // up to the gap, inclusive
         best_t = t;
         hit = u <= 0 ? c.a : u >= 1 ? c.b : c.a + u * cd;
         hit_chord = ci;
@@ -395,7 +395,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       const double u = len2 > 0 ? std::clamp(dot(e.p - c.a, cd) / len2, 0.0, 1.0) : 0.0;
       const Point q = c.a + u * cd;
       const double d = distance(e.p, q);
-      if (d < best_d || (d == best_d && near_found && before(q, nearest_pt))) {
+      if (d < best_d || (d == best_d && (!near_found || before(q, nearest_pt)))) {  // up to the gap, inclusive
         best_d = d;
         nearest_pt = q;
         near_chord = ci;

@@ -81,6 +81,28 @@ TEST(Snap, Figure3ClosesAtHalfAMillimetreAndNotAtATenth) {
   EXPECT_TRUE(open.junctions.empty());
 }
 
+// "Gaps up to `gap`" includes a gap of exactly `gap`, for every rule (exact in doubles here:
+// the drawing's units are millimetres and the distances are dyadic).
+TEST(Snap, AGapOfExactlyTheGapIsClosedByEveryRule) {
+  const double gap = 0.5;
+  // Extension: the end's tangent meets the vertical stroke at exactly the gap.
+  auto f = run(line_svg({{{5, 20}, {10, 20}}, {{10.5, 10}, {10.5, 30}}}), gap);
+  ASSERT_EQ(f.junctions.size(), 1u);
+  EXPECT_EQ(f.junctions[0].kind, "extend");
+  EXPECT_EQ(f.junctions[0].distance, gap);
+  // Nearest point: the tangent meets the other stroke beyond the gap; its nearest point is at
+  // exactly the gap.
+  f = run(line_svg({{{-20, 60}, {10, 20}}, {{10.5, 0}, {10.5, 40}}}), gap);
+  ASSERT_EQ(f.junctions.size(), 1u);
+  EXPECT_EQ(f.junctions[0].kind, "join-curve");
+  EXPECT_EQ(f.junctions[0].distance, gap);
+  // End to end: two ends exactly the gap apart, pointing past each other.
+  f = run(line_svg({{{10, 25}, {10, 20}}, {{10.5, 25}, {10.5, 20}}}), gap);
+  ASSERT_GE(f.junctions.size(), 1u);
+  EXPECT_EQ(f.junctions[0].kind, "join-ends");
+  EXPECT_EQ(f.junctions[0].distance, gap);
+}
+
 TEST(Snap, GapZeroDisablesAndTooSmallGapsAreRejected) {
   const auto f = run(line_svg(figure3()), 0);
   EXPECT_TRUE(f.junctions.empty());
