@@ -91,9 +91,19 @@ bool segments_touch(Point a, Point b, Point c, Point d) {
   return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b));
 }
 
+// Where an end or a connector meets a chord inside it, the point becomes a vertex of that
+// polyline: the two then share an identical double point, hence one grid point in the planar
+// map. A point computed on the chord in doubles (and an end that touches it as drawn) is
+// generally not on the chord between the *rounded* end points, and can miss its pixel by a grid
+// step, leaving the junction open.
+struct Landing {
+  std::uint32_t line, index;  // the chord
+  double u;                   // where along it, in [0, 1]
+  Point p;
+};
+
 // Inserts each landing point into its chord, in order along it; provenance is interpolated
 // along the chord in the polyline's (segment + t) parameter, as the planar map does.
-template <class Landing>
 void insert_landings(Linework& lines, std::vector<Landing>& landings) {
   if (landings.empty()) return;
   std::sort(landings.begin(), landings.end(), [](const Landing& x, const Landing& y) {
@@ -223,17 +233,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, reach);
   };
 
-  // Where an end or a connector meets a chord inside it, the point becomes a vertex of that
-  // polyline (inserted at the end, below): the two then share an identical double point, hence
-  // one grid point in the planar map. A point computed on the chord in doubles (and an end that
-  // touches it as drawn) is generally not on the chord between the *rounded* end points, and
-  // can miss its pixel by a grid step, leaving the junction open.
-  struct Landing {
-    std::uint32_t line, index;  // the chord
-    double u;                   // where along it, in (0, 1)
-    Point p;
-  };
-  std::vector<Landing> landings;
+  std::vector<Landing> landings;  // inserted into their polylines at the end (insert_landings)
   auto land = [&](const Chord& c, Point p) {
     if (p == c.a || p == c.b) return;  // a vertex already
     const Vec2 cd = c.b - c.a;

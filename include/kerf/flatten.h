@@ -38,9 +38,10 @@ struct Polyline {
   std::vector<Point> points;
   std::vector<Provenance> provenance;
   /// Vertices `snap` inserted where an end or a connector meets a chord inside it (sorted
-  /// indices; empty after flattening): each lies on the chord between its neighbours, within the
-  /// flattening tolerance of the curve, and its provenance is interpolated along the chord as
-  /// the planar map does for any point of a chord.
+  /// indices; empty after flattening): each lies on the chord it split (within a quarter grid
+  /// step, for an end that touched it), so within the flattening tolerance of the curve (plus
+  /// that), and its provenance is interpolated along the chord as the planar map does for any
+  /// point of a chord.
   std::vector<std::uint32_t> on_chord;
 };
 
