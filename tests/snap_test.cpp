@@ -204,6 +204,12 @@ TEST(Snap, TurnedGridsCloseEveryJunction) {
     EXPECT_EQ(f.pieces.size(), static_cast<std::size_t>(k * k)) << "trial " << trial << ", angle " << a;
     EXPECT_EQ(adjacencies(f), static_cast<std::size_t>(2 * k * (k - 1))) << "trial " << trial << ", angle " << a;
     junctions += f.junctions.size();
+    if (trial % 2 == 1) {  // the contacts are drawn: with snapping off they must hold as well
+      const auto g = run(line_svg(turned(grid, a, {40, 40})), 0);
+      expect_clean(g);
+      EXPECT_TRUE(g.junctions.empty());
+      EXPECT_EQ(g.pieces.size(), static_cast<std::size_t>(k * k)) << "gap 0, trial " << trial << ", angle " << a;
+    }
   }
   EXPECT_GT(junctions, 0u);
 }
