@@ -20,17 +20,6 @@
 #include <map>
 #include <vector>
 
-namespace {
-
-double seg_distance(kerf::Point p, kerf::Point a, kerf::Point b) {
-  const kerf::Vec2 d = b - a;
-  const double len2 = kerf::dot(d, d);
-  const double u = len2 > 0 ? std::clamp(kerf::dot(p - a, d) / len2, 0.0, 1.0) : 0.0;
-  return kerf::distance(p, a + u * d);
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const double q = kerf::kGridQuantumMm;
   std::size_t i = 0;
@@ -106,7 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       KERF_FUZZ_CHECK(v > 0 && v + 1 < pl.points.size() && (k == 0 || pl.on_chord[k - 1] < v));
       const kerf::Point p = pl.points[v];
       const double scale = 1 + std::abs(p.x) + std::abs(p.y);
-      KERF_FUZZ_CHECK(seg_distance(p, pl.points[v - 1], pl.points[v + 1]) <= q + 1e-12 * scale);
+      KERF_FUZZ_CHECK(kerf::distance_to_segment(p, pl.points[v - 1], pl.points[v + 1]) <= q + 1e-12 * scale);
     }
   }
 
@@ -156,7 +145,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t m = 0; m < lw.polylines.size(); ++m) {
         const auto& pts = lw.polylines[m].points;
         for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
-          const double d = seg_distance(end, pts[k], pts[k + 1]);
+          const double d = kerf::distance_to_segment(end, pts[k], pts[k + 1]);
           if (m == l) {
             if (d <= q / 4 && !(end == pts[k] || end == pts[k + 1])) skip = true;
           } else if (d <= q / 4) {

@@ -176,9 +176,7 @@ class Attributor {
         const Run& run = piece_.runs[r];
         const std::uint32_t k = (s->index + n - run.first_vertex) % n;
         if (run.ring != s->ring || run.vertex_count < 2 || k >= run.vertex_count - 1) continue;
-        const Vec2 d = s->b - s->a;
-        const double len2 = dot(d, d);
-        const double pos = k + (len2 > 0 ? std::clamp(dot(p - s->a, d) / len2, 0.0, 1.0) : 0.0);
+        const double pos = k + segment_parameter(p, s->a, s->b);
         hits[r].push_back({pos, p});
         break;
       }

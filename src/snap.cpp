@@ -236,10 +236,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   std::vector<Landing> landings;  // inserted into their polylines at the end (insert_landings)
   auto land = [&](const Chord& c, Point p) {
     if (p == c.a || p == c.b) return;  // a vertex already
-    const Vec2 cd = c.b - c.a;
-    const double len2 = dot(cd, cd);
-    const double u = len2 > 0 ? std::clamp(dot(p - c.a, cd) / len2, 0.0, 1.0) : 0.0;
-    landings.push_back({c.line, c.index, u, p});
+    landings.push_back({c.line, c.index, segment_parameter(p, c.a, c.b), p});
   };
 
   std::vector<char> free_end(ends.size(), 1);
@@ -264,6 +261,11 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
           return false;
         }))
       free_end[i] = 0;
+  }
+  if (gap == 0) {  // snapping off: only the touching ends above are made exact
+    insert_landings(lines, landings);
+    out.lines = std::move(lines);
+    return out;
   }
 
   std::vector<Polyline> connectors;  // one per junction, same order
@@ -294,7 +296,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   // 1. Extension: each free end along its tangent to the first curve it meets within the gap.
   //    Independent per end, so the result does not depend on the order of anything.
   std::vector<std::pair<Point, Point>> extensions;
-  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
+  for (std::size_t i = 0; i < ends.size(); ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
     index.near(e.p, gap, cand);
@@ -347,7 +349,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     std::size_t i, j;
   };
   std::vector<Pair> pairs;
-  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
+  for (std::size_t i = 0; i < ends.size(); ++i) {
     if (!free_end[i]) continue;
     for (std::size_t j = i + 1; j < ends.size(); ++j) {
       if (!free_end[j]) continue;
@@ -379,7 +381,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   }
 
   // 4. Remaining free ends: to the nearest curve point within the gap.
-  for (std::size_t i = 0; i < ends.size() && gap > 0; ++i) {
+  for (std::size_t i = 0; i < ends.size(); ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
     index.near(e.p, gap, cand);
@@ -390,10 +392,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
       if (!target_ok(e, c)) continue;
-      const Vec2 cd = c.b - c.a;
-      const double len2 = dot(cd, cd);
-      const double u = len2 > 0 ? std::clamp(dot(e.p - c.a, cd) / len2, 0.0, 1.0) : 0.0;
-      const Point q = c.a + u * cd;
+      const Point q = c.a + segment_parameter(e.p, c.a, c.b) * (c.b - c.a);
       const double d = distance(e.p, q);
       if (d < best_d || (d == best_d && (!near_found || before(q, nearest_pt)))) {  // up to the gap, inclusive
         best_d = d;

@@ -54,22 +54,24 @@ constexpr Point midpoint(Point a, Point b) { return {0.5 * (a.x + b.x), 0.5 * (a
 /// True when both coordinates are finite.
 inline bool is_finite(Point p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
-/// Squared distance from `q` to the closed segment `a`–`b`, for nearest searches.
-inline double squared_distance_to_segment(Point q, Point a, Point b) {
+/// The parameter t in [0, 1] of the point of the closed segment `a`–`b` nearest `q` (0 when
+/// a == b): that point is a + t (b − a).
+inline double segment_parameter(Point q, Point a, Point b) {
   const Vec2 d = b - a;
   const double len2 = dot(d, d);
-  const double t = len2 > 0 ? std::clamp(dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
-  const Vec2 e = q - (a + t * d);
+  return len2 > 0 ? std::clamp(dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
+}
+
+/// Squared distance from `q` to the closed segment `a`–`b`, for nearest searches.
+inline double squared_distance_to_segment(Point q, Point a, Point b) {
+  const Vec2 e = q - (a + segment_parameter(q, a, b) * (b - a));
   return dot(e, e);
 }
 
 /// Distance from `q` to the closed segment `a`–`b` (a point when a == b).
 inline double distance_to_segment(Point q, Point a, Point b) {
-  const Vec2 d = b - a;
-  const double len2 = dot(d, d);
-  if (len2 == 0) return distance(q, a);
-  const double t = std::clamp(dot(q - a, d) / len2, 0.0, 1.0);
-  return distance(q, lerp(a, b, t));
+  if (a == b) return distance(q, a);
+  return distance(q, lerp(a, b, segment_parameter(q, a, b)));
 }
 
 /// Axis-aligned box; `empty()` until a point is added.
