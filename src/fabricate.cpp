@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 namespace kerf {
 namespace {
@@ -29,6 +30,18 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   if (!snapped) return snapped.error();
   r.lines = std::move(snapped->lines);
   r.junctions = std::move(snapped->junctions);
+  r.snap_borderline = std::move(snapped->borderline);
+  if (!r.snap_borderline.empty()) {
+    const Point p = r.snap_borderline.front();
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%zu open end%s measured within a grid step (1 nm) of the snapping gap (%g mm), the first at (%.3f, %.3f) mm: "
+                  "rounding decides whether %s joined, so the drawing turned, moved or rescaled can give other pieces; "
+                  "the drawing has gaps exactly this wide: a gap clearly below or above them settles it",
+                  r.snap_borderline.size(), r.snap_borderline.size() == 1 ? " was" : "s were", o.snap.gap_mm, p.x, p.y,
+                  r.snap_borderline.size() == 1 ? "it is" : "they are");
+    r.warnings.push_back({"snap-borderline", buf, {}});
+  }
   r.timings_ms.emplace_back("snap", sw.lap());
   auto map = build_planar_map(r.lines, o.map, &r.map_stats);
   if (!map) return map.error();

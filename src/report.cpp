@@ -33,9 +33,12 @@ void warning(JsonWriter& w, const Warning& x) {
   w.end_object();
 }
 
-void warnings(JsonWriter& w, const Art& art) {
+// The reader's warnings, then the job's stages' (when given).
+void warnings(JsonWriter& w, const Art& art, const std::vector<Warning>* stages = nullptr) {
   w.key("warnings").begin_array();
   for (const auto& x : art.warnings) warning(w, x);
+  if (stages)
+    for (const auto& x : *stages) warning(w, x);
   w.end_array();
 }
 
@@ -223,7 +226,7 @@ std::string write_fab_report(const FabResult& fab, const TextSink* sink) {
       }
     w.end_array().end_object();
   }
-  warnings(w, art);
+  warnings(w, art, &fab.warnings);
   w.key("stats")
       .begin_object()
       .field("curves", art.curves.size())

@@ -186,18 +186,21 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   }
   // Closer than this to a chord, an end touches it as drawn (gap 0 still makes those exact).
   const double on_curve = kGridQuantumMm / 4;
-  const double reach = gap > 0 ? gap : on_curve;  // how far every query below looks
+  const double reach = gap > 0 ? gap : on_curve;  // how far the rules look
+  // Measures within a grid step of the gap are borderline (Snapped::borderline): the queries
+  // look that much farther, to see the measures just beyond the gap too.
+  const double band = gap > 0 ? kGridQuantumMm : 0, look = reach + band;
 
-  // Chords and the spatial index. Only chords that come within the gap of some end can be a
-  // candidate of any query below (every query is a disk of radius gap around an end, and every
+  // Chords and the spatial index. Only chords that come within `look` of some end can be a
+  // candidate of any query below (every query is a disk of radius look around an end, and every
   // test on a candidate is exact), so only those are indexed: cells of size gap around the ends
   // mark where they may be; a chord whose box spans many cells is kept without looking.
   std::unordered_map<std::uint64_t, char> near_end;
   auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / reach)); };
   auto key = [](std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x) << 32) ^ static_cast<std::uint32_t>(y); };
   for (const End& e : ends)
-    for (std::int64_t x = cell(e.p.x - reach); x <= cell(e.p.x + reach); ++x)
-      for (std::int64_t y = cell(e.p.y - reach); y <= cell(e.p.y + reach); ++y) near_end[key(x, y)] = 1;
+    for (std::int64_t x = cell(e.p.x - look); x <= cell(e.p.x + look); ++x)
+      for (std::int64_t y = cell(e.p.y - look); y <= cell(e.p.y + look); ++y) near_end[key(x, y)] = 1;
   auto may_be_near = [&](Point a, Point b) {
     const std::int64_t x0 = cell(std::min(a.x, b.x)), x1 = cell(std::max(a.x, b.x));
     const std::int64_t y0 = cell(std::min(a.y, b.y)), y1 = cell(std::max(a.y, b.y));
@@ -240,10 +243,22 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   };
 
   std::vector<char> free_end(ends.size(), 1);
+  std::vector<char> borderline(ends.size(), 0);
+  auto on_threshold = [&](double measure) { return std::abs(measure - gap) <= band; };
+  // Whether end i's last stretch (arc length <= gap) meets what `hit` looks for; the end is
+  // borderline when the answer differs for the stretches of gap - band and gap + band (a
+  // longer stretch holds the shorter one, so most ends need one walk).
+  auto overshoots = [&](std::size_t i, auto&& hit) {
+    const auto& pts = lines.polylines[ends[i].line].points;
+    const bool at_start = ends[i].at_start;
+    if (!last_stretch_any(pts, at_start, gap + band, hit)) return false;
+    if (last_stretch_any(pts, at_start, gap - band, hit)) return true;
+    borderline[i] = 1;
+    return last_stretch_any(pts, at_start, gap, hit);
+  };
   for (std::size_t i = 0; i < ends.size(); ++i) {
     const End& e = ends[i];
-    index.near(e.p, reach, cand);
-    const Polyline& pl = lines.polylines[e.line];
+    index.near(e.p, look, cand);
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
       if (!target_ok(e, c)) continue;
@@ -255,7 +270,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     }
     if (!free_end[i] || gap == 0) continue;
     // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
-    if (last_stretch_any(pl.points, e.at_start, gap, [&](Point a, Point b) {
+    if (overshoots(i, [&](Point a, Point b) {
           for (std::uint32_t ci : cand)
             if (all[ci].line != e.line && segments_touch(a, b, all[ci].a, all[ci].b)) return true;
           return false;
@@ -299,8 +314,8 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   for (std::size_t i = 0; i < ends.size(); ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
-    index.near(e.p, gap, cand);
-    double best_t = gap;
+    index.near(e.p, look, cand);
+    double best_t = gap, min_t = INFINITY;  // min_t: the first hit at any distance
     Point hit{};
     std::uint32_t hit_chord = 0;
     bool found = false;
@@ -312,6 +327,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (den == 0) continue;
       const Vec2 w = c.a - e.p;
       const double t = cross(w, cd) / den, u = cross(w, e.dir) / den;
+      if (t > 0 && u >= 0 && u <= 1) min_t = std::min(min_t, t);
       if (t > 0 && u >= 0 && u <= 1 && (t < best_t || (t == best_t && (!found || before(c.a, hit))))) {  // up to the gap, inclusive
         best_t = t;
         hit = u <= 0 ? c.a : u >= 1 ? c.b : c.a + u * cd;
@@ -319,6 +335,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
         found = true;
       }
     }
+    if (on_threshold(min_t)) borderline[i] = 1;
     if (!found) continue;
     free_end[i] = 0;
     extensions.emplace_back(e.p, hit);
@@ -333,7 +350,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     const End& e = ends[i];
     // The connector lands on a stroke at q (computed in doubles, so "on" means within a
     // rounding-sized distance); it may also cross the stretch outright.
-    if (last_stretch_any(lines.polylines[e.line].points, e.at_start, gap, [&](Point a, Point b) {
+    if (overshoots(i, [&](Point a, Point b) {
           for (const auto& [p, q] : extensions)
             if (!(p == e.p) &&
                 (segments_touch(a, b, p, q) || distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y))))
@@ -354,7 +371,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     for (std::size_t j = i + 1; j < ends.size(); ++j) {
       if (!free_end[j]) continue;
       const double d = distance(ends[i].p, ends[j].p);
-      if (d > gap) continue;
+      if (d > look) continue;
       // The two ends of one short stroke are not a gap to close.
       if (ends[i].line == ends[j].line) {
         double len = 0;
@@ -362,7 +379,8 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
         for (std::size_t k = 1; k < pts.size(); ++k) len += distance(pts[k - 1], pts[k]);
         if (len <= 3 * gap) continue;
       }
-      pairs.push_back({d, i, j});
+      if (on_threshold(d)) borderline[i] = borderline[j] = 1;
+      if (d <= gap) pairs.push_back({d, i, j});
     }
   }
   std::sort(pairs.begin(), pairs.end(), [&](const Pair& x, const Pair& y) {
@@ -384,8 +402,8 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   for (std::size_t i = 0; i < ends.size(); ++i) {
     if (!free_end[i]) continue;
     const End& e = ends[i];
-    index.near(e.p, gap, cand);
-    double best_d = gap;
+    index.near(e.p, look, cand);
+    double best_d = gap, min_d = INFINITY;
     Point nearest_pt{};
     std::uint32_t near_chord = 0;
     bool near_found = false;
@@ -394,6 +412,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (!target_ok(e, c)) continue;
       const Point q = c.a + segment_parameter(e.p, c.a, c.b) * (c.b - c.a);
       const double d = distance(e.p, q);
+      min_d = std::min(min_d, d);
       if (d < best_d || (d == best_d && (!near_found || before(q, nearest_pt)))) {  // up to the gap, inclusive
         best_d = d;
         nearest_pt = q;
@@ -401,6 +420,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
         near_found = true;
       }
     }
+    if (on_threshold(min_d)) borderline[i] = 1;
     if (!near_found) continue;
     const Chord& c = all[near_chord];
     add("join-curve", e, nearest_pt, {lines.polylines[e.line].curve, lines.polylines[c.line].curve}, &c);
@@ -417,6 +437,10 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     out.lines.polylines.push_back(std::move(connectors[k]));
   }
   out.junctions = std::move(js);
+  for (std::size_t i = 0; i < ends.size(); ++i)
+    if (borderline[i]) out.borderline.push_back(ends[i].p);
+  std::sort(out.borderline.begin(), out.borderline.end(), before);
+  out.borderline.erase(std::unique(out.borderline.begin(), out.borderline.end()), out.borderline.end());
   return out;
 }
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/fabricate.h>
+#include <kerf/report.h>
 #include <kerf/snap.h>
 
 #include "map_check.h"
@@ -101,6 +102,73 @@ TEST(Snap, AGapOfExactlyTheGapIsClosedByEveryRule) {
   ASSERT_GE(f.junctions.size(), 1u);
   EXPECT_EQ(f.junctions[0].kind, "join-ends");
   EXPECT_EQ(f.junctions[0].distance, gap);
+}
+
+// Straight strokes as linework for `snap` (one curve each, provenance along the chords).
+Linework strokes(const std::vector<std::vector<Point>>& polylines) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  for (const auto& pts : polylines) {
+    Polyline pl;
+    pl.curve = static_cast<std::uint32_t>(lw.polylines.size());
+    pl.points = pts;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      pl.provenance.push_back({static_cast<std::uint32_t>(std::min(i, pts.size() - 2)), i + 1 == pts.size() ? 1.0 : 0.0});
+    lw.polylines.push_back(std::move(pl));
+  }
+  return lw;
+}
+
+// One end whose deciding measure is gap + delta, for each rule, in a frame turned by `angle`
+// about `centre`: "extend" (the end's tangent meets a stroke), "join-curve" (a stroke beside the
+// end that its tangent meets beyond the gap), "join-ends" (two ends of strokes that diverge from
+// them, pointing past each other) and "overshoot" (the stroke
+// crosses another at arc length gap + delta from its end, and a third stroke half a gap ahead
+// would be extended to unless it overshoots). Returns the linework and the end.
+std::pair<Linework, Point> threshold_case(int rule, double gap, double delta, double angle, Point centre) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  auto at = [&](double x, double y) { return Point{centre.x + c * x - s * y, centre.y + s * x + c * y}; };
+  const double m = gap + delta;
+  switch (rule) {
+    case 0: return {strokes({{at(-10, 0), at(0, 0)}, {at(m, -5), at(m, 5)}}), at(0, 0)};
+    case 1: return {strokes({{at(-3, -4), at(0, 0)}, {at(m, -20), at(m, 20)}}), at(0, 0)};
+    case 2: return {strokes({{at(-5, 10), at(0, 0)}, {at(m + 5, 10), at(m, 0)}}), at(0, 0)};
+    default: return {strokes({{at(-10, 0), at(0, 0)}, {at(-m, -5), at(-m, 5)}, {at(gap / 2, -5), at(gap / 2, 5)}}), at(0, 0)};
+  }
+}
+
+// Snapped::borderline names every end a rule measured within a grid step of the gap, and no
+// other: checked for each rule on ends placed at the gap (up to the rounding of a turned
+// frame), a quarter grid step from it, four grid steps from it and far from it, on both sides.
+TEST(Snap, EndsMeasuredAtTheGapAreReportedBorderlineAndNoOthers) {
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> angle(0, 2 * 3.141592653589793), where(-500, 500);
+  const double gap = 0.1, q = kGridQuantumMm;
+  const double deltas[] = {0, q / 4, -q / 4, 4 * q, -4 * q, 0.3 * gap, -0.3 * gap};
+  int flagged = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const double a = trial == 0 ? 0 : angle(rng);
+    const Point centre = trial == 0 ? Point{0, 0} : Point{where(rng), where(rng)};
+    for (int rule = 0; rule < 4; ++rule)
+      for (double delta : deltas) {
+        const auto [lw, end] = threshold_case(rule, gap, delta, a, centre);
+        SnapOptions o;
+        o.gap_mm = gap;
+        const auto r = snap(lw, o);
+        ASSERT_TRUE(r);
+        const bool near = std::abs(delta) <= q / 4;
+        const bool listed = std::any_of(r->borderline.begin(), r->borderline.end(), [&](Point p) { return p == end; });
+        EXPECT_EQ(listed, near) << "rule " << rule << ", delta " << delta << ", trial " << trial;
+        EXPECT_EQ(r->borderline.size(), near ? (rule == 2 ? 2u : 1u) : 0u) << "rule " << rule << ", delta " << delta;
+        flagged += listed;
+        if (near) continue;
+        // Away from the threshold the decision is the gap's: the closing rules join below it
+        // and not above; an overshoot (crossing within the gap) keeps the end from the stroke ahead.
+        const bool joined = !r->junctions.empty();
+        EXPECT_EQ(joined, rule == 3 ? delta > 0 : delta < 0) << "rule " << rule << ", delta " << delta << ", trial " << trial;
+      }
+  }
+  EXPECT_EQ(flagged, 100 * 4 * 3);
 }
 
 TEST(Snap, GapZeroDisablesAndTooSmallGapsAreRejected) {
@@ -212,6 +280,66 @@ TEST(Snap, TurnedGridsCloseEveryJunction) {
     }
   }
   EXPECT_GT(junctions, 0u);
+}
+
+// The fab job turns borderline ends into one warning in its report, naming the gap and an end.
+TEST(Snap, TheFabJobWarnsWhenEndsSitOnTheGap) {
+  // A stroke stops exactly 0.5 mm short of another (dyadic: exact in doubles).
+  const std::string svg = line_svg({{{5, 20}, {10, 20}}, {{10.5, 10}, {10.5, 30}}});
+  const auto on = run(svg, 0.5);
+  ASSERT_EQ(on.warnings.size(), 1u);
+  EXPECT_EQ(on.warnings[0].code, "snap-borderline");
+  EXPECT_NE(on.warnings[0].message.find("(10.000, 20.000)"), std::string::npos) << on.warnings[0].message;
+  EXPECT_NE(fab_report_json(on).find("\"snap-borderline\""), std::string::npos);
+  for (double gap : {0.45, 0.55}) EXPECT_TRUE(run(svg, gap).warnings.empty()) << gap;
+}
+
+// Where no end is borderline, a gap changed by less than a grid step gives the same junctions:
+// the report is what a caller needs to know that rounding decided nothing. Random separate
+// strokes with ends at random distances around the gap, some exactly at it.
+TEST(Snap, WithoutBorderlineEndsAGapWithinAGridStepGivesTheSameJunctions) {
+  std::mt19937_64 rng(161);
+  std::uniform_real_distribution<double> angle(0, 2 * 3.141592653589793), unit(0, 1);
+  const double gap = 0.1;
+  int quiet = 0, loud = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::pair<Point, Point>> grid;
+    // A k x k grid whose strokes stop short of (or run past) the outer strokes by random
+    // amounts within +-2 gap; a third of the trials put one end at exactly the gap (turned).
+    const int k = 2 + trial % 3;
+    const double side = 6;
+    for (int i = 0; i <= k; ++i)
+      for (int dir = 0; dir < 2; ++dir) {
+        const double s0 = (unit(rng) * 4 - 2) * gap, s1 = trial % 3 == 0 && i == 1 ? -gap : (unit(rng) * 4 - 2) * gap;
+        const double v = i * side, lo = -s0, hi = k * side + s1;
+        grid.push_back(dir == 0 ? std::pair<Point, Point>{{lo, v}, {hi, v}} : std::pair<Point, Point>{{v, lo}, {v, hi}});
+      }
+    const auto lines = turned(grid, angle(rng), {30, 30});
+    std::vector<std::vector<Point>> pls;
+    for (const auto& [a, b] : lines) pls.push_back({a, b});
+    auto ids = [&](double g, std::vector<Point>* borderline) {
+      SnapOptions o;
+      o.gap_mm = g;
+      auto r = snap(strokes(pls), o);
+      EXPECT_TRUE(r);
+      std::vector<std::string> out;
+      if (!r) return out;
+      for (const auto& j : r->junctions) out.push_back(j.id + " " + j.kind);
+      if (borderline) *borderline = r->borderline;
+      return out;
+    };
+    std::vector<Point> borderline;
+    const auto at_gap = ids(gap, &borderline);
+    if (!borderline.empty()) {
+      ++loud;
+      continue;
+    }
+    ++quiet;
+    for (double g : {gap - 0.45 * kGridQuantumMm, gap + 0.45 * kGridQuantumMm})
+      EXPECT_EQ(ids(g, nullptr), at_gap) << "trial " << trial << ", gap " << g;
+  }
+  EXPECT_GT(quiet, 100);
+  EXPECT_GT(loud, 50);
 }
 
 // An end that stops just short of a stroke, at the end of a chord longer than the gap whose far

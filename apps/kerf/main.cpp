@@ -34,14 +34,18 @@ int fail(const std::string& message) {
   return kExitBadInput;
 }
 
-void print_warnings(const kerf::Art& art, std::size_t max_shown = 8) {
-  std::size_t shown = 0;
-  for (const auto& w : art.warnings) {
-    if (shown++ == max_shown) {
-      std::cerr << "kerf: ... " << (art.warnings.size() - max_shown) << " more warnings in the report\n";
+// The reader's warnings, then the job's stages' (when given), up to max_shown.
+void print_warnings(const kerf::Art& art, const std::vector<kerf::Warning>* stages = nullptr, std::size_t max_shown = 8) {
+  std::vector<const kerf::Warning*> all;
+  for (const auto& w : art.warnings) all.push_back(&w);
+  if (stages)
+    for (const auto& w : *stages) all.push_back(&w);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (i == max_shown) {
+      std::cerr << "kerf: ... " << (all.size() - max_shown) << " more warnings in the report\n";
       break;
     }
-    std::cerr << "kerf: " << kerf::describe(w) << "\n";
+    std::cerr << "kerf: " << kerf::describe(*all[i]) << "\n";
   }
 }
 
@@ -157,7 +161,7 @@ int run_fab(const FabArgs& a) {
   if (text.size() > opt.svg.max_bytes) return fail(a.input + ": larger than the SVG size limit");
   auto fab = kerf::fabricate(text, opt);
   if (!fab) return fail(a.input + ": " + fab.error().describe());
-  print_warnings(fab->art);
+  print_warnings(fab->art, &fab->warnings);
   std::error_code ec;
   std::filesystem::create_directories(a.outdir, ec);
   if (ec) return fail("cannot create " + a.outdir + ": " + ec.message());
@@ -187,7 +191,7 @@ int run_fab(const FabArgs& a) {
   std::printf("kerf fab: %s: %zu curves -> %zu pieces; %zu junctions inferred; removed %zu dangling edge groups and "
               "%zu small/thin/sliver pieces; %zu warnings; %.1f ms\n",
               a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), fab->junctions.size(), dangling, merged,
-              fab->art.warnings.size(), ms);
+              fab->art.warnings.size() + fab->warnings.size(), ms);
   if (opt.fit) {
     std::size_t errors = 0;
     for (const auto& is : fab->issues) errors += is.severity == "error";

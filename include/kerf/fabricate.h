@@ -49,6 +49,7 @@ struct FabResult {
   Art art;
   Linework lines;  ///< after snapping (connectors included)
   std::vector<Junction> junctions;
+  std::vector<Point> snap_borderline;  ///< open ends snapping decided on the threshold (Snapped::borderline)
   PlanarMap map;  ///< after sanitizing
   PlanarMapStats map_stats;
   std::vector<Piece> pieces;
@@ -57,6 +58,9 @@ struct FabResult {
   std::vector<OffsetIssue> issues;       ///< offsetting findings and validation issues
   MachiningReport machining;             ///< with FabOptions::check
   std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in order
+  /// The stages' warnings (the reader's are art.warnings); reports list the reader's first.
+  /// "snap-borderline": some open ends were measured within a grid step of the snapping gap.
+  std::vector<Warning> warnings;
 };
 
 /// Runs the job on SVG text. Errors from any stage are returned unchanged.

@@ -42,6 +42,11 @@ struct Junction {
 struct Snapped {
   Linework lines;
   std::vector<Junction> junctions;  ///< sorted by id
+  /// Open ends whose decision sat on the threshold: a rule that looked at the end measured it
+  /// within one grid step (kGridQuantumMm, ~1 nm) of the gap, so rounding decides whether it is
+  /// joined (the drawing, turned or rescaled, can give other pieces). Drawn gaps exactly as wide
+  /// as `gap` are the usual cause; a gap clearly below or above them settles it. Sorted.
+  std::vector<Point> borderline;
 };
 
 /// Joins open ends within `gap` of something: first each end whose tangent meets a curve within
