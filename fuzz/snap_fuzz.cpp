@@ -4,7 +4,8 @@
 // ends on (or a few grid steps beside) another stroke's chord, coincident ends, small integers,
 // repeats. Oracle: every junction closes (the vertex where the connector lands has an edge of the
 // target curve), every end that touches another curve's chord as drawn is joined to it, inserted
-// vertices stay on their chords, and the map and its pieces pass the invariants of
+// vertices stay on their chords, a gap moved by under a grid step changes nothing unless snap
+// reported a borderline end, and the map and its pieces pass the invariants of
 // planar_map_fuzz (Euler's formula, edges meeting only at shared end points, areas adding up).
 
 #include <kerf/pieces.h>
@@ -84,6 +85,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   so.gap_mm = gap;
   auto snapped = kerf::snap(lw, so);
   KERF_FUZZ_CHECK(snapped.has_value());  // the gaps above are all valid for this tolerance
+
+  // No borderline end: rounding decided nothing, so a gap moved by under a grid step gives the
+  // same junctions and the same linework.
+  if (gap > 0 && snapped->borderline.empty())
+    for (const double g : {gap - 0.45 * q, gap + 0.45 * q}) {
+      so.gap_mm = g;
+      const auto other = kerf::snap(lw, so);
+      KERF_FUZZ_CHECK(other.has_value() && other->junctions.size() == snapped->junctions.size());
+      for (std::size_t k = 0; k < other->junctions.size(); ++k) {
+        const kerf::Junction &x = other->junctions[k], &y = snapped->junctions[k];
+        KERF_FUZZ_CHECK(x.id == y.id && x.kind == y.kind && x.curves == y.curves && x.to == y.to);
+      }
+      KERF_FUZZ_CHECK(other->lines.polylines.size() == snapped->lines.polylines.size());
+      for (std::size_t l = 0; l < other->lines.polylines.size(); ++l)
+        KERF_FUZZ_CHECK(other->lines.polylines[l].points == snapped->lines.polylines[l].points);
+    }
 
   // Inserted vertices: listed in order, on the chord between their neighbours.
   for (std::size_t l = 0; l < lw.polylines.size(); ++l) {

@@ -43,52 +43,60 @@ struct End {
 };
 
 // Chords near an end that belong to its own polyline within `gap` of arc length are not
-// targets: they are the stroke itself.
-bool own_nearby(const Polyline& pl, bool at_start, std::uint32_t chord, double gap) {
+// targets: they are the stroke itself. The arc length from the end to where the chord starts,
+// when at most `limit`; infinity otherwise.
+double own_arc(const Polyline& pl, bool at_start, std::uint32_t chord, double limit) {
   const std::size_t n = pl.points.size();
   double s = 0;
   if (at_start) {
-    for (std::size_t i = 0; i + 1 < n && s <= gap; ++i) {
-      if (i == chord) return true;
+    for (std::size_t i = 0; i + 1 < n && s <= limit; ++i) {
+      if (i == chord) return s;
       s += distance(pl.points[i], pl.points[i + 1]);
     }
   } else {
-    for (std::size_t i = n - 1; i > 0 && s <= gap; --i) {
-      if (i - 1 == chord) return true;
+    for (std::size_t i = n - 1; i > 0 && s <= limit; --i) {
+      if (i - 1 == chord) return s;
       s += distance(pl.points[i - 1], pl.points[i]);
     }
   }
-  return false;
+  return INFINITY;
 }
 
-// Calls hit(a, b) for each piece of the stroke's last stretch (arc length <= room from the end,
-// nearest first) until it returns true; returns whether one did. The stretch ends inside the
-// first chord longer than the room left (measured on the whole chord: the length of a cut piece
-// can round below the room and must not let the next chord, farther than `room`, in).
+// Calls hit(a, b, f) for each chord ab of the stroke's last stretch (arc length <= room from
+// the end, a the end's side, nearest first), f the part of it inside the stretch (1, or less for
+// the last), until it returns true; returns whether one did. The stretch ends inside the first
+// chord longer than the room left (measured on the whole chord: the length of a cut piece can
+// round below the room and must not let the next chord, farther than `room`, in). The chord
+// itself is passed whole, not cut at f: a cut end point is rounded, and whether a curve passing
+// within rounding of the chord touches it must not depend on where the room ends.
 template <class Hit>
 bool last_stretch_any(const std::vector<Point>& pts, bool at_start, double room, Hit&& hit) {
   const std::size_t n = pts.size();
   double s = 0;
   for (std::size_t k = 0; k + 1 < n && s < room; ++k) {
     const Point a = at_start ? pts[k] : pts[n - 1 - k];
-    Point b = at_start ? pts[k + 1] : pts[n - 2 - k];
+    const Point b = at_start ? pts[k + 1] : pts[n - 2 - k];
     const double len = distance(a, b), left = room - s;
-    if (len > left) b = lerp(a, b, left / len);
-    if (hit(a, b)) return true;
+    if (hit(a, b, len > left ? left / len : 1.0)) return true;
     if (len > left) break;
     s += len;
   }
   return false;
 }
 
-bool segments_touch(Point a, Point b, Point c, Point d) {
+// Whether segment cd crosses or touches the part of segment ab from a to a + f (b - a), f in
+// [0, 1]: the contact is decided on the whole segment ab, and only where along it on f.
+bool touches_within(Point a, Point b, double f, Point c, Point d) {
   auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
   const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-  if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return true;
+  auto along = [&](Point p) { return f >= 1 || segment_parameter(p, a, b) <= f; };
+  if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0)))
+    return f >= 1 || o3 / (o3 - o4) <= f;  // o3 and o4 have opposite signs: the crossing's parameter on ab
   auto on = [](Point p, Point q, Point r) {  // r on segment pq, collinear assumed
     return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
   };
-  return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) || (o4 == 0 && on(c, d, b));
+  return (o1 == 0 && on(a, b, c) && along(c)) || (o2 == 0 && on(a, b, d) && along(d)) || (o3 == 0 && on(c, d, a)) ||
+         (o4 == 0 && on(c, d, b) && f >= 1);
 }
 
 // Where an end or a connector meets a chord inside it, the point becomes a vertex of that
@@ -232,8 +240,21 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   const auto& all = index.chords();
   std::vector<std::uint32_t> cand;
 
-  auto target_ok = [&](const End& e, const Chord& c) {
-    return c.line != e.line || !own_nearby(lines.polylines[e.line], e.at_start, c.index, reach);
+  std::vector<char> borderline(ends.size(), 0);
+  // Whether a chord is a target for end i (not the end's own stroke within `reach` of arc
+  // length). An own chord starting within a grid step of that arc length is borderline for the
+  // end when it comes closer to the end than along the stroke, within the queries' reach (a
+  // straight stroke's next chord is exactly as far as the arc, so beyond the gap whenever the
+  // gap would make it a target).
+  auto target_ok = [&](std::size_t i, const Chord& c) {
+    const End& e = ends[i];
+    if (c.line != e.line) return true;
+    const double arc = own_arc(lines.polylines[e.line], e.at_start, c.index, look);
+    if (gap > 0 && std::abs(arc - reach) <= band) {
+      const double d = distance_to_segment(e.p, c.a, c.b);
+      if (d <= look && d < arc) borderline[i] = 1;
+    }
+    return !(arc <= reach);
   };
 
   std::vector<Landing> landings;  // inserted into their polylines at the end (insert_landings)
@@ -243,7 +264,6 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
   };
 
   std::vector<char> free_end(ends.size(), 1);
-  std::vector<char> borderline(ends.size(), 0);
   auto on_threshold = [&](double measure) { return std::abs(measure - gap) <= band; };
   // Whether end i's last stretch (arc length <= gap) meets what `hit` looks for; the end is
   // borderline when the answer differs for the stretches of gap - band and gap + band (a
@@ -261,7 +281,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     index.near(e.p, look, cand);
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
-      if (!target_ok(e, c)) continue;
+      if (!target_ok(i, c)) continue;
       if (distance_to_segment(e.p, c.a, c.b) <= on_curve) {
         free_end[i] = 0;  // on a curve already: the chord is made to pass through the end
         land(c, e.p);
@@ -270,9 +290,9 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     }
     if (!free_end[i] || gap == 0) continue;
     // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
-    if (overshoots(i, [&](Point a, Point b) {
+    if (overshoots(i, [&](Point a, Point b, double f) {
           for (std::uint32_t ci : cand)
-            if (all[ci].line != e.line && segments_touch(a, b, all[ci].a, all[ci].b)) return true;
+            if (all[ci].line != e.line && touches_within(a, b, f, all[ci].a, all[ci].b)) return true;
           return false;
         }))
       free_end[i] = 0;
@@ -321,7 +341,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     bool found = false;
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
-      if (!target_ok(e, c)) continue;
+      if (!target_ok(i, c)) continue;
       const Vec2 cd = c.b - c.a;
       const double den = cross(e.dir, cd);
       if (den == 0) continue;
@@ -350,10 +370,10 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     const End& e = ends[i];
     // The connector lands on a stroke at q (computed in doubles, so "on" means within a
     // rounding-sized distance); it may also cross the stretch outright.
-    if (overshoots(i, [&](Point a, Point b) {
+    if (overshoots(i, [&](Point a, Point b, double f) {
           for (const auto& [p, q] : extensions)
-            if (!(p == e.p) &&
-                (segments_touch(a, b, p, q) || distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y))))
+            if (!(p == e.p) && (touches_within(a, b, f, p, q) || (distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y)) &&
+                                                                 (f >= 1 || segment_parameter(q, a, b) <= f))))
               return true;
           return false;
         }))
@@ -377,6 +397,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
         double len = 0;
         const auto& pts = lines.polylines[ends[i].line].points;
         for (std::size_t k = 1; k < pts.size(); ++k) len += distance(pts[k - 1], pts[k]);
+        if (std::abs(len - 3 * gap) <= 3 * band) borderline[i] = borderline[j] = 1;  // 3 gap moves 3 times as far
         if (len <= 3 * gap) continue;
       }
       if (on_threshold(d)) borderline[i] = borderline[j] = 1;
@@ -409,7 +430,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     bool near_found = false;
     for (std::uint32_t ci : cand) {
       const Chord& c = all[ci];
-      if (!target_ok(e, c)) continue;
+      if (!target_ok(i, c)) continue;
       const Point q = c.a + segment_parameter(e.p, c.a, c.b) * (c.b - c.a);
       const double d = distance(e.p, q);
       min_d = std::min(min_d, d);
