@@ -245,6 +245,12 @@ std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sin
     o += "<path data-junction=\"" + escape(j.id) + "\" d=\"" + d + "\"/>\n<circle cx=\"" + detail::number(j.at.x) +
          "\" cy=\"" + detail::number(j.at.y) + "\" r=\"" + detail::number(4 * line) + "\"/>\n";
   }
+  if (!fab.snap_borderline.empty()) {  // open ends whose snapping rounding decided (a snap-borderline warning)
+    o += "</g>\n<g id=\"snap-borderline\" inkscape:groupmode=\"layer\" inkscape:label=\"ends at exactly the snapping gap\" "
+         "fill=\"none\" stroke=\"#e66101\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
+    for (const Point& p : fab.snap_borderline)
+      o += "<circle cx=\"" + detail::number(p.x) + "\" cy=\"" + detail::number(p.y) + "\" r=\"" + detail::number(10 * line) + "\"/>\n";
+  }
   o += "</g>\n</svg>\n";
   return out.finish();
 }

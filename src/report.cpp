@@ -186,6 +186,9 @@ std::string write_fab_report(const FabResult& fab, const TextSink* sink) {
     w.field("distance", jn.distance).end_object();
   }
   w.end_array();
+  w.key("snap_borderline").begin_array();  // open ends whose snapping rounding decided
+  for (const Point& p : fab.snap_borderline) point(w, p);
+  w.end_array();
   w.key("issues").begin_array();
   for (const OffsetIssue& is : fab.issues) {
     w.begin_object().field("kind", is.kind).field("severity", is.severity).field("piece", is.piece).key("at");

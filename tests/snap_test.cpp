@@ -291,7 +291,12 @@ TEST(Snap, TheFabJobWarnsWhenEndsSitOnTheGap) {
   EXPECT_EQ(on.warnings[0].code, "snap-borderline");
   EXPECT_NE(on.warnings[0].message.find("(10.000, 20.000)"), std::string::npos) << on.warnings[0].message;
   EXPECT_NE(fab_report_json(on).find("\"snap-borderline\""), std::string::npos);
-  for (double gap : {0.45, 0.55}) EXPECT_TRUE(run(svg, gap).warnings.empty()) << gap;
+  EXPECT_NE(fab_report_json(on).find("\"snap_borderline\":[[10.0,20.0]]"), std::string::npos);
+  for (double gap : {0.45, 0.55}) {
+    const auto off = run(svg, gap);
+    EXPECT_TRUE(off.warnings.empty()) << gap;
+    EXPECT_NE(fab_report_json(off).find("\"snap_borderline\":[]"), std::string::npos) << gap;
+  }
 }
 
 // Where no end is borderline, a gap changed by less than a grid step gives the same junctions:

@@ -26,7 +26,7 @@ std::string flatten_report_json(const Art& art, const Linework& lines);
 /// "outer":[[x,y],..],"holes":[[[x,y],..]],"runs":[{"ring","curve","t0","t1"}],
 /// "cuts":[{"outer","holes","area"}] (with fit offsets)}],
 /// "removed":[{"kind","at","size","width","merged","curves"}],
-/// "junctions":[{"id","kind","curves","at","to","distance"}],
+/// "junctions":[{"id","kind","curves","at","to","distance"}],"snap_borderline":[[x,y],..],
 /// "issues":[{"kind","severity","piece","at","measured","limit"}],"warnings":[..],
 /// "stats":{"curves","segments","vertices","edges","faces","pieces","crossings","timings_ms":{..}}}`.
 /// Curves are named by their ids; t0/t1 are normalised curve parameters (see EdgeSource).
