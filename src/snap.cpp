@@ -62,41 +62,45 @@ double own_arc(const Polyline& pl, bool at_start, std::uint32_t chord, double li
   return INFINITY;
 }
 
-// Calls hit(a, b, f) for each chord ab of the stroke's last stretch (arc length <= room from
-// the end, a the end's side, nearest first), f the part of it inside the stretch (1, or less for
-// the last), until it returns true; returns whether one did. The stretch ends inside the first
-// chord longer than the room left (measured on the whole chord: the length of a cut piece can
-// round below the room and must not let the next chord, farther than `room`, in). The chord
-// itself is passed whole, not cut at f: a cut end point is rounded, and whether a curve passing
-// within rounding of the chord touches it must not depend on where the room ends.
-template <class Hit>
-bool last_stretch_any(const std::vector<Point>& pts, bool at_start, double room, Hit&& hit) {
+// The arc length from the end of a stroke to its first contact with something, looking along
+// its last stretch (arc length <= room): contact(a, b) gives the least parameter in [0, 1] at
+// which chord ab (a on the end's side) touches it, or infinity. Infinity when nothing is met; a
+// contact on the last chord may lie beyond `room`. The stretch ends inside the first chord
+// longer than the room left (measured on the whole chord: the length of a cut piece can round
+// below the room and must not let the next chord, farther than `room`, in). Chords are tested
+// whole, never cut at the room: a cut end point is rounded, and whether a curve passing within
+// rounding of the chord touches it must not depend on where the room ends.
+template <class Contact>
+double first_contact_along(const std::vector<Point>& pts, bool at_start, double room, Contact&& contact) {
   const std::size_t n = pts.size();
   double s = 0;
   for (std::size_t k = 0; k + 1 < n && s < room; ++k) {
     const Point a = at_start ? pts[k] : pts[n - 1 - k];
     const Point b = at_start ? pts[k + 1] : pts[n - 2 - k];
-    const double len = distance(a, b), left = room - s;
-    if (hit(a, b, len > left ? left / len : 1.0)) return true;
-    if (len > left) break;
+    const double len = distance(a, b), u = contact(a, b);
+    if (u <= 1) return s + u * len;
+    if (len > room - s) break;
     s += len;
   }
-  return false;
+  return INFINITY;
 }
 
-// Whether segment cd crosses or touches the part of segment ab from a to a + f (b - a), f in
-// [0, 1]: the contact is decided on the whole segment ab, and only where along it on f.
-bool touches_within(Point a, Point b, double f, Point c, Point d) {
+// The least parameter u in [0, 1] of segment ab at which segment cd crosses or touches it;
+// infinity when they are apart. Whether they meet is decided by the orientations' signs.
+double first_contact(Point a, Point b, Point c, Point d) {
   auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
   const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-  auto along = [&](Point p) { return f >= 1 || segment_parameter(p, a, b) <= f; };
   if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0)))
-    return f >= 1 || o3 / (o3 - o4) <= f;  // o3 and o4 have opposite signs: the crossing's parameter on ab
+    return std::clamp(o3 / (o3 - o4), 0.0, 1.0);  // o3 and o4 of opposite signs: where ab crosses cd
   auto on = [](Point p, Point q, Point r) {  // r on segment pq, collinear assumed
     return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
   };
-  return (o1 == 0 && on(a, b, c) && along(c)) || (o2 == 0 && on(a, b, d) && along(d)) || (o3 == 0 && on(c, d, a)) ||
-         (o4 == 0 && on(c, d, b) && f >= 1);
+  if (o3 == 0 && on(c, d, a)) return 0;
+  double u = INFINITY;
+  if (o1 == 0 && on(a, b, c)) u = std::min(u, segment_parameter(c, a, b));
+  if (o2 == 0 && on(a, b, d)) u = std::min(u, segment_parameter(d, a, b));
+  if (o4 == 0 && on(c, d, b)) u = std::min(u, 1.0);
+  return u;
 }
 
 // Where an end or a connector meets a chord inside it, the point becomes a vertex of that
@@ -265,16 +269,12 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
 
   std::vector<char> free_end(ends.size(), 1);
   auto on_threshold = [&](double measure) { return std::abs(measure - gap) <= band; };
-  // Whether end i's last stretch (arc length <= gap) meets what `hit` looks for; the end is
-  // borderline when the answer differs for the stretches of gap - band and gap + band (a
-  // longer stretch holds the shorter one, so most ends need one walk).
-  auto overshoots = [&](std::size_t i, auto&& hit) {
-    const auto& pts = lines.polylines[ends[i].line].points;
-    const bool at_start = ends[i].at_start;
-    if (!last_stretch_any(pts, at_start, gap + band, hit)) return false;
-    if (last_stretch_any(pts, at_start, gap - band, hit)) return true;
-    borderline[i] = 1;
-    return last_stretch_any(pts, at_start, gap, hit);
+  // Whether end i's last stretch (arc length <= gap) meets what `contact` looks for (see
+  // first_contact_along); the arc length to the first contact is the measure.
+  auto overshoots = [&](std::size_t i, auto&& contact) {
+    const double arc = first_contact_along(lines.polylines[ends[i].line].points, ends[i].at_start, gap + band, contact);
+    if (on_threshold(arc)) borderline[i] = 1;
+    return arc <= gap;
   };
   for (std::size_t i = 0; i < ends.size(); ++i) {
     const End& e = ends[i];
@@ -290,10 +290,11 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     }
     if (!free_end[i] || gap == 0) continue;
     // Overshoot: the last stretch (arc length <= gap) of the stroke crosses another curve.
-    if (overshoots(i, [&](Point a, Point b, double f) {
+    if (overshoots(i, [&](Point a, Point b) {
+          double u = INFINITY;
           for (std::uint32_t ci : cand)
-            if (all[ci].line != e.line && touches_within(a, b, f, all[ci].a, all[ci].b)) return true;
-          return false;
+            if (all[ci].line != e.line) u = std::min(u, first_contact(a, b, all[ci].a, all[ci].b));
+          return u;
         }))
       free_end[i] = 0;
   }
@@ -370,12 +371,14 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     const End& e = ends[i];
     // The connector lands on a stroke at q (computed in doubles, so "on" means within a
     // rounding-sized distance); it may also cross the stretch outright.
-    if (overshoots(i, [&](Point a, Point b, double f) {
-          for (const auto& [p, q] : extensions)
-            if (!(p == e.p) && (touches_within(a, b, f, p, q) || (distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y)) &&
-                                                                 (f >= 1 || segment_parameter(q, a, b) <= f))))
-              return true;
-          return false;
+    if (overshoots(i, [&](Point a, Point b) {
+          double u = INFINITY;
+          for (const auto& [p, q] : extensions) {
+            if (p == e.p) continue;
+            u = std::min(u, first_contact(a, b, p, q));
+            if (distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y))) u = std::min(u, segment_parameter(q, a, b));
+          }
+          return u;
         }))
       free_end[i] = 0;
   }
