@@ -86,20 +86,19 @@ double first_contact_along(const std::vector<Point>& pts, bool at_start, double 
 }
 
 // The least parameter u in [0, 1] of segment ab at which segment cd crosses or touches it;
-// infinity when they are apart. Whether they meet is decided by the orientations' signs.
-double first_contact(Point a, Point b, Point c, Point d) {
+// infinity when they are apart. Touching means an end point within `eta` of the other segment,
+// as the on-curve rule does: exact zeros of orientations would make collinear contacts (a
+// stroke running on along another, axis-parallel art) depend on the rounding of a rotation.
+double first_contact(Point a, Point b, Point c, Point d, double eta) {
+  if (distance_to_segment(a, c, d) <= eta) return 0;
+  double u = INFINITY;
+  if (distance_to_segment(c, a, b) <= eta) u = std::min(u, segment_parameter(c, a, b));
+  if (distance_to_segment(d, a, b) <= eta) u = std::min(u, segment_parameter(d, a, b));
+  if (distance_to_segment(b, c, d) <= eta) u = std::min(u, 1.0);
   auto orient = [](Point p, Point q, Point r) { return cross(q - p, r - p); };
   const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
   if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0)))
-    return std::clamp(o3 / (o3 - o4), 0.0, 1.0);  // o3 and o4 of opposite signs: where ab crosses cd
-  auto on = [](Point p, Point q, Point r) {  // r on segment pq, collinear assumed
-    return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y && r.y <= std::max(p.y, q.y);
-  };
-  if (o3 == 0 && on(c, d, a)) return 0;
-  double u = INFINITY;
-  if (o1 == 0 && on(a, b, c)) u = std::min(u, segment_parameter(c, a, b));
-  if (o2 == 0 && on(a, b, d)) u = std::min(u, segment_parameter(d, a, b));
-  if (o4 == 0 && on(c, d, b)) u = std::min(u, 1.0);
+    u = std::min(u, std::clamp(o3 / (o3 - o4), 0.0, 1.0));  // o3 and o4 of opposite signs: where ab crosses cd
   return u;
 }
 
@@ -293,7 +292,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
     if (overshoots(i, [&](Point a, Point b) {
           double u = INFINITY;
           for (std::uint32_t ci : cand)
-            if (all[ci].line != e.line) u = std::min(u, first_contact(a, b, all[ci].a, all[ci].b));
+            if (all[ci].line != e.line) u = std::min(u, first_contact(a, b, all[ci].a, all[ci].b, on_curve));
           return u;
         }))
       free_end[i] = 0;
@@ -345,7 +344,10 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
       if (!target_ok(i, c)) continue;
       const Vec2 cd = c.b - c.a;
       const double den = cross(e.dir, cd);
-      if (den == 0) continue;
+      // Parallel, or collinear with the ray up to a quarter grid step (both ends that close to
+      // its line: then den and the hit are rounding noise, and a turned drawing would hit where
+      // the drawn one does not): no hit; the pairing or nearest-point rule sees such a chord.
+      if (den == 0 || (std::abs(cross(e.dir, c.a - e.p)) <= on_curve && std::abs(cross(e.dir, c.b - e.p)) <= on_curve)) continue;
       const Vec2 w = c.a - e.p;
       const double t = cross(w, cd) / den, u = cross(w, e.dir) / den;
       if (t > 0 && u >= 0 && u <= 1) min_t = std::min(min_t, t);
@@ -375,7 +377,7 @@ Expected<Snapped> snap(Linework lines, const SnapOptions& options) {
           double u = INFINITY;
           for (const auto& [p, q] : extensions) {
             if (p == e.p) continue;
-            u = std::min(u, first_contact(a, b, p, q));
+            u = std::min(u, first_contact(a, b, p, q, on_curve));
             if (distance_to_segment(q, a, b) <= 1e-9 * (1 + std::abs(q.x) + std::abs(q.y))) u = std::min(u, segment_parameter(q, a, b));
           }
           return u;

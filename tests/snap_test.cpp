@@ -12,6 +12,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <tuple>
 
 namespace kerf {
 namespace {
@@ -296,6 +297,58 @@ TEST(Snap, TheFabJobWarnsWhenEndsSitOnTheGap) {
     const auto off = run(svg, gap);
     EXPECT_TRUE(off.warnings.empty()) << gap;
     EXPECT_NE(fab_report_json(off).find("\"snap_borderline\":[]"), std::string::npos) << gap;
+  }
+}
+
+// Contacts that are exact in the drawing (a dash running on in line with the next, a stroke
+// whose end sits on another's last stretch) stay contacts when the drawing is turned, although
+// the turn leaves them collinear or touching only up to rounding: the junctions of the turned
+// drawing are those of the drawing as drawn, turned. (An extension computed its hit from a
+// ray and a chord parallel up to rounding, and an overshoot test read the sign of a rounded
+// orientation, so a turn by 1e-7 rad changed kinds and junctions: openmoji E2C3 lost a piece.)
+TEST(Snap, ContactsExactAsDrawnDoNotDependOnATurn) {
+  const double gap = 0.1;
+  // Dashes in line with gaps of 0.0002 and 0.03; a stroke A whose last stretch meets the end of
+  // a slanted stroke C standing on it 0.04 before A's end, and a stroke D 0.03 ahead of A's end.
+  const std::vector<std::vector<Point>> drawn = {
+      {{0, 0}, {5, 0}}, {{5.0002, 0}, {10, 0}}, {{10.03, 0}, {15, 0}},
+      {{0, 10}, {5, 10}}, {{3, 12}, {4.96, 10}}, {{5.03, 7}, {5.03, 13}}};
+  auto junctions = [&](double angle, Point centre) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    auto turn = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) - s * (p.y - centre.y), centre.y + s * (p.x - centre.x) + c * (p.y - centre.y)}; };
+    auto back = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) + s * (p.y - centre.y), centre.y - s * (p.x - centre.x) + c * (p.y - centre.y)}; };
+    std::vector<std::vector<Point>> pls = drawn;
+    for (auto& pl : pls)
+      for (auto& p : pl) p = turn(p);
+    SnapOptions o;
+    o.gap_mm = gap;
+    const auto r = snap(strokes(pls), o);
+    EXPECT_TRUE(r);
+    // Kind and the connector's two ends (left first: which end a pair's junction names
+    // depends on their order in the turned frame), in the drawn frame.
+    std::vector<std::tuple<std::string, Point, Point>> out;
+    if (r)
+      for (const auto& j : r->junctions) {
+        Point p = back(j.at), q = back(j.to);
+        if (q.x < p.x) std::swap(p, q);
+        out.emplace_back(j.kind, p, q);
+      }
+    std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) { return std::get<1>(x).x < std::get<1>(y).x; });
+    return out;
+  };
+  const auto as_drawn = junctions(0, {0, 0});
+  ASSERT_EQ(as_drawn.size(), 2u);  // the two dash gaps joined end to end; A overshoots C's end, so no extension to D
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-3.14159, 3.14159), where(-300, 300);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double a = trial < 8 ? (trial % 2 ? -1 : 1) * std::pow(10.0, -9 + trial / 2) : angle(rng);
+    const auto turned_j = junctions(a, {where(rng), where(rng)});
+    ASSERT_EQ(turned_j.size(), as_drawn.size()) << "angle " << a;
+    for (std::size_t k = 0; k < as_drawn.size(); ++k) {
+      EXPECT_EQ(std::get<0>(turned_j[k]), std::get<0>(as_drawn[k])) << "angle " << a;
+      EXPECT_LT(distance(std::get<1>(turned_j[k]), std::get<1>(as_drawn[k])), 1e-9) << "angle " << a;
+      EXPECT_LT(distance(std::get<2>(turned_j[k]), std::get<2>(as_drawn[k])), 1e-9) << "angle " << a;
+    }
   }
 }
 
