@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/fabricate.h>
+#include <kerf/preview.h>
 #include <kerf/report.h>
 #include <kerf/snap.h>
 
@@ -293,10 +294,12 @@ TEST(Snap, TheFabJobWarnsWhenEndsSitOnTheGap) {
   EXPECT_NE(on.warnings[0].message.find("(10.000, 20.000)"), std::string::npos) << on.warnings[0].message;
   EXPECT_NE(fab_report_json(on).find("\"snap-borderline\""), std::string::npos);
   EXPECT_NE(fab_report_json(on).find("\"snap_borderline\":[[10.0,20.0]]"), std::string::npos);
+  EXPECT_NE(fab_svg(on, false).find("id=\"snap-borderline\""), std::string::npos);
   for (double gap : {0.45, 0.55}) {
     const auto off = run(svg, gap);
     EXPECT_TRUE(off.warnings.empty()) << gap;
     EXPECT_NE(fab_report_json(off).find("\"snap_borderline\":[]"), std::string::npos) << gap;
+    EXPECT_EQ(fab_svg(off, false).find("snap-borderline"), std::string::npos) << gap;
   }
 }
 
