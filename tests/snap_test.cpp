@@ -153,7 +153,9 @@ TEST(Snap, EndsMeasuredAtTheGapAreReportedBorderlineAndNoOthers) {
     const Point centre = trial == 0 ? Point{0, 0} : Point{where(rng), where(rng)};
     for (int rule = 0; rule < 4; ++rule)
       for (double delta : deltas) {
-        const auto [lw, end] = threshold_case(rule, gap, delta, a, centre);
+        const auto made = threshold_case(rule, gap, delta, a, centre);
+        const Linework& lw = made.first;
+        const Point end = made.second;  // not a structured binding: lambdas capture it below
         SnapOptions o;
         o.gap_mm = gap;
         const auto r = snap(lw, o);
