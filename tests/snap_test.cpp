@@ -253,10 +253,12 @@ TEST(Snap, PerturbingStrokeEndsBelowHalfTheGapKeepsPiecesAndAdjacency) {
 // target by a grid step leaves the region open), so the pieces and adjacencies are those of the
 // grid. Also with ends that stop exactly on the crossing stroke (no gap to close: the contact is
 // in the drawing, up to double rounding).
-std::vector<std::pair<Point, Point>> turned(std::vector<std::pair<Point, Point>> lines, double angle, Point centre) {
+Point turned(Point p, double angle, Point centre) {
   const double c = std::cos(angle), s = std::sin(angle);
-  auto turn = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) - s * (p.y - centre.y), centre.y + s * (p.x - centre.x) + c * (p.y - centre.y)}; };
-  for (auto& [a, b] : lines) a = turn(a), b = turn(b);
+  return {centre.x + c * (p.x - centre.x) - s * (p.y - centre.y), centre.y + s * (p.x - centre.x) + c * (p.y - centre.y)};
+}
+std::vector<std::pair<Point, Point>> turned(std::vector<std::pair<Point, Point>> lines, double angle, Point centre) {
+  for (auto& [a, b] : lines) a = turned(a, angle, centre), b = turned(b, angle, centre);
   return lines;
 }
 
@@ -319,12 +321,10 @@ TEST(Snap, ContactsExactAsDrawnDoNotDependOnATurn) {
       {{0, 0}, {5, 0}}, {{5.0002, 0}, {10, 0}}, {{10.03, 0}, {15, 0}},
       {{0, 10}, {5, 10}}, {{3, 12}, {4.96, 10}}, {{5.03, 7}, {5.03, 13}}};
   auto junctions = [&](double angle, Point centre) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    auto turn = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) - s * (p.y - centre.y), centre.y + s * (p.x - centre.x) + c * (p.y - centre.y)}; };
-    auto back = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) + s * (p.y - centre.y), centre.y - s * (p.x - centre.x) + c * (p.y - centre.y)}; };
+    auto back = [&](Point p) { return turned(p, -angle, centre); };
     std::vector<std::vector<Point>> pls = drawn;
     for (auto& pl : pls)
-      for (auto& p : pl) p = turn(p);
+      for (auto& p : pl) p = turned(p, angle, centre);
     SnapOptions o;
     o.gap_mm = gap;
     const auto r = snap(strokes(pls), o);
