@@ -826,138 +826,276 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   // 1. Chords on the grid, with curve parameters at their ends, in input order (docs/planar_map.md
   //    numbers the steps the same way).
   LargeVector<Frag> chords;
+  LargeVector<const Point*> drawn;  // each chord's two end points as drawn: drawn[i][0], drawn[i][1]
   {
     std::size_t total = 0;
     for (const Polyline& pl : lines.polylines) total += pl.points.size();
     chords.reserve(total);
+    drawn.reserve(total);
   }
   const double inv_q = 1.0 / q;  // exact: q is a power of two
-  for (const Polyline& pl : lines.polylines) {
-    if (pl.points.size() < 2) continue;
-    const double nseg = static_cast<double>(pl.provenance.back().segment + 1);
-    IPoint prev{};
-    double tprev = 0;
-    for (std::size_t i = 0; i < pl.points.size(); ++i) {
-      const Point p = pl.points[i];
-      if (!is_finite(p) || std::abs(p.x) > kMaxCoordinateMm || std::abs(p.y) > kMaxCoordinateMm)
-        return Error{ErrorKind::InvalidInput, "polyline vertex beyond the accepted coordinate range", {}};
-      const IPoint g{detail::round_to_int(p.x * inv_q), detail::round_to_int(p.y * inv_q)};
-      const double t = (pl.provenance[i].segment + pl.provenance[i].t) / nseg;
-      if (i > 0) {
-        ++st.input_segments;
-        if (!(g == prev)) chords.push_back({prev, g, pl.curve, tprev, t, 0, pl.connector});
+  // Vertices that coincide as drawn up to rounding noise (the same corner computed twice, through
+  // different transforms or sums) but lie on either side of a pixel side would round to two
+  // neighbouring grid points, a grid step apart and joined by nothing. A vertex within
+  // kCoincident grid steps of its pixel's side ("on a side": ~1.6 % of vertices placed at random)
+  // takes instead the least grid point among those of the vertices on a side within kCoincident
+  // of it (L-infinity), its own included. That is a function of the drawn points alone, and
+  // moves a vertex at most into a neighbouring pixel whose square lies within kCoincident of it.
+  // The chords are made again only where some vertex moves (rarely: it takes two such vertices).
+  constexpr double kCoincident = 1.0 / 256;
+  struct Sided {
+    Point p;
+    IPoint g, to;  // its own grid point, the one it takes
+  };
+  LargeVector<Sided> sided;
+  const auto by_point = [](const Sided& u, const Sided& w) { return u.p.x < w.p.x || (u.p.x == w.p.x && u.p.y < w.p.y); };
+  // detail::round_to_int of each coordinate, noting whether the point is on a side.
+  auto round_point = [&](Point p, bool& side) {
+    auto one = [&](double x) {
+      const double v = x * inv_q;
+      const auto r = static_cast<std::int64_t>(v);
+      const double f = v - static_cast<double>(r), af = std::abs(f);
+      side |= af >= 0.5 - kCoincident && af <= 0.5 + kCoincident;
+      return r + static_cast<std::int64_t>(f >= 0.5) - static_cast<std::int64_t>(f <= -0.5);
+    };
+    return IPoint{one(p.x), one(p.y)};
+  };
+  auto make_chords = [&](bool moved) {  // false: a vertex beyond the coordinate range
+    chords.clear();
+    drawn.clear();
+    st.input_segments = 0;
+    for (const Polyline& pl : lines.polylines) {
+      if (pl.points.size() < 2) continue;
+      const double nseg = static_cast<double>(pl.provenance.back().segment + 1);
+      IPoint prev{};
+      double tprev = 0;
+      for (std::size_t i = 0; i < pl.points.size(); ++i) {
+        const Point p = pl.points[i];
+        if (!is_finite(p) || std::abs(p.x) > kMaxCoordinateMm || std::abs(p.y) > kMaxCoordinateMm) return false;
+        bool side = false;
+        IPoint g = round_point(p, side);
+        if (side) {
+          if (!moved) sided.push_back({p, g, g});
+          else g = std::lower_bound(sided.begin(), sided.end(), Sided{p, {}, {}}, by_point)->to;
+        }
+        const double t = (pl.provenance[i].segment + pl.provenance[i].t) / nseg;
+        if (i > 0) {
+          ++st.input_segments;
+          if (!(g == prev)) chords.push_back({prev, g, pl.curve, tprev, t, 0, pl.connector}), drawn.push_back(&pl.points[i - 1]);
+        }
+        prev = g;
+        tprev = t;
       }
-      prev = g;
-      tprev = t;
+    }
+    return true;
+  };
+  const Error out_of_range{ErrorKind::InvalidInput, "polyline vertex beyond the accepted coordinate range", {}};
+  if (!make_chords(false)) return out_of_range;
+  if (sided.size() > 1) {
+    std::sort(sided.begin(), sided.end(), [](const Sided& u, const Sided& w) { return u.g < w.g || (u.g == w.g && (u.p.x < w.p.x || (u.p.x == w.p.x && u.p.y < w.p.y))); });
+    bool moved = false;
+    for (Sided& u : sided)
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          const IPoint n{u.g.x + dx, u.g.y + dy};
+          if (!(n < u.to)) continue;  // only a lesser grid point changes anything
+          auto it = std::lower_bound(sided.begin(), sided.end(), n, [](const Sided& w, IPoint k) { return w.g < k; });
+          for (; it != sided.end() && it->g == n; ++it)
+            if (std::abs(it->p.x - u.p.x) <= kCoincident * q && std::abs(it->p.y - u.p.y) <= kCoincident * q) {
+              u.to = n;
+              moved = true;
+              break;
+            }
+        }
+    if (moved) {
+      std::sort(sided.begin(), sided.end(), by_point);
+      make_chords(true);
     }
   }
   // 2. Exact duplicates (the same grid segment, in either direction) are set aside: they
   //    produce the same fragments as their representative (its first occurrence) and only add
   //    sources to its edges. A hash table keeps the input order.
   LargeVector<Frag> dups;
-  {
-    auto lo = [](const Frag& c) { return c.b < c.a ? c.b : c.a; };
-    auto hi = [](const Frag& c) { return c.b < c.a ? c.a : c.b; };
-    std::size_t cap = 64;
-    while (cap < 2 * chords.size()) cap *= 2;
-    LargeVector<std::uint32_t> slot(cap, 0);  // 1 + index among the unique chords; 0 is empty
-    const std::hash<IPoint> hp;
-    std::uint32_t kept = 0;  // the unique chords are compacted in place, in input order
-    for (std::size_t i = 0; i < chords.size(); ++i) {
-      Frag c = chords[i];
-      const IPoint l = lo(c), h = hi(c);
-      for (std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);; k = (k + 1) & (cap - 1)) {
-        if (slot[k] == 0) {
-          if (kept == i) chords[i].chord = kept;  // no duplicate so far: already in place
-          else c.chord = kept, chords[kept] = c;
-          slot[k] = ++kept;
-          break;
-        }
-        const Frag& u = chords[slot[k] - 1];
-        if (lo(u) == l && hi(u) == h) {
-          c.chord = slot[k] - 1;
-          dups.push_back(c);
-          break;
-        }
-      }
-    }
-    chords.resize(kept);
-  }
-  auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
-  const std::int64_t cell = pick_cell(chords.size(), chord_seg);
-
-  // 3. Hot pixels: chord end points and the pixels of proper crossings, from the chord pairs of
-  //    different monotone chains (none within a chain can cross). The same pass finds the
-  //    chords that may meet a hot pixel other than their own end pixels ("near"): a chord meets
-  //    a pixel only within half a step of its box, so boxes grown by one step find every chord
-  //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
-  //    crossing pixel it may meet. The other chords need no hot-pixel query.
-  LargeVector<IPoint> extra;  // hot pixels of crossings (some may also be end points)
-  const Chains chains(chords);
-  LargeVector<std::uint8_t> near(chords.size(), 0);
+  std::int64_t cell = 0;
+  std::optional<Chains> chains_of;
+  LargeVector<std::uint8_t> near;
   LargeVector<std::pair<std::uint32_t, std::uint32_t>> grown_pairs;  // chords of different chains, grown boxes overlapping
-  {
-    LargeVector<IPoint> crossings;
-    // Work limits, passed out of the pair enumeration by an exception that never leaves here.
-    struct LimitHit {
-      const char* what;
-      std::size_t limit;
-    };
-    // Box pairs sharing a cell are tested in each cell they share (at most 64), so more tests
-    // than 64 x the pair limit mean boxes piled on each other far beyond it (thousands of long
-    // parallel strokes): refused before the enumeration rather than after most of it.
-    const std::uint64_t test_cap = 64 * static_cast<std::uint64_t>(options.max_candidate_pairs);
-    if (chains.pair_tests(test_cap + 1) > test_cap) return work_limit("chord pairs with overlapping boxes", options.max_candidate_pairs);
-    try {
-      chains.pairs([&](std::uint32_t i, std::uint32_t j) {
-        if (grown_pairs.size() == options.max_candidate_pairs)
-          throw LimitHit{"chord pairs with overlapping boxes", options.max_candidate_pairs};
-        grown_pairs.emplace_back(i, j);
-        const Frag &x = chords[i], &y = chords[j];
-        IPoint xf, yf;  // far end points of two chords sharing one
-        if (x.a == y.a) xf = x.b, yf = y.b;
-        else if (x.a == y.b) xf = x.b, yf = y.a;
-        else if (x.b == y.a) xf = x.a, yf = y.b;
-        else if (x.b == y.b) xf = x.a, yf = y.a;
-        else {
-          near[i] = near[j] = 1;
-          if (detail::properly_cross(x.a, x.b, y.a, y.b)) {
-            if (crossings.size() == options.max_crossings) throw LimitHit{"crossings", options.max_crossings};
-            crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
-            ++st.crossings;
+  LargeVector<IPoint> extra;  // hot pixels of crossings (some may also be end points)
+  // 3a. Contacts as drawn: a vertex (the end point of a chord) lying within a quarter grid step
+  //     of another chord as drawn. Rounding the two independently may lose the contact (the
+  //     rounded chord passing beside the vertex's pixel) or cross them near it; so the first
+  //     enumeration of chord pairs also finds them, the chords are split at their contacts'
+  //     grid points, and steps 2 and 3 are done again on the split chords (docs/planar_map.md).
+  struct Contact {
+    std::uint32_t chord;
+    IPoint at;  // the grid point of a vertex lying on the chord as drawn
+  };
+  LargeVector<Contact> contacts;
+  const double touch_within = q / 4;  // mm, as drawn
+  for (bool split = false;; split = true) {
+    dups.clear();
+    {
+      auto lo = [](const Frag& c) { return c.b < c.a ? c.b : c.a; };
+      auto hi = [](const Frag& c) { return c.b < c.a ? c.a : c.b; };
+      std::size_t cap = 64;
+      while (cap < 2 * chords.size()) cap *= 2;
+      LargeVector<std::uint32_t> slot(cap, 0);  // 1 + index among the unique chords; 0 is empty
+      const std::hash<IPoint> hp;
+      std::uint32_t kept = 0;  // the unique chords are compacted in place, in input order
+      for (std::size_t i = 0; i < chords.size(); ++i) {
+        Frag c = chords[i];
+        const IPoint l = lo(c), h = hi(c);
+        for (std::size_t k = (hp(l) * 31 + hp(h)) & (cap - 1);; k = (k + 1) & (cap - 1)) {
+          if (slot[k] == 0) {
+            if (kept == i) chords[i].chord = kept;  // no duplicate so far: already in place
+            else {
+              c.chord = kept, chords[kept] = c;
+              if (!split) drawn[kept] = drawn[i];
+            }
+            slot[k] = ++kept;
+            break;
           }
-          return;
+          const Frag& u = chords[slot[k] - 1];
+          if (lo(u) == l && hi(u) == h) {
+            c.chord = slot[k] - 1;
+            dups.push_back(c);
+            break;
+          }
         }
-        if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
-        if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
-      });
-    } catch (const LimitHit& hit) {
-      return work_limit(hit.what, hit.limit);
-    }
-    st.candidate_pairs = grown_pairs.size();
-    // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
-    // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
-    // through one point), look up those chords' boxes among the crossings instead.
-    LargeVector<std::uint32_t> undecided;
-    for (std::uint32_t i = 0; i < chords.size(); ++i)
-      if (!near[i]) undecided.push_back(i);
-    if (crossings.size() <= undecided.size()) {
-      for (const IPoint& h : crossings) chains.overlapping({h.x, h.y, h.x, h.y}, [&](std::uint32_t i) { near[i] = 1; });
-    } else if (!undecided.empty()) {
-      CellGrid xg(cell);
-      xg.reserve(crossings.size(), crossings.size());
-      for (std::uint32_t k = 0; k < crossings.size(); ++k) xg.add(k, crossings[k].x, crossings[k].y, crossings[k].x, crossings[k].y);
-      for (std::uint32_t i : undecided) {
-        const IBox b = chains.grown(i);
-        xg.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t key) {
-          xg.items(key, [&](std::uint32_t k) {
-            if (b.contains(crossings[k])) near[i] = 1;
-          });
-        });
       }
+      chords.resize(kept);
+      if (!split) drawn.resize(kept);
     }
-    extra = std::move(crossings);
+    auto chord_seg = [&](std::uint32_t i) { return std::pair{chords[i].a, chords[i].b}; };
+    cell = pick_cell(chords.size(), chord_seg);
+
+    // 3. Hot pixels: chord end points and the pixels of proper crossings, from the chord pairs of
+    //    different monotone chains (none within a chain can cross). The same pass finds the
+    //    chords that may meet a hot pixel other than their own end pixels ("near"): a chord meets
+    //    a pixel only within half a step of its box, so boxes grown by one step find every chord
+    //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
+    //    crossing pixel it may meet. The other chords need no hot-pixel query.
+    const Chains& chains = chains_of.emplace(chords);
+    near.assign(chords.size(), 0);
+    grown_pairs.clear();
+    st.crossings = 0;
+    {
+      LargeVector<IPoint> crossings;
+      // Work limits, passed out of the pair enumeration by an exception that never leaves here.
+      struct LimitHit {
+        const char* what;
+        std::size_t limit;
+      };
+      // Box pairs sharing a cell are tested in each cell they share (at most 64), so more tests
+      // than 64 x the pair limit mean boxes piled on each other far beyond it (thousands of long
+      // parallel strokes): refused before the enumeration rather than after most of it.
+      const std::uint64_t test_cap = 64 * static_cast<std::uint64_t>(options.max_candidate_pairs);
+      if (chains.pair_tests(test_cap + 1) > test_cap) return work_limit("chord pairs with overlapping boxes", options.max_candidate_pairs);
+      // Is the vertex of grid point g (an end of chord j, not of i) on chord i as drawn? Such a g
+      // lies within L-infinity distance 5/4 of the rounded chord (a quarter step as drawn, half a
+      // step for rounding each of the two), which the grid tests first. The pair of i and j is
+      // one of those enumerated here, or i and j are in one chain, where g is joined to i by the
+      // chain within a grid step (docs/planar_map.md, step 3).
+      // o is orient(x.a, x.b, g) for chord x = chords[i].
+      auto touch = [&](std::uint32_t i, std::uint32_t j, IPoint g, i128 o) {
+        const Frag& x = chords[i];
+        if (4 * (o < 0 ? -o : o) > 5 * static_cast<i128>(std::abs(x.b.x - x.a.x) + std::abs(x.b.y - x.a.y))) return;
+        if (g == x.a || g == x.b || !IBox::around(x.a, x.b, 1).contains(g)) return;
+        const Point v = drawn[j][g == chords[j].a ? 0 : 1];
+        if (squared_distance_to_segment(v, drawn[i][0], drawn[i][1]) > touch_within * touch_within) return;
+        contacts.push_back({i, g});
+      };
+      try {
+        chains.pairs([&](std::uint32_t i, std::uint32_t j) {
+          if (grown_pairs.size() == options.max_candidate_pairs)
+            throw LimitHit{"chord pairs with overlapping boxes", options.max_candidate_pairs};
+          grown_pairs.emplace_back(i, j);
+          const Frag &x = chords[i], &y = chords[j];
+          IPoint xf, yf;  // far end points of two chords sharing one
+          if (x.a == y.a) xf = x.b, yf = y.b;
+          else if (x.a == y.b) xf = x.b, yf = y.a;
+          else if (x.b == y.a) xf = x.a, yf = y.b;
+          else if (x.b == y.b) xf = x.a, yf = y.a;
+          else {
+            near[i] = near[j] = 1;
+            const i128 o1 = detail::orient(x.a, x.b, y.a), o2 = detail::orient(x.a, x.b, y.b);
+            const i128 o3 = detail::orient(y.a, y.b, x.a), o4 = detail::orient(y.a, y.b, x.b);
+            if (!split) touch(i, j, y.a, o1), touch(i, j, y.b, o2), touch(j, i, x.a, o3), touch(j, i, x.b, o4);
+            if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) {  // a proper crossing
+              if (crossings.size() == options.max_crossings) throw LimitHit{"crossings", options.max_crossings};
+              crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
+              ++st.crossings;
+            }
+            return;
+          }
+          if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
+          else if (!split) touch(i, j, yf, detail::orient(x.a, x.b, yf));
+          if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
+          else if (!split) touch(j, i, xf, detail::orient(y.a, y.b, xf));
+        });
+      } catch (const LimitHit& hit) {
+        return work_limit(hit.what, hit.limit);
+      }
+      if (!split && !contacts.empty()) {
+        // Each chord with contacts becomes the path through their grid points, in order along it
+        // (by projection, exact), and so does each of its duplicates (set aside above: a chord
+        // with the same grid points), in its own direction and with its own parameters.
+        std::sort(contacts.begin(), contacts.end(), [](const Contact& u, const Contact& w) { return u.chord < w.chord || (u.chord == w.chord && u.at < w.at); });
+        contacts.erase(std::unique(contacts.begin(), contacts.end(), [](const Contact& u, const Contact& w) { return u.chord == w.chord && u.at == w.at; }), contacts.end());
+        st.contacts = contacts.size();
+        LargeVector<Frag> pieces;
+        pieces.reserve(chords.size() + dups.size() + 2 * contacts.size());
+        LargeVector<IPoint> on;
+        auto emit = [&](const Frag& f) {
+          auto it = std::lower_bound(contacts.begin(), contacts.end(), f.chord, [](const Contact& u, std::uint32_t c) { return u.chord < c; });
+          on.clear();
+          for (; it != contacts.end() && it->chord == f.chord; ++it) on.push_back(it->at);
+          std::sort(on.begin(), on.end(), [&](IPoint u, IPoint w) {
+            const i128 du = detail::dot(f.a, f.b, u), dw = detail::dot(f.a, f.b, w);
+            return du < dw || (du == dw && u < w);
+          });
+          IPoint from = f.a;
+          double t = f.ta;
+          for (const IPoint& g : on) {
+            const double u = lerp_param(f.ta, f.tb, f.a, f.b, g);
+            pieces.push_back({from, g, f.curve, t, u, 0, f.connector});
+            from = g, t = u;
+          }
+          pieces.push_back({from, f.b, f.curve, t, f.tb, 0, f.connector});
+        };
+        for (const Frag& c : chords) emit(c);
+        for (const Frag& d : dups) emit(d);
+        chords = std::move(pieces);
+        drawn.clear();
+        continue;
+      }
+      st.candidate_pairs = grown_pairs.size();
+      // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
+      // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
+      // through one point), look up those chords' boxes among the crossings instead.
+      LargeVector<std::uint32_t> undecided;
+      for (std::uint32_t i = 0; i < chords.size(); ++i)
+        if (!near[i]) undecided.push_back(i);
+      if (crossings.size() <= undecided.size()) {
+        for (const IPoint& h : crossings) chains.overlapping({h.x, h.y, h.x, h.y}, [&](std::uint32_t i) { near[i] = 1; });
+      } else if (!undecided.empty()) {
+        CellGrid xg(cell);
+        xg.reserve(crossings.size(), crossings.size());
+        for (std::uint32_t k = 0; k < crossings.size(); ++k) xg.add(k, crossings[k].x, crossings[k].y, crossings[k].x, crossings[k].y);
+        for (std::uint32_t i : undecided) {
+          const IBox b = chains.grown(i);
+          xg.for_box(b.x0, b.y0, b.x1, b.y1, [&](std::uint64_t key) {
+            xg.items(key, [&](std::uint32_t k) {
+              if (b.contains(crossings[k])) near[i] = 1;
+            });
+          });
+        }
+      }
+      extra = std::move(crossings);
+    }
+    break;
   }
+  const Chains& chains = *chains_of;
 
   // Every hot pixel (chord end points, then crossing pixels), sorted and distinct.
   auto all_hot_pixels = [&] {
@@ -1269,8 +1407,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   //    order: edges sort by (lower vertex, upper vertex), their sources by (curve, t).
   PlanarMap map;
   map.quantum_mm = q;
-  map.vertices.reserve(hot.size());
-  for (const IPoint& p : hot) map.vertices.push_back({static_cast<double>(p.x) * q, static_cast<double>(p.y) * q});
+  map.vertices.resize(hot.size());
+  for (std::size_t i = 0; i < hot.size(); ++i) map.vertices[i] = {static_cast<double>(hot[i].x) * q, static_cast<double>(hot[i].y) * q};
   {
     const PointIndex vertex(hot);
     struct Key {  // everything the edges need, so the sorted pass reads no fragment again

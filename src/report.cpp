@@ -237,6 +237,7 @@ std::string write_fab_report(const FabResult& fab, const TextSink* sink) {
       .field("segments", art.segment_count())
       .field("polyline_vertices", fab.lines.vertex_count())
       .field("crossings", fab.map_stats.crossings)
+      .field("contacts", fab.map_stats.contacts)
       .field("vertices", fab.map.vertices.size())
       .field("edges", fab.map.edges.size())
       .field("faces", fab.map.faces.size())

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -348,7 +349,10 @@ TEST(PlanarMap, NearCollinearChordsAGridStepApartMakeAValidMap) {
   PlanarMapStats st;
   auto m = build_planar_map(lw, {}, &st);
   ASSERT_TRUE(m) << m.error().describe();
-  EXPECT_GT(st.fragments, 10 * m->edges.size());  // most fragments are shared by many chords
+  // Ends lie within a quarter grid step of other chords here and there (contacts, split before
+  // rounding), and the fragments rerouted along the three lines are shared by many chords.
+  EXPECT_GT(st.contacts, 0u);
+  EXPECT_GT(st.fragments, 2 * m->edges.size());
   EXPECT_EQ(m->euler_defect(), 0);
   const auto v = test::validate_map_edges(*m);
   EXPECT_TRUE(v.problems.empty()) << (v.problems.empty() ? "" : v.problems.front());
@@ -357,6 +361,74 @@ TEST(PlanarMap, NearCollinearChordsAGridStepApartMakeAValidMap) {
   for (const MapEdge& e : m->edges)
     for (const EdgeSource& s : m->sources_of(e)) covered[s.curve] += std::abs(s.t1 - s.t0);
   for (std::size_t i = 0; i < covered.size(); ++i) EXPECT_NEAR(covered[i], 1.0, 1e-9) << "chord " << i;
+}
+
+// A brick wall with every brick drawn on its own (a closed rectangle; shared edges drawn twice):
+// each brick's corner lies on the edge of a brick in the next row, a T-junction as drawn. Turned
+// and moved, its corners land off those edges by rounding noise (~1e-14 mm) and the grid
+// rounds corners and edge ends independently. Without splitting chords at their contacts as
+// drawn, a rounded edge missed a corner's pixel about one time in three (two edges a grid step
+// apart meeting at one end: a hairline channel into the neighbouring face), or crossed the
+// corner's other edges beside it (a sliver triangle): 3 of 40 turns passed.
+Linework brick_wall(double turn, Point centre, Vec2 move) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  const double c = std::cos(turn), s = std::sin(turn);
+  auto place = [&](Point p) { return Point{centre.x + c * (p.x - centre.x) - s * (p.y - centre.y) + move.x, centre.y + s * (p.x - centre.x) + c * (p.y - centre.y) + move.y}; };
+  const double w = 10.3, h = 4.1;
+  for (int row = 0; row < 6; ++row) {
+    const double x0 = row % 2 ? w / 2 : 0;
+    for (int k = 0; k < (row % 2 ? 4 : 5); ++k) {
+      Polyline pl;
+      pl.curve = static_cast<std::uint32_t>(lw.polylines.size());
+      pl.closed = true;
+      const double x = x0 + k * w, y = row * h;
+      for (Point p : {Point{x, y}, Point{x + w, y}, Point{x + w, y + h}, Point{x, y + h}, Point{x, y}}) pl.points.push_back(place(p));
+      pl.provenance = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {3, 1}};
+      lw.polylines.push_back(pl);
+    }
+  }
+  return lw;
+}
+
+TEST(PlanarMap, ContactsAsDrawnSurviveTurnsAndMoves) {
+  auto shape = [](const PlanarMap& m) {  // vertex, edge and face counts, and the bounded faces' areas, sorted
+    std::vector<double> areas;
+    for (std::size_t f = 1; f < m.faces.size(); ++f) {
+      double a = 0;
+      for (const auto& cyc : m.faces[f].cycles) a += cycle_area(m, cyc);
+      areas.push_back(a);
+    }
+    std::sort(areas.begin(), areas.end());
+    return std::tuple{m.vertices.size(), m.edges.size(), areas};
+  };
+  PlanarMapStats st;
+  const auto flat = build_planar_map(brick_wall(0, {0, 0}, {0, 0}), {}, &st);
+  ASSERT_TRUE(flat);
+  // Every T-junction, found: where the rows meet (5 times) 5 corners of the odd row lie on
+  // edges of the even row and 4 of the even row on edges of the odd row.
+  EXPECT_EQ(st.contacts, 45u);
+  const auto [v0, e0, a0] = shape(*flat);
+  ASSERT_EQ(a0.size(), 27u);  // one face per brick
+  for (double a : a0) EXPECT_NEAR(a, 10.3 * 4.1, 28.8 * kGridQuantumMm);  // corners rounded to the grid
+  Lcg rng{4242};
+  for (int k = 0; k < 40; ++k) {
+    const double turn = k % 4 == 3 ? 6.283 * rng.unit() : std::pow(10.0, -9 + 9 * rng.unit());
+    const Point centre{1000 * rng.unit() - 500, 1000 * rng.unit() - 500};
+    const Vec2 move{2000 * rng.unit() - 1000, 2000 * rng.unit() - 1000};
+    const auto m = build_planar_map(brick_wall(turn, centre, move), {}, &st);
+    ASSERT_TRUE(m) << m.error().describe();
+    char what[96];
+    std::snprintf(what, sizeof what, "turned by %.6g rad about (%.1f, %.1f)", turn, centre.x, centre.y);
+    EXPECT_EQ(st.contacts, 45u) << what;
+    EXPECT_EQ(m->euler_defect(), 0) << what;
+    for (const auto& p : test::validate_map_edges(*m).problems) ADD_FAILURE() << what << ": " << p;
+    const auto [v, e, a] = shape(*m);
+    EXPECT_EQ(v, v0) << what;
+    EXPECT_EQ(e, e0) << what;
+    EXPECT_EQ(a.size(), a0.size()) << what;
+    for (std::size_t i = 0; i < std::min(a.size(), a0.size()); ++i) EXPECT_NEAR(a[i], a0[i], 2 * 28.8 * kGridQuantumMm) << what;
+  }
 }
 
 TEST(PlanarMap, ScaleInvariantPieceCounts) {

@@ -77,6 +77,10 @@ struct PlanarMapStats {
   std::size_t snap_rounds = 0;       ///< rounds of iterated snap rounding until stable
   std::size_t candidate_pairs = 0;   ///< chord pairs of different monotone chains with overlapping (grown) boxes
   std::size_t fragments = 0;         ///< fragments made by rerouting chords through hot pixels (all rounds)
+  /// Contacts as drawn: (chord, vertex) pairs where a vertex lies within a quarter grid step of
+  /// another chord as drawn; the chord is split at the vertex's grid point before rounding, so
+  /// the contact survives it (docs/planar_map.md, step 3).
+  std::size_t contacts = 0;
 };
 
 /// Options for `build_planar_map`.
