@@ -85,8 +85,10 @@ struct PlanarMapStats {
 
 /// Options for `build_planar_map`.
 struct PlanarMapOptions {
-  /// Grid step in mm; must be a power of two. Input vertices and crossings move by at most
-  /// quantum·√2/2 (0.7 nm by default): add it to the flattening tolerance for the total bound.
+  /// Grid step in mm; must be a power of two. Crossings move by at most quantum·√2/2, input
+  /// vertices by at most 0.71·quantum (one on a pixel side may take a coincident vertex's grid
+  /// point), and edges stay within ~1.7·quantum of their polyline chords (1.6 nm by default):
+  /// add that to the flattening tolerance for the total bound.
   double quantum_mm = kGridQuantumMm;
   /// Work limits: LimitExceeded (naming the limit) as soon as one is passed, instead of time and
   /// memory growing with the square of the input on segment soups.

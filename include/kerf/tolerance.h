@@ -32,7 +32,7 @@ inline constexpr double kMaxCoordinateMm = 1048576.0;  // 2^20
 inline constexpr double kDefaultGapMm = 0.1;
 
 /// Grid step of the planar map, in mm (2^-20 mm, about 1 nm). Polyline vertices and crossings
-/// are snap-rounded to it, moving them by at most quantum·√2/2 ≈ 0.7 nm; on this grid every
+/// are snap-rounded to it, moving them by at most ~0.7 nm (edges ~1.6 nm); on this grid every
 /// coordinate within kMaxCoordinateMm is an integer below 2^40, so exact predicates fit in 128-bit
 /// integers (docs/planar_map.md).
 inline constexpr double kGridQuantumMm = 1.0 / 1048576.0;
