@@ -994,8 +994,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       // Is the vertex of grid point g (an end of chord j, not of i) on chord i as drawn? Such a g
       // lies within L-infinity distance 5/4 of the rounded chord (a quarter step as drawn, half a
       // step for rounding each of the two), which the grid tests first. The pair of i and j is
-      // one of those enumerated here, or i and j are in one chain, where g is joined to i by the
-      // chain within a grid step (docs/planar_map.md, step 3).
+      // one of those enumerated here, or i and j are in one chain, where g can only lie by an end
+      // of i and the chain joins the two (docs/planar_map.md, step 3).
       // o is orient(x.a, x.b, g) for chord x = chords[i].
       auto touch = [&](std::uint32_t i, std::uint32_t j, IPoint g, i128 o) {
         const Frag& x = chords[i];
