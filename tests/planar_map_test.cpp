@@ -700,6 +700,34 @@ Linework line_grid(int n) {
   return lw;
 }
 
+// The same corner computed twice may differ by rounding noise and still fall on either side of a
+// pixel side: within 1/256 of a grid step of each other there, the two share the lesser grid
+// point (step 1). Farther apart they stay two vertices, which a contact (each within a quarter
+// step of the other's chord, step 3) joins by an edge of one grid step; farther still, nothing
+// joins them. In either input order.
+TEST(PlanarMap, CoincidentVerticesOnAPixelSideShareAGridPoint) {
+  const double q = kGridQuantumMm;
+  for (const double apart : {1e-9, 1e-6, 1.0 / 300, 1.0 / 200, 0.01, 0.2, 0.3, 0.45}) {  // grid steps, across the side
+    for (const bool reversed : {false, true}) {
+      // Two chords from different far ends to "one" corner at x = (k + 1/2) q, straddling the side.
+      const double side = (123456 + 0.5) * q, y = 7.25;
+      Linework lw;
+      lw.tolerance_mm = 0.001;
+      lw.polylines.push_back(chord(0, {side - 3, y + 1}, {side - apart * q / 2, y}));
+      lw.polylines.push_back(chord(1, {side + apart * q / 2, y}, {side + 2, y - 3}));
+      if (reversed) std::swap(lw.polylines[0], lw.polylines[1]);
+      PlanarMapStats st;
+      const auto m = build_planar_map(lw, {}, &st);
+      ASSERT_TRUE(m);
+      const bool shared = apart <= 1.0 / 256, joined = apart <= 0.25;
+      EXPECT_EQ(m->vertices.size(), shared ? 3u : 4u) << apart << " steps apart";
+      EXPECT_EQ(m->components, joined ? 1u : 2u) << apart << " steps apart";
+      EXPECT_EQ(st.contacts, shared || !joined ? 0u : 2u) << apart << " steps apart";
+      EXPECT_EQ(m->euler_defect(), 0);
+    }
+  }
+}
+
 TEST(PlanarMap, WorkLimitsAreExactAndRefusedWithLimitExceeded) {
   // Each limit accepts a drawing that reaches it exactly and refuses one step more, with
   // LimitExceeded naming what overflowed; measured on inputs that reach each: crossings on a
