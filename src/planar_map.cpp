@@ -929,6 +929,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   struct Contact {
     std::uint32_t chord;
     IPoint at;  // the grid point of a vertex lying on the chord as drawn
+    bool on;    // at lies exactly on the rounded chord, between its ends
   };
   LargeVector<Contact> contacts;
   const double touch_within = q / 4;  // mm, as drawn
@@ -1003,7 +1004,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         if (g == x.a || g == x.b || !IBox::around(x.a, x.b, 1).contains(g)) return;
         const Point v = drawn[j][g == chords[j].a ? 0 : 1];
         if (squared_distance_to_segment(v, drawn[i][0], drawn[i][1]) > touch_within * touch_within) return;
-        contacts.push_back({i, g});
+        contacts.push_back({i, g, o == 0 && detail::dot(x.a, x.b, g) > 0 && detail::dot(x.b, x.a, g) > 0});
       };
       try {
         chains.pairs([&](std::uint32_t i, std::uint32_t j) {
@@ -1037,12 +1038,28 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         return work_limit(hit.what, hit.limit);
       }
       if (!split && !contacts.empty()) {
-        // Each chord with contacts becomes the path through their grid points, in order along it
-        // (by projection, exact), and so does each of its duplicates (set aside above: a chord
-        // with the same grid points), in its own direction and with its own parameters.
         std::sort(contacts.begin(), contacts.end(), [](const Contact& u, const Contact& w) { return u.chord < w.chord || (u.chord == w.chord && u.at < w.at); });
         contacts.erase(std::unique(contacts.begin(), contacts.end(), [](const Contact& u, const Contact& w) { return u.chord == w.chord && u.at == w.at; }), contacts.end());
         st.contacts = contacts.size();
+        // A chord whose contacts all lie exactly on it (rounded), between its ends, is left whole:
+        // its pieces would be the same point set, snap rounding routes it through them, and every
+        // chord ending at one meets it there. A chord with any other contact is split at all of
+        // them (splitting it at some only would give its pieces other directions).
+        {
+          std::size_t kept = 0;
+          for (std::size_t b = 0, e = 0; b < contacts.size(); b = e) {
+            bool all_on = true;
+            for (e = b; e < contacts.size() && contacts[e].chord == contacts[b].chord; ++e) all_on &= contacts[e].on;
+            if (!all_on)
+              for (std::size_t k = b; k < e; ++k) contacts[kept++] = contacts[k];
+          }
+          contacts.resize(kept);
+        }
+      }
+      if (!split && !contacts.empty()) {
+        // Each chord with contacts becomes the path through their grid points, in order along it
+        // (by projection, exact), and so does each of its duplicates (set aside above: a chord
+        // with the same grid points), in its own direction and with its own parameters.
         LargeVector<Frag> pieces;
         pieces.reserve(chords.size() + dups.size() + 2 * contacts.size());
         LargeVector<IPoint> on;
