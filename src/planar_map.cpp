@@ -1030,9 +1030,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
             return;
           }
           if (detail::segment_meets_pixel(x.a, x.b, yf)) near[i] = 1;
-          else if (!split) touch(i, j, yf, detail::orient(x.a, x.b, yf));
           if (detail::segment_meets_pixel(y.a, y.b, xf)) near[j] = 1;
-          else if (!split) touch(j, i, xf, detail::orient(y.a, y.b, xf));
+          // Met or not: a chord split at some contacts must be split at all of them.
+          if (!split) touch(i, j, yf, detail::orient(x.a, x.b, yf)), touch(j, i, xf, detail::orient(y.a, y.b, xf));
         });
       } catch (const LimitHit& hit) {
         return work_limit(hit.what, hit.limit);
