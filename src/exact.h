@@ -23,10 +23,15 @@ inline int sign(i128 v) { return (v > 0) - (v < 0); }
 /// there and so is the fraction x - trunc(x). Branch-free: the fraction of input coordinates
 /// is as good as random, and two unpredictable branches per coordinate were a tenth of the
 /// planar map's first step.
-inline std::int64_t round_to_int(double x) {
+/// `fraction` receives x - trunc(x), in (-1, 1): |fraction| is 1/2 exactly at a halfway point.
+inline std::int64_t round_to_int(double x, double& fraction) {
   const auto r = static_cast<std::int64_t>(x);
-  const double f = x - static_cast<double>(r);
-  return r + static_cast<std::int64_t>(f >= 0.5) - static_cast<std::int64_t>(f <= -0.5);
+  fraction = x - static_cast<double>(r);
+  return r + static_cast<std::int64_t>(fraction >= 0.5) - static_cast<std::int64_t>(fraction <= -0.5);
+}
+inline std::int64_t round_to_int(double x) {
+  double fraction;
+  return round_to_int(x, fraction);
 }
 
 /// Twice the signed area of triangle abc: > 0 when c is left of a->b.

@@ -849,16 +849,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   };
   LargeVector<Sided> sided;
   const auto by_point = [](const Sided& u, const Sided& w) { return u.p.x < w.p.x || (u.p.x == w.p.x && u.p.y < w.p.y); };
-  // detail::round_to_int of each coordinate, noting whether the point is on a side.
+  // The grid point of p, noting whether p is on a side (its coordinates' fractions within
+  // kCoincident of a half).
   auto round_point = [&](Point p, bool& side) {
-    auto one = [&](double x) {
-      const double v = x * inv_q;
-      const auto r = static_cast<std::int64_t>(v);
-      const double f = v - static_cast<double>(r), af = std::abs(f);
-      side |= af >= 0.5 - kCoincident && af <= 0.5 + kCoincident;
-      return r + static_cast<std::int64_t>(f >= 0.5) - static_cast<std::int64_t>(f <= -0.5);
-    };
-    return IPoint{one(p.x), one(p.y)};
+    double fx, fy;
+    const IPoint g{detail::round_to_int(p.x * inv_q, fx), detail::round_to_int(p.y * inv_q, fy)};
+    auto near_half = [](double f) { return std::abs(std::abs(f) - 0.5) <= kCoincident; };
+    side = near_half(fx) || near_half(fy);
+    return g;
   };
   auto make_chords = [&](bool moved) {  // false: a vertex beyond the coordinate range
     chords.clear();
@@ -892,7 +890,7 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
   const Error out_of_range{ErrorKind::InvalidInput, "polyline vertex beyond the accepted coordinate range", {}};
   if (!make_chords(false)) return out_of_range;
   if (sided.size() > 1) {
-    std::sort(sided.begin(), sided.end(), [](const Sided& u, const Sided& w) { return u.g < w.g || (u.g == w.g && (u.p.x < w.p.x || (u.p.x == w.p.x && u.p.y < w.p.y))); });
+    std::sort(sided.begin(), sided.end(), [&](const Sided& u, const Sided& w) { return u.g < w.g || (u.g == w.g && by_point(u, w)); });
     bool moved = false;
     for (Sided& u : sided)
       for (std::int64_t dx = -1; dx <= 1; ++dx)
