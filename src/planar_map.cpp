@@ -659,23 +659,29 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
     for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) map.half_next[out[k] ^ 1] = out[k == start[v] ? start[v + 1] - 1 : k - 1];
   }
   // Cycles with exact doubled areas.
+  // Cycle c is order[cstart[c], cstart[c + 1]); the faces get their own copies at the end.
   LargeVector<std::uint32_t> cycle_of(2 * ne, UINT32_MAX);
-  LargeVector<std::vector<HalfEdge>> cycles;
+  LargeVector<HalfEdge> order(2 * ne);
+  LargeVector<std::uint32_t> cstart;
   LargeVector<i128> area2;
-  std::vector<HalfEdge> walk;  // reused: each cycle is then stored at its exact size
-  for (HalfEdge h0 = 0; h0 < 2 * ne; ++h0) {
-    if (cycle_of[h0] != UINT32_MAX) continue;
-    const auto id = static_cast<std::uint32_t>(cycles.size());
-    walk.clear();
-    for (HalfEdge h = h0; cycle_of[h] == UINT32_MAX; h = map.half_next[h]) {
-      cycle_of[h] = id;
-      walk.push_back(h);
+  {
+    std::uint32_t pos = 0;
+    for (HalfEdge h0 = 0; h0 < 2 * ne; ++h0) {
+      if (cycle_of[h0] != UINT32_MAX) continue;
+      const auto id = static_cast<std::uint32_t>(cstart.size());
+      cstart.push_back(pos);
+      for (HalfEdge h = h0; cycle_of[h] == UINT32_MAX; h = map.half_next[h]) {
+        cycle_of[h] = id;
+        order[pos++] = h;
+      }
     }
-    cycles.emplace_back(walk.begin(), walk.end());
+    cstart.push_back(pos);
   }
+  const auto ncycles = static_cast<std::uint32_t>(cstart.size() - 1);
+  const auto cycle = [&](std::uint32_t c) { return std::span<const HalfEdge>(order.data() + cstart[c], cstart[c + 1] - cstart[c]); };
   // Doubled areas, edge by edge in order (each edge's cross product once, to the cycles on its
   // two sides with opposite signs) rather than in walk order: the same exact sums.
-  area2.assign(cycles.size(), 0);
+  area2.assign(ncycles, 0);
   for (std::uint32_t e = 0; e < ne; ++e) {
     const IPoint p = ip[map.edges[e].v0], r = ip[map.edges[e].v1];
     const i128 c = static_cast<i128>(p.x) * r.y - static_cast<i128>(p.y) * r.x;
@@ -691,7 +697,7 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
   std::size_t comps = 0;
   for (const i128& a : area2) comps += a <= 0;
   map.components = comps;
-  LargeVector<std::uint32_t> parent(comps > 1 ? cycles.size() : 0);
+  LargeVector<std::uint32_t> parent(comps > 1 ? ncycles : 0);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {
     if (parent.empty()) return 0u;
@@ -704,7 +710,7 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
   // Bounded faces: positive cycles. Every other cycle is the outer side of a component and is a
   // hole of the smallest positive cycle of another component that contains it.
   map.faces.assign(1, MapFace{});
-  LargeVector<std::uint32_t> face_of_cycle(cycles.size(), 0);
+  LargeVector<std::uint32_t> face_of_cycle(ncycles, 0);
   struct Pos {
     std::uint32_t cycle;
     HalfEdge first;  // smallest half-edge
@@ -713,12 +719,12 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
     std::uint32_t comp;
   };
   LargeVector<Pos> positives;
-  for (std::uint32_t c = 0; c < cycles.size(); ++c) {
+  for (std::uint32_t c = 0; c < ncycles; ++c) {
     if (area2[c] <= 0) continue;
     // Cycles were traced from the smallest half-edge not yet visited, so that is their first.
-    Pos p{c, cycles[c][0], area2[c], IBox::none(), find(c)};
+    Pos p{c, cycle(c)[0], area2[c], IBox::none(), find(c)};
     if (comps > 1)  // boxes serve the hole queries below, which a single component does not need
-      for (HalfEdge h : cycles[c]) p.box.add(ip[map.from(h)]);
+      for (HalfEdge h : cycle(c)) p.box.add(ip[map.from(h)]);
     positives.push_back(p);
   }
   // Deterministic face order: by the cycle's smallest half-edge.
@@ -727,13 +733,13 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
     face_of_cycle[p.cycle] = static_cast<std::uint32_t>(map.faces.size());
     MapFace f;
     f.bounded = true;
-    f.cycles.push_back(std::move(cycles[p.cycle]));
+    f.cycles.emplace_back(cycle(p.cycle).begin(), cycle(p.cycle).end());
     map.faces.push_back(std::move(f));
   }
   // Positive cycles by box, for the hole queries below: worth a grid only when there are many
   // queries (one per component) against many cycles; a single component needs none.
   std::size_t negatives = 0;
-  for (std::uint32_t c = 0; c < cycles.size(); ++c) negatives += area2[c] <= 0;
+  for (std::uint32_t c = 0; c < ncycles; ++c) negatives += area2[c] <= 0;
   const bool use_grid = comps > 1 && negatives * positives.size() > 4096;
   // Cells of the median box's size: the grid's levels take the few large boxes (the outer ring
   // around thousands of small faces), so a mean they dominate must not size the cells.
@@ -754,11 +760,11 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
     }
     return in;
   };
-  for (std::uint32_t c = 0; c < cycles.size(); ++c) {
+  for (std::uint32_t c = 0; c < ncycles; ++c) {
     if (area2[c] > 0) continue;
     const std::uint32_t comp = find(c);
-    IPoint v = ip[map.from(cycles[c][0])];
-    for (HalfEdge h : cycles[c]) v = std::min(v, ip[map.from(h)]);
+    IPoint v = ip[map.from(cycle(c)[0])];
+    for (HalfEdge h : cycle(c)) v = std::min(v, ip[map.from(h)]);
     // The smallest positive cycle of another component containing v: candidates by box, by
     // increasing area.
     candidates.clear();
@@ -781,7 +787,7 @@ void build_topology(PlanarMap& map, const LargeVector<IPoint>& ip) {
         break;
       }
     face_of_cycle[c] = face;
-    map.faces[face].cycles.push_back(std::move(cycles[c]));
+    map.faces[face].cycles.emplace_back(cycle(c).begin(), cycle(c).end());
   }
   map.half_face.assign(2 * ne, 0);
   for (HalfEdge h = 0; h < 2 * ne; ++h) map.half_face[h] = face_of_cycle[cycle_of[h]];
@@ -1004,6 +1010,11 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         if (squared_distance_to_segment(v, drawn[i][0], drawn[i][1]) > touch_within * touch_within) return;
         contacts.push_back({i, g, o == 0 && detail::dot(x.a, x.b, g) > 0 && detail::dot(x.b, x.a, g) > 0});
       };
+      // Does chord x meet the pixel of g, o being orient(x.a, x.b, g)? A line meets a pixel only
+      // if 2 |o| <= |dx| + |dy| (the pixel's support in the normal direction), tested first.
+      auto meets = [](const Frag& x, IPoint g, i128 o) {
+        return 2 * (o < 0 ? -o : o) <= static_cast<i128>(std::abs(x.b.x - x.a.x) + std::abs(x.b.y - x.a.y)) && detail::segment_meets_pixel(x.a, x.b, g);
+      };
       try {
         chains.pairs([&](std::uint32_t i, std::uint32_t j) {
           if (grown_pairs.size() == options.max_candidate_pairs)
@@ -1016,14 +1027,18 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
           else if (x.b == y.a) xf = x.a, yf = y.b;
           else if (x.b == y.b) xf = x.a, yf = y.a;
           else {
-            near[i] = near[j] = 1;
             const i128 o1 = detail::orient(x.a, x.b, y.a), o2 = detail::orient(x.a, x.b, y.b);
             const i128 o3 = detail::orient(y.a, y.b, x.a), o4 = detail::orient(y.a, y.b, x.b);
+            // Each is near if it meets one of the other's end pixels (exact); a crossing pixel it
+            // may meet is found below.
+            if (!near[i] && (meets(x, y.a, o1) || meets(x, y.b, o2))) near[i] = 1;
+            if (!near[j] && (meets(y, x.a, o3) || meets(y, x.b, o4))) near[j] = 1;
             if (!split) touch(i, j, y.a, o1), touch(i, j, y.b, o2), touch(j, i, x.a, o3), touch(j, i, x.b, o4);
             if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) {  // a proper crossing
               if (crossings.size() == options.max_crossings) throw LimitHit{"crossings", options.max_crossings};
               crossings.push_back(detail::crossing_pixel(x.a, x.b, y.a, y.b));
               ++st.crossings;
+              near[i] = near[j] = 1;  // both pass through the crossing's pixel
             }
             return;
           }
@@ -1088,9 +1103,13 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
       // Chords whose grown box holds a crossing pixel are near: walk the crossings' cells, or,
       // when the crossings outnumber the chords not yet near (dense crossings, as in many lines
       // through one point), look up those chords' boxes among the crossings instead.
-      LargeVector<std::uint32_t> undecided;
-      for (std::uint32_t i = 0; i < chords.size(); ++i)
-        if (!near[i]) undecided.push_back(i);
+      LargeVector<std::uint32_t> undecided(chords.size());
+      {
+        std::size_t nu = 0;
+        for (std::uint32_t i = 0; i < chords.size(); ++i)
+          if (!near[i]) undecided[nu++] = i;
+        undecided.resize(nu);
+      }
       if (crossings.size() <= undecided.size()) {
         for (const IPoint& h : crossings) chains.overlapping({h.x, h.y, h.x, h.y}, [&](std::uint32_t i) { near[i] = 1; });
       } else if (!undecided.empty()) {
@@ -1125,7 +1144,14 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     return v;
   };
   IBox drawing = IBox::none();  // where hot-pixel queries go
-  for (const Frag& c : chords) drawing.add(c.a), drawing.add(c.b);
+  {
+    std::int64_t x0 = INT64_MAX, y0 = INT64_MAX, x1 = INT64_MIN, y1 = INT64_MIN;
+    for (const Frag& c : chords) {
+      x0 = std::min({x0, c.a.x, c.b.x}), x1 = std::max({x1, c.a.x, c.b.x});
+      y0 = std::min({y0, c.a.y, c.b.y}), y1 = std::max({y1, c.a.y, c.b.y});
+    }
+    if (!chords.empty()) drawing = {x0, y0, x1, y1};
+  }
   // The final fragments of rerouted chords; a chord that is not rerouted is its own fragment
   // and stays where it is (most chords: copying them would double the memory traffic).
   LargeVector<Frag> frags;
@@ -1496,22 +1522,25 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         });
       i = j;
     }
-    map.edges.reserve(keys.size());
-    map.sources.reserve(keys.size());
+    // Written in place (at most one edge and one source per key), then trimmed.
+    map.edges.resize(keys.size());
+    map.sources.resize(keys.size());
+    std::size_t ne = 0, ns = 0;
     for (std::size_t i = 0; i < keys.size();) {
-      MapEdge e;
+      MapEdge& e = map.edges[ne++];
       e.v0 = static_cast<std::uint32_t>(keys[i].vv >> 32);
       e.v1 = static_cast<std::uint32_t>(keys[i].vv & 0xffffffffu);
-      e.source_begin = static_cast<std::uint32_t>(map.sources.size());
+      e.source_begin = static_cast<std::uint32_t>(ns);
       std::size_t j = i;
       for (; j < keys.size() && keys[j].vv == keys[i].vv; ++j) {
         const EdgeSource s{keys[j].ta, keys[j].tb, keys[j].curve, keys[j].connector};
-        if (map.sources.size() == e.source_begin || !(map.sources.back() == s)) map.sources.push_back(s);
+        if (ns == e.source_begin || !(map.sources[ns - 1] == s)) map.sources[ns++] = s;
       }
-      e.source_count = static_cast<std::uint32_t>(map.sources.size() - e.source_begin);
-      map.edges.push_back(e);
+      e.source_count = static_cast<std::uint32_t>(ns - e.source_begin);
       i = j;
     }
+    map.edges.resize(ne);
+    map.sources.resize(ns);
   }
   // 8. Faces. In the first round every hot pixel is an end point of some fragment (a crossing
   //    pixel is met by both chords that cross in it), so every vertex is used. A pixel the check
