@@ -123,7 +123,7 @@ string(APPEND md "fab job's sanitize merges back (0.22 and 0.02 mm², 0.03 and 0
 string(APPEND md "\"kerf kept\" is kerf with a `kerf::ScratchMemory` alive around its builds (include/kerf/memory.h), as a caller ")
 string(APPEND md "that builds again and again would hold: each build reuses the scratch arrays the previous one freed instead of ")
 string(APPEND md "faulting or zeroing fresh pages (docs/memory.md). \"kerf\" is the default, which ")
-string(APPEND md "keeps nothing between calls.\n\n")
+string(APPEND md "keeps only up to two 2 MiB arena chunks in the process between calls (docs/memory.md, \"Spare chunks\").\n\n")
 string(APPEND md "| input | segments | kerf ms | kerf kept ms | CGAL ms | GEOS ms | kerf/CGAL | kerf/GEOS | kerf kept/GEOS | faces kerf | faces CGAL | faces GEOS |\n")
 string(APPEND md "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
 foreach(key IN LISTS keys)

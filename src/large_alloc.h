@@ -7,10 +7,11 @@
 // from operator new, as with std::allocator, and those of at least kHugeAdviceBytes among them
 // (where blocks are not mapped, and the first block of each size class) get huge-page advice
 // over the whole 2 MiB pages inside. Filling a large block so takes a page fault per 2 MiB
-// instead of one per 4 KiB, and nothing is held after the call unless a kerf::ScratchMemory asks
-// for it. Private to src/. docs/memory.md gives the measurements.
+// instead of one per 4 KiB, and nothing is held after the call but at most kSpareChunks arena
+// chunks (4 MiB in the process) unless a kerf::ScratchMemory asks for more. Private to src/. docs/memory.md gives the measurements.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cstddef>
@@ -277,10 +278,14 @@ inline int cached_class(std::size_t n) {
 /// kerf::ScratchMemory), and a block freed on the thread during the scope is reused for the next
 /// request of its size class (or up to three classes smaller); the chunks go back when the
 /// outermost scope ends and every block in them has been freed, whichever comes last. So a
-/// call's medium-sized scratch costs a fault per 2 MiB however glibc would have trimmed its heap,
-/// and nothing is held after the call.
+/// call's medium-sized scratch costs a fault per 2 MiB however glibc would have trimmed its heap.
+/// Up to kSpareChunks released chunks are kept in the process for the next arenas (docs/memory.md,
+/// "Spare chunks"): a caller building small maps one after another does not map, zero and unmap
+/// fresh 2 MiB pages each time (a fifth of a 2,000-segment map's build). Nothing else is held
+/// after the call.
 inline constexpr std::size_t kArenaMinBytes = std::size_t{16} << 10;
 inline constexpr std::size_t kArenaChunk = kHugePage - kBlockHeader;  // a chunk's request: class 2 MiB
+inline constexpr int kSpareChunks = 2;  // at most 4 MiB held between calls, in the whole process
 
 class CallArena {
  public:
@@ -324,6 +329,12 @@ class CallArena {
     State& s = state();
     return s.arena ? s.arena->chunks_.size() : 0;
   }
+  /// Released chunks kept in the process for the next arenas (at most kSpareChunks).
+  static std::size_t spare_chunks() {
+    std::size_t n = 0;
+    for (const auto& s : spares()) n += s.load(std::memory_order_relaxed) != nullptr;
+    return n;
+  }
 
  private:
   struct State {
@@ -333,6 +344,24 @@ class CallArena {
   static State& state() noexcept {
     thread_local State s;  // trivially destructible
     return s;
+  }
+  // Slots of the spare chunks, taken and given back by atomic exchange (any thread may release).
+  static std::array<std::atomic<void*>, kSpareChunks>& spares() noexcept {
+    static std::array<std::atomic<void*>, kSpareChunks> s{};
+    return s;
+  }
+  static void* take_spare() noexcept {
+    for (auto& s : spares())
+      if (s.load(std::memory_order_relaxed))
+        if (void* chunk = s.exchange(nullptr, std::memory_order_acquire)) return chunk;
+    return nullptr;
+  }
+  static bool give_spare(void* chunk) noexcept {
+    for (auto& s : spares()) {
+      void* empty = nullptr;
+      if (s.compare_exchange_strong(empty, chunk, std::memory_order_release, std::memory_order_relaxed)) return true;
+    }
+    return false;
   }
   static std::atomic<std::size_t>& alive_count() noexcept {
     static std::atomic<std::size_t> n{0};
@@ -455,7 +484,8 @@ inline void* CallArena::allocate(std::size_t n) {
     const std::size_t bytes = class_bytes(c);
     if (left_ < bytes) {
       chunks_.reserve(chunks_.size() + 1);  // may throw: before the chunk, so it cannot leak
-      void* chunk = large_allocate(kArenaChunk);
+      void* chunk = take_spare();
+      if (!chunk) chunk = large_allocate(kArenaChunk);
       chunks_.push_back(chunk);
       bump_ = static_cast<unsigned char*>(chunk);
       left_ = kArenaChunk;
@@ -490,7 +520,7 @@ inline void CallArena::free(void* p) noexcept {
 inline void CallArena::release() noexcept {
   for (void* chunk : chunks_) {
     KERF_UNPOISON(chunk, kArenaChunk);
-    large_deallocate(chunk, kArenaChunk);
+    if (!give_spare(chunk)) large_deallocate(chunk, kArenaChunk);
   }
   alive_count().fetch_sub(1, std::memory_order_relaxed);
   delete this;

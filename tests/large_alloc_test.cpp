@@ -347,6 +347,34 @@ TEST(CallArena, BlocksHoldTheirBytesAndNeverOverlap) {
   EXPECT_EQ(CallArena::alive(), alive);
 }
 
+// Released chunks are kept for the next arenas, at most kSpareChunks in the process whatever
+// the arenas released, and serve the next scopes (on any thread) before any fresh chunk.
+TEST(CallArena, SpareChunksServeTheNextCallsAndAreBounded) {
+  const std::size_t n = std::size_t{700} << 10;  // at most two in a chunk
+  {
+    CallScope scope;
+    std::vector<unsigned char*> blocks;
+    for (int i = 0; i < 2 * (kSpareChunks + 1); ++i) blocks.push_back(static_cast<unsigned char*>(large_allocate(n)));
+    for (std::size_t i = 0; i < blocks.size(); ++i) fill_and_check(blocks[i], n, static_cast<unsigned char>(i));
+    EXPECT_GE(CallArena::chunks_held(), static_cast<std::size_t>(kSpareChunks + 1));
+    for (unsigned char* b : blocks) large_deallocate(b, n);
+  }
+  EXPECT_EQ(CallArena::spare_chunks(), static_cast<std::size_t>(kSpareChunks));  // the rest went back
+  for (int round = 0; round < 3; ++round) {
+    auto use = [&] {
+      CallScope scope;
+      auto* p = static_cast<unsigned char*>(large_allocate(n));
+      EXPECT_EQ(kind_of(p), kInArena);
+      EXPECT_EQ(CallArena::spare_chunks(), static_cast<std::size_t>(kSpareChunks - 1));  // taken, not made
+      fill_and_check(p, n, static_cast<unsigned char>(7 + round));
+      large_deallocate(p, n);
+    };
+    if (round == 1) std::thread(use).join();
+    else use();
+    EXPECT_EQ(CallArena::spare_chunks(), static_cast<std::size_t>(kSpareChunks));
+  }
+}
+
 // A block that outlives its call keeps the arena until it is freed, on any thread; scopes nest.
 TEST(CallArena, OutlivesItsScopeWhileABlockLives) {
   const std::size_t alive = CallArena::alive();

@@ -11,8 +11,9 @@ namespace kerf {
 /// the 2 MiB chunks of each call's arena, from which a call's blocks of 16 KiB up to 1 MiB come)
 /// that its work on that thread frees, up to 256 MiB, and reuses them for the next arrays of about
 /// the same size; blocks not reused within the next 256 large allocations are freed. When the last
-/// object on the thread ends, every kept block is freed. Without one nothing is kept, and each
-/// call's scratch goes back to the allocator when the call returns. Make and destroy it on the
+/// object on the thread ends, every kept block is freed. Without one each call's scratch goes
+/// back to the allocator when the call returns, but for up to two 2 MiB chunks of the calls'
+/// arenas (4 MiB in the whole process), kept for the next call on any thread. Make and destroy it on the
 /// same thread (as a local variable); objects nest.
 ///
 /// For an editor rebuilding the map on every edit, a benchmark, a fuzzer: the memory a build
