@@ -124,16 +124,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::map<std::pair<long long, long long>, std::uint32_t> vertex;
   for (std::uint32_t v = 0; v < map->vertices.size(); ++v)
     vertex[{std::llround(map->vertices[v].x / q), std::llround(map->vertices[v].y / q)}] = v;
-  auto vertex_at = [&](kerf::Point p) -> std::int64_t {
-    const auto it = vertex.find({std::llround(p.x / q), std::llround(p.y / q)});
-    return it == vertex.end() ? -1 : it->second;
+  // The vertices the map may have given drawn point p: its own grid point, or one of the eight
+  // around it (a point within 1/256 step of a pixel side may take a coincident point's grid
+  // point in a neighbouring pixel: docs/planar_map.md, step 1).
+  auto vertices_near = [&](kerf::Point p) {
+    std::vector<std::int64_t> out;
+    const long long gx = std::llround(p.x / q), gy = std::llround(p.y / q);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        if (const auto it = vertex.find({gx + dx, gy + dy}); it != vertex.end()) out.push_back(static_cast<std::int64_t>(it->second));
+    return out;
   };
-  // Whether vertex v has an edge drawn by a curve for which want(curve) holds.
-  auto has_edge_of = [&](std::int64_t v, auto&& want) {
+  // Whether vertex v has an edge drawn by a curve for which want(curve) holds (a connector of
+  // one, with `connector`).
+  auto has_edge_of = [&](std::int64_t v, auto&& want, bool connector = false) {
     for (const auto& e : map->edges) {
       if (static_cast<std::int64_t>(e.v0) != v && static_cast<std::int64_t>(e.v1) != v) continue;
       for (const auto& s : map->sources_of(e))
-        if (!s.connector && want(s.curve)) return true;
+        if (s.connector == connector && want(s.curve)) return true;
     }
     return false;
   };
@@ -144,13 +152,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   };
 
   // Every junction closes: its connector lands on a vertex with an edge of the target curve
-  // (unless the whole target collapsed below one grid step).
+  // (unless the whole target collapsed below one grid step): some vertex the map may have given
+  // `to` has an edge of the target curve and one of the end's connector (or is the end's own
+  // vertex: a connector shorter than a grid step).
   for (const auto& j : snapped->junctions) {
     KERF_FUZZ_CHECK(j.curves.size() == 2 && j.curves[1] < lw.polylines.size());
     if (!drawn_somewhere(j.curves[1])) continue;
-    const std::int64_t v = vertex_at(j.to);
-    KERF_FUZZ_CHECK(v >= 0);
-    KERF_FUZZ_CHECK(has_edge_of(v, [&](std::uint32_t c) { return c == j.curves[1]; }));
+    const std::vector<std::int64_t> at = vertices_near(j.at);
+    bool closes = false;
+    for (const std::int64_t v : vertices_near(j.to))
+      closes |= has_edge_of(v, [&](std::uint32_t c) { return c == j.curves[1]; }) &&
+                (has_edge_of(v, [&](std::uint32_t c) { return c == j.curves[0]; }, true) || std::find(at.begin(), at.end(), v) != at.end());
+    KERF_FUZZ_CHECK(closes);
   }
   // Every open end that touches a chord of another curve as drawn (well inside snap's quarter
   // grid step, and near no chord of its own polyline) is joined to some other curve.
@@ -175,9 +188,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
       }
       if (!other || skip) continue;
-      const std::int64_t v = vertex_at(end);
-      if (v < 0) continue;  // the end's stroke collapsed into one pixel
-      KERF_FUZZ_CHECK(has_edge_of(v, [&](std::uint32_t c) { return c != pl.curve; }));
+      // The end's vertex: one the map may have given it with an edge of its own stroke (none:
+      // the stroke collapsed into one pixel).
+      bool own = false, joined = false;
+      for (const std::int64_t v : vertices_near(end)) {
+        if (!has_edge_of(v, [&](std::uint32_t c) { return c == pl.curve; })) continue;
+        own = true;
+        joined |= has_edge_of(v, [&](std::uint32_t c) { return c != pl.curve; });
+      }
+      KERF_FUZZ_CHECK(joined || !own);
     }
   }
 
