@@ -978,8 +978,9 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
     //    different monotone chains (none within a chain can cross). The same pass finds the
     //    chords that may meet a hot pixel other than their own end pixels ("near"): a chord meets
     //    a pixel only within half a step of its box, so boxes grown by one step find every chord
-    //    whose end pixel it may meet (a chord sharing an end point is tested exactly) and every
-    //    crossing pixel it may meet. The other chords need no hot-pixel query.
+    //    whose end pixel it may meet (each such end pixel is tested exactly) and every crossing
+    //    pixel it may meet (both chords of a crossing, and below, every chord whose grown box
+    //    holds a crossing pixel). The other chords need no hot-pixel query.
     const Chains& chains = chains_of.emplace(chords);
     near.assign(chords.size(), 0);
     grown_pairs.clear();
