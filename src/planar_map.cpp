@@ -1011,11 +1011,6 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
         if (squared_distance_to_segment(v, drawn[i][0], drawn[i][1]) > touch_within * touch_within) return;
         contacts.push_back({i, g, o == 0 && detail::dot(x.a, x.b, g) > 0 && detail::dot(x.b, x.a, g) > 0});
       };
-      // Does chord x meet the pixel of g, o being orient(x.a, x.b, g)? A line meets a pixel only
-      // if 2 |o| <= |dx| + |dy| (the pixel's support in the normal direction), tested first.
-      auto meets = [](const Frag& x, IPoint g, i128 o) {
-        return 2 * (o < 0 ? -o : o) <= static_cast<i128>(std::abs(x.b.x - x.a.x) + std::abs(x.b.y - x.a.y)) && detail::segment_meets_pixel(x.a, x.b, g);
-      };
       try {
         chains.pairs([&](std::uint32_t i, std::uint32_t j) {
           if (grown_pairs.size() == options.max_candidate_pairs)
@@ -1032,8 +1027,8 @@ Expected<PlanarMap> build_planar_map(const Linework& lines, const PlanarMapOptio
             const i128 o3 = detail::orient(y.a, y.b, x.a), o4 = detail::orient(y.a, y.b, x.b);
             // Each is near if it meets one of the other's end pixels (exact); a crossing pixel it
             // may meet is found below.
-            if (!near[i] && (meets(x, y.a, o1) || meets(x, y.b, o2))) near[i] = 1;
-            if (!near[j] && (meets(y, x.a, o3) || meets(y, x.b, o4))) near[j] = 1;
+            if (!near[i] && (detail::segment_meets_pixel(x.a, x.b, y.a) || detail::segment_meets_pixel(x.a, x.b, y.b))) near[i] = 1;
+            if (!near[j] && (detail::segment_meets_pixel(y.a, y.b, x.a) || detail::segment_meets_pixel(y.a, y.b, x.b))) near[j] = 1;
             if (!split) touch(i, j, y.a, o1), touch(i, j, y.b, o2), touch(j, i, x.a, o3), touch(j, i, x.b, o4);
             if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) {  // a proper crossing
               if (crossings.size() == options.max_crossings) throw LimitHit{"crossings", options.max_crossings};
