@@ -109,13 +109,20 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     while (group[x] != x) x = group[x] = group[group[x]];
     return x;
   };
+  std::vector<std::pair<std::uint32_t, std::size_t>> decided;  // (face, its removal)
   for (std::uint32_t f : bad) {
     std::map<std::uint32_t, double> shared;
+    bool outside = false;  // f borders the unbounded face (or what has been dropped into it)
     for (const auto& c : m.faces[f].cycles)
       for (HalfEdge h : c) {
         const std::uint32_t g = find(m.half_face[h ^ 1]);
-        if (g != find(f) && g != find(0)) shared[g] += edge_length(m, h >> 1);
+        if (g == find(0)) outside = true;
+        else if (g != find(f)) shared[g] += edge_length(m, h >> 1);
       }
+    // Every neighbour of f has merged into f this round: f and they are one face in the next,
+    // which decides where it goes. (Dropping f would not move it into the outside: the edges
+    // between its group and the faces around it stay, so it would only be misreported.)
+    if (shared.empty() && !outside) continue;
     std::uint32_t best = 0;
     double best_len = -1;
     for (const auto& [g, len] : shared)
@@ -125,16 +132,19 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
     r.at = m.vertices[m.from(m.faces[f].cycles[0][0])];
     r.size = area[f];
     r.width = width(f);
-    r.merged = best != 0;
     for (const auto& c : m.faces[f].cycles)
       for (HalfEdge h : c) collect_curves(m, h >> 1, r.curves);
     sort_unique(r.curves);
     std::vector<Point> ring;
     for (HalfEdge h : m.faces[f].cycles[0]) ring.push_back(m.vertices[m.from(h)]);
     r.paths.push_back(std::move(ring));
+    decided.push_back({f, removed.size()});
     removed.push_back(std::move(r));
     group[find(f)] = find(best);  // best == 0: dropped into the outside
   }
+  // Merged or dropped by where each ends: a face merged into one that was then dropped into the
+  // outside went with it.
+  for (const auto& [f, k] : decided) removed[k].merged = find(f) != find(0);
   std::vector<MapEdge> keep;
   for (std::uint32_t e = 0; e < m.edges.size(); ++e)
     if (find(m.half_face[2 * e]) != find(m.half_face[2 * e + 1])) keep.push_back(std::move(m.edges[e]));

@@ -621,6 +621,27 @@ TEST(PlanarMap, SanitizeRemovesTailsAndTinyFacesAndReportsThem) {
   EXPECT_EQ(thin.pieces.size(), 2u);
 }
 
+// An island of two small faces inside a big one, the inner face the larger, with the longer
+// boundary: the outer ring merges into it first, and then no neighbour is left to the inner face
+// but its own group. It must not be reported dropped into the outside (it is not: the edges
+// around the island stay); the island, one face in the next round, merges into the big one.
+TEST(PlanarMap, SanitizeReportsAnIslandOfMergedFacesAsMerged) {
+  FabOptions o;
+  o.sanitize.min_area_mm2 = 450;
+  const auto f = fab_ok(doc(R"~(<rect x="0" y="0" width="100" height="100"/><rect x="40" y="40" width="20" height="20"/>
+      <path d="M41 41 H59 V59 H57 V45 H55 V59 H53 V45 H51 V59 H49 V45 H47 V59 H45 V45 H43 V59 H41 Z"/>)~"), o);
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 1u);
+  EXPECT_NEAR(f.pieces[0].area, 10000, 1e-6);
+  std::size_t pieces = 0;
+  for (const auto& r : f.removed)
+    if (r.kind == "small-piece") {
+      ++pieces;
+      EXPECT_TRUE(r.merged) << "at " << r.at.x << "," << r.at.y << ", area " << r.size;
+    }
+  EXPECT_EQ(pieces, 2u);  // the ring (188 mm²), then the island (400 mm²)
+}
+
 TEST(PlanarMap, OutputIsDeterministic) {
   const std::string svg = doc(R"~(<circle cx="50" cy="50" r="30"/><path d="M0 0 C 100 30 0 70 100 100"/><rect x="20" y="45" width="60" height="10"/>)~");
   // Byte-identical apart from the measured stage timings.

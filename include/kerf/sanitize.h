@@ -35,7 +35,10 @@ struct Removal {
   Point at;          ///< a vertex of the removed item, in mm
   double size = 0;   ///< length (mm) for edges, area (mm²) for pieces
   double width = 0;  ///< mean width (mm) for pieces
-  bool merged = false;  ///< pieces: merged into a neighbouring piece (else dropped to the outside)
+  /// Pieces: true when the piece went into a bounded neighbour, false when it was dropped into
+  /// the outside (alone, or with the neighbour it merged into in the same round). A neighbour
+  /// dropped in a later round is reported then, its size including what had merged into it.
+  bool merged = false;
   std::vector<std::uint32_t> curves;  ///< art curves involved (indices into Art::curves)
   std::vector<std::vector<Point>> paths;  ///< the removed geometry (edges, or the piece's outer ring)
 };
