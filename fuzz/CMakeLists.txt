@@ -3,7 +3,7 @@
 # libFuzzer; otherwise it links replay_main.cpp, which feeds it the seed corpus under ctest so
 # the targets never rot.
 
-set(KERF_FUZZ_TARGETS svg path_data flatten planar_map sanitize snap offset_checks)
+set(KERF_FUZZ_TARGETS svg path_data flatten planar_map sanitize snap fab offset_checks)
 foreach(name IN LISTS KERF_FUZZ_TARGETS)
   add_executable(${name}_fuzz ${name}_fuzz.cpp)
   target_link_libraries(${name}_fuzz PRIVATE kerf::kerf kerf_warnings)
@@ -25,5 +25,6 @@ if(KERF_BUILD_TESTS AND NOT KERF_LIBFUZZER)
   add_test(NAME fuzz.planar_map.replay COMMAND planar_map_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
   add_test(NAME fuzz.sanitize.replay COMMAND sanitize_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
   add_test(NAME fuzz.snap.replay COMMAND snap_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
+  add_test(NAME fuzz.fab.replay COMMAND fab_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data)
   add_test(NAME fuzz.offset_checks.replay COMMAND offset_checks_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${CMAKE_SOURCE_DIR}/tests/data/regressions)
 endif()

@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Replays files (or every file under directories) through a fuzz target, for builds without
-// libFuzzer. Exit status 0 when every input ran; a crash or sanitizer report fails the test.
+// libFuzzer. Exit status 0 when every input ran; a crash or sanitizer report fails the test, and
+// the input it failed on is named on stderr.
+
+#include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +17,19 @@
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+
+namespace {
+std::string current;  // the input being replayed
+
+extern "C" void name_the_input(int sig) {
+  const char* head = "replay failed on input: ";
+  (void)!write(2, head, std::strlen(head));
+  (void)!write(2, current.data(), current.size());
+  (void)!write(2, "\n", 1);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
@@ -27,7 +45,9 @@ int main(int argc, char** argv) {
     }
   }
   std::sort(files.begin(), files.end());
+  for (int sig : {SIGABRT, SIGSEGV, SIGFPE, SIGBUS, SIGILL}) std::signal(sig, name_the_input);
   for (const auto& f : files) {
+    current = f.string();
     std::ifstream in(f, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());

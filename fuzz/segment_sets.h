@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Random segment sets for the planar-map targets (planar_map_fuzz, sanitize_fuzz), and the map
-// invariants both check. Decoding is biased toward degeneracy: small integer coordinates
-// (collinear, overlapping, shared end points), values a few grid steps apart (near-coincident,
-// near-parallel) and repeats.
+// Random segment sets for the planar-map targets (planar_map_fuzz, sanitize_fuzz; fab_fuzz takes
+// its coordinates from here too), and the map invariants both check. Decoding is biased toward
+// degeneracy: small integer coordinates (collinear, overlapping, shared end points), values a
+// few grid steps apart (near-coincident, near-parallel) and repeats.
 
 #include <kerf/flatten.h>
 #include <kerf/pieces.h>
@@ -27,30 +27,37 @@ struct Bytes {
   bool more() const { return i < size; }
 };
 
-/// Up to 64 polylines of 2-7 vertices, each closed or not, from the rest of the bytes; vertex k
-/// has provenance (k - 1, 1) (the first (0, 0)), so edge sources carry the polylines' parameters.
-inline Linework decode_segment_sets(Bytes& in) {
-  Linework lw;
-  lw.tolerance_mm = 0.001;
-  const double q = kGridQuantumMm;
+/// Coordinates biased toward degeneracy, from the bytes: small integers (collinear,
+/// overlapping, shared end points), the previous value moved by a few grid steps (near-coincident,
+/// near-parallel), the previous value again, or any multiple of 1/256 mm in [-128, 128).
+struct Coords {
+  Bytes& in;
   double prev = 0;
-  auto coord = [&]() {
+  double next() {
     switch (in.next() % 4) {
-      case 0: return prev = static_cast<double>(in.next() % 16);                               // small integers
-      case 1: return prev = prev + q * static_cast<double>(static_cast<std::int8_t>(in.next()));  // grid steps
-      case 2: return prev;                                                                      // repeats
+      case 0: return prev = static_cast<double>(in.next() % 16);
+      case 1: return prev = prev + kGridQuantumMm * static_cast<double>(static_cast<std::int8_t>(in.next()));
+      case 2: return prev;
       default: {
         const int hi = in.next();
         return prev = static_cast<double>(static_cast<std::int16_t>(hi << 8 | in.next())) / 256.0;
       }
     }
-  };
+  }
+};
+
+/// Up to 64 polylines of 2-7 vertices, each closed or not, from the rest of the bytes; vertex k
+/// has provenance (k - 1, 1) (the first (0, 0)), so edge sources carry the polylines' parameters.
+inline Linework decode_segment_sets(Bytes& in) {
+  Linework lw;
+  lw.tolerance_mm = 0.001;
+  Coords coord{in};
   while (in.more() && lw.polylines.size() < 64) {
     Polyline p;
     p.curve = static_cast<std::uint32_t>(lw.polylines.size());
     const int n = 2 + in.next() % 6;
     for (int k = 0; k < n; ++k) {
-      const double x = coord(), y = coord();
+      const double x = coord.next(), y = coord.next();
       p.points.push_back({x, y});
       p.provenance.push_back({static_cast<std::uint32_t>(k == 0 ? 0 : k - 1), k == 0 ? 0.0 : 1.0});
     }

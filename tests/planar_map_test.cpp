@@ -4,6 +4,7 @@
 #include <kerf/report.h>
 #include <kerf/svg.h>
 
+#include "fab_check.h"
 #include "map_check.h"
 #include "test_util.h"
 #include "winding.h"
@@ -34,99 +35,12 @@ FabResult fab_ok(const std::string& svg, FabOptions o = {}) {
   return r ? std::move(r).value() : FabResult{};
 }
 
-// Winding number of p with respect to a polyline closed by the line from its end to its start.
-int winding_of(const std::vector<Point>& pts, Point p) {
-  int w = 0;
-  for (std::size_t i = 0, n = pts.size(); i < n; ++i) {
-    const Point a = pts[i], b = pts[(i + 1) % n];
-    const double c = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
-    if (a.y <= p.y && b.y > p.y && c > 0) ++w;
-    if (a.y > p.y && b.y <= p.y && c < 0) --w;
-  }
-  return w;
-}
-
-// The fill is a property of the whole piece: every boundary of a filled region is an edge of the
-// map, so at points well inside a piece (next to the middle of its longest outer edges) the
-// topmost filled shape containing the point, decided here independently from the art's own
-// polylines, is the piece's fill. Pieces that absorbed a merged sliver or small piece are
-// sampled only outside the absorbed region.
-std::size_t expect_uniform_fill(const FabResult& f, const std::string& what) {
-  std::vector<const Polyline*> own(f.art.curves.size(), nullptr);
-  for (const Polyline& pl : f.lines.polylines)
-    if (!pl.connector) own[pl.curve] = &pl;
-  auto fill_at = [&](Point p) -> std::optional<Color> {
-    for (std::size_t s = f.art.shapes.size(); s-- > 0;) {
-      const ArtShape& sh = f.art.shapes[s];
-      if (!sh.style.fill || sh.style.fill->a == 0) continue;
-      int w = 0;
-      for (std::uint32_t c = sh.first_curve; c < sh.first_curve + sh.curve_count; ++c)
-        if (own[c]) w += winding_of(own[c]->points, p);
-      if (sh.style.fill_rule == FillRule::EvenOdd ? w % 2 != 0 : w != 0) return sh.style.fill;
-    }
-    return std::nullopt;
-  };
-  auto edge_distance = [](const std::vector<Point>& ring, Point p) {
-    double d = INFINITY;
-    for (std::size_t i = 0, n = ring.size(); i < n; ++i) d = std::min(d, distance_to_segment(p, ring[i], ring[(i + 1) % n]));
-    return d;
-  };
-  std::size_t checked = 0;
-  for (const Piece& pc : f.pieces) {
-    const auto n = pc.outer.size();
-    std::vector<std::size_t> order(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = i;
-    auto len = [&](std::size_t i) { return distance(pc.outer[i], pc.outer[(i + 1) % n]); };
-    std::partial_sort(order.begin(), order.begin() + std::min<std::size_t>(3, n), order.end(),
-                      [&](std::size_t a, std::size_t b) { return len(a) > len(b); });
-    for (std::size_t k = 0; k < std::min<std::size_t>(3, n); ++k) {
-      const Point a = pc.outer[order[k]], b = pc.outer[(order[k] + 1) % n];
-      const double eps = std::min(1e-4, 0.25 * len(order[k]));
-      const Vec2 u = (1 / len(order[k])) * (b - a);
-      const Point p = Point{(a.x + b.x) / 2, (a.y + b.y) / 2} + eps * Vec2{-u.y, u.x};  // left of a CCW ring
-      bool inside = detail::inside_ring(pc.outer, p) && edge_distance(pc.outer, p) > 0.5 * eps;
-      for (const auto& h : pc.holes) inside = inside && !detail::inside_ring(h, p) && edge_distance(h, p) > 0.5 * eps;
-      for (const Removal& r : f.removed)
-        for (const auto& path : r.paths)
-          if (r.merged && path.size() >= 3 && (detail::inside_ring(path, p) || edge_distance(path, p) <= eps)) inside = false;
-      if (!inside) continue;
-      ++checked;
-      const auto want = fill_at(p);
-      EXPECT_EQ(want.has_value(), pc.fill.has_value()) << what << ": piece " << pc.id << " at " << p.x << "," << p.y;
-      if (want && pc.fill) {
-        EXPECT_EQ(want->hex(), pc.fill->hex()) << what << ": piece " << pc.id;
-      }
-    }
-  }
-  return checked;
-}
-
-// The invariants every map and piece set must satisfy. Returns the number of fill samples.
+// The invariants every map and piece set must satisfy (tests/fab_check.h). Returns the number
+// of fill samples.
 std::size_t expect_valid(const FabResult& f, const std::string& what = "") {
-  const std::size_t fill_samples = expect_uniform_fill(f, what);
-  EXPECT_EQ(f.map.euler_defect(), 0) << what;
-  for (const auto& p : test::validate_map_edges(f.map).problems) ADD_FAILURE() << what << ": " << p;
-  const auto v = test::validate_pieces(f.pieces, f.map.quantum_mm);
-  for (const auto& p : v.problems) ADD_FAILURE() << what << ": " << p;
-  // Piece areas add up to the area the map encloses (minus the unbounded face's cycles).
-  double enclosed = 0;
-  for (const auto& c : f.map.faces[0].cycles) enclosed -= cycle_area(f.map, c);
-  double sum = 0;
-  for (const Piece& p : f.pieces) sum += p.area;
-  EXPECT_NEAR(sum, enclosed, 1e-9 * (1 + std::abs(enclosed))) << what;
-  for (const Piece& p : f.pieces) {
-    EXPECT_NEAR(p.area, ring_area(p.outer) + [&] {
-      double h = 0;
-      for (const auto& r : p.holes) h += ring_area(r);
-      return h;
-    }(), 1e-6 * (1 + p.area)) << what;
-    for (const Run& r : p.runs) {
-      EXPECT_LT(r.curve, f.art.curves.size()) << what;
-      EXPECT_TRUE(r.t0 >= 0 && r.t0 <= 1 && r.t1 >= 0 && r.t1 <= 1) << what;
-      EXPECT_LE(r.ring, p.holes.size());
-    }
-  }
-  return fill_samples;
+  const test::FabValidity v = test::check_fab(f, what, false);
+  for (const auto& p : v.problems) ADD_FAILURE() << p;
+  return v.fill_samples;
 }
 
 TEST(PlanarMap, TwoOverlappingSquaresMakeThreePieces) {
@@ -481,47 +395,11 @@ TEST(PlanarMap, RunsNameTheBoundingCurves) {
   }
 }
 
-// A point of an art curve at a normalised parameter.
-Point curve_at(const ArtCurve& c, double T) {
-  const auto n = static_cast<double>(c.segments.size());
-  const double x = std::clamp(T, 0.0, 1.0) * n;
-  const auto k = static_cast<std::size_t>(std::min(std::floor(x), n - 1));
-  return eval(c.segments[k], x - static_cast<double>(k));
-}
-
-// Runs' contract: each end parameter is a point of the curve within the flattening tolerance
-// (plus grid rounding) of the ring vertex where the run ends. piece_curves' contract: each ring a
-// closed chain of segments meeting at identical points, every point of it within twice that of
-// the piece's polygon (the curve is within the tolerance; moving its ends onto the ring vertices
-// adds at most the same again).
+// Runs and trimmed Béziers follow the polygon (tests/fab_check.h).
 void expect_curves_follow_polygon(const FabResult& f, const std::string& what = "") {
-  const double tol = f.lines.tolerance_mm, grid = 2 * f.map.quantum_mm;
-  for (const auto& p : f.pieces)
-    for (const kerf::Run& run : p.runs) {
-      if (run.connector) continue;
-      const auto& ring = run.ring == 0 ? p.outer : p.holes[run.ring - 1];
-      const ArtCurve& c = f.art.curves[run.curve];
-      EXPECT_LE(distance(curve_at(c, run.t0), ring[run.first_vertex % ring.size()]), tol + grid) << what << ": piece " << p.id;
-      EXPECT_LE(distance(curve_at(c, run.t1), ring[(run.first_vertex + run.vertex_count - 1) % ring.size()]), tol + grid)
-          << what << ": piece " << p.id;
-    }
-  for (const auto& p : f.pieces) {
-    const auto rings = piece_curves(p, f.art);
-    ASSERT_EQ(rings.size(), 1 + p.holes.size()) << what;
-    for (std::size_t r = 0; r < rings.size(); ++r) {
-      const auto& ring = rings[r];
-      const auto& poly = r == 0 ? p.outer : p.holes[r - 1];
-      ASSERT_FALSE(ring.empty()) << what;
-      for (std::size_t k = 0; k < ring.size(); ++k) EXPECT_EQ(ring[k].end(), ring[(k + 1) % ring.size()].start()) << what;
-      for (const auto& s : ring)
-        for (double t : {0.25, 0.5, 0.75}) {
-          const Point q = eval(s, t);
-          double d = 1e300;
-          for (std::size_t i = 0; i < poly.size(); ++i) d = std::min(d, distance_to_segment(q, poly[i], poly[(i + 1) % poly.size()]));
-          EXPECT_LE(d, 2 * (tol + grid)) << what << ": piece " << p.id << " ring " << r;
-        }
-    }
-  }
+  test::FabValidity v;
+  test::check_curves_follow_polygon(f, what, v);
+  for (const auto& p : v.problems) ADD_FAILURE() << p;
 }
 
 // Where snapping joined a stroke to a curve, the connector is its own straight run: the stroke's
