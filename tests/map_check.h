@@ -92,23 +92,42 @@ inline Validity validate_pieces(const std::vector<Piece>& pieces, double quantum
     if (!directed.insert({e.a, e.b}).second) v.problems.push_back("directed edge used twice (overlap)");
   // No two edges meet except consecutive edges of one ring at their shared vertex, or edges of
   // different rings at shared end points / identical opposite edges (neighbouring pieces).
-  long long lo = 0;
-  double span = 1;
+  // Edges go into the cells of a grid sized from the drawing's larger extent: an edge whose box
+  // spans at most 3 x 3 cells into those cells, a longer one into the 3 x 3 cells around points
+  // along it at most half a cell apart (every cell it passes through is among them), so a long
+  // edge costs its length in cells and not its box's area.
+  long long minx = 0, miny = 0, maxx = 0, maxy = 0;
   if (!edges.empty()) {
-    long long minx = edges[0].a.x, maxx = minx;
-    for (const E& e : edges) minx = std::min({minx, e.a.x, e.b.x}), maxx = std::max({maxx, e.a.x, e.b.x});
-    lo = minx;
-    span = static_cast<double>(maxx - minx) + 1;
+    minx = maxx = edges[0].a.x, miny = maxy = edges[0].a.y;
+    for (const E& e : edges) {
+      minx = std::min({minx, e.a.x, e.b.x}), maxx = std::max({maxx, e.a.x, e.b.x});
+      miny = std::min({miny, e.a.y, e.b.y}), maxy = std::max({maxy, e.a.y, e.b.y});
+    }
   }
+  const double span = static_cast<double>(std::max(maxx - minx, maxy - miny)) + 1;
   const double cell = std::max(1.0, span / std::sqrt(static_cast<double>(edges.size()) + 1));
+  auto cx = [&](double x) { return static_cast<long long>(std::floor((x - static_cast<double>(minx)) / cell)); };
+  auto cy = [&](double y) { return static_cast<long long>(std::floor((y - static_cast<double>(miny)) / cell)); };
   std::map<std::pair<long long, long long>, std::vector<std::size_t>> grid;
+  std::set<std::pair<long long, long long>> cells;
   for (std::size_t i = 0; i < edges.size(); ++i) {
     const E& e = edges[i];
-    auto c = [&](long long w) { return static_cast<long long>(std::floor(static_cast<double>(w) / cell)); };
-    const long long x0 = c(std::min(e.a.x, e.b.x) - lo), x1 = c(std::max(e.a.x, e.b.x) - lo);
-    const long long y0 = c(std::min(e.a.y, e.b.y)), y1 = c(std::max(e.a.y, e.b.y));
-    for (long long cx = x0; cx <= x1; ++cx)
-      for (long long cy = y0; cy <= y1; ++cy) grid[{cx, cy}].push_back(i);
+    const double ax = static_cast<double>(e.a.x), ay = static_cast<double>(e.a.y);
+    const double bx = static_cast<double>(e.b.x), by = static_cast<double>(e.b.y);
+    const long long x0 = cx(std::min(ax, bx)), x1 = cx(std::max(ax, bx)), y0 = cy(std::min(ay, by)), y1 = cy(std::max(ay, by));
+    cells.clear();
+    if (x1 - x0 <= 2 && y1 - y0 <= 2) {
+      for (long long x = x0; x <= x1; ++x)
+        for (long long y = y0; y <= y1; ++y) cells.insert({x, y});
+    } else {
+      const double steps = std::ceil(2 * std::hypot(bx - ax, by - ay) / cell);
+      for (double k = 0; k <= steps; ++k) {
+        const long long x = cx(ax + (bx - ax) * (k / steps)), y = cy(ay + (by - ay) * (k / steps));
+        for (long long dx = -1; dx <= 1; ++dx)
+          for (long long dy = -1; dy <= 1; ++dy) cells.insert({x + dx, y + dy});
+      }
+    }
+    for (const auto& c : cells) grid[c].push_back(i);
   }
   std::set<std::pair<std::size_t, std::size_t>> tested;
   for (const auto& [key, ids] : grid)
