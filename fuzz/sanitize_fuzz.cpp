@@ -13,26 +13,21 @@
 #include "segment_sets.h"
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <set>
-#include <utility>
 
 namespace {
 
 using kerf::PlanarMap;
 using kerf::Point;
 
-struct PointLess {
-  bool operator()(Point a, Point b) const { return a.x < b.x || (a.x == b.x && a.y < b.y); }
-};
-std::pair<Point, Point> ordered(Point a, Point b) { return PointLess{}(a, b) ? std::pair{a, b} : std::pair{b, a}; }
-std::pair<Point, Point> key(const PlanarMap& m, const kerf::MapEdge& e) { return ordered(m.vertices[e.v0], m.vertices[e.v1]); }
-struct EdgeLess {
-  bool operator()(const std::pair<Point, Point>& u, const std::pair<Point, Point>& v) const {
-    const PointLess l;
-    return l(u.first, v.first) || (!l(v.first, u.first) && l(u.second, v.second));
-  }
-};
+// Points and undirected edges as keys ordered lexicographically by their coordinates.
+using PointKey = std::array<double, 2>;
+using EdgeKey = std::array<double, 4>;
+PointKey key(Point p) { return {p.x, p.y}; }
+EdgeKey key(Point a, Point b) { return key(a) < key(b) ? EdgeKey{a.x, a.y, b.x, b.y} : EdgeKey{b.x, b.y, a.x, a.y}; }
+EdgeKey key(const PlanarMap& m, const kerf::MapEdge& e) { return key(m.vertices[e.v0], m.vertices[e.v1]); }
 
 double edge_length(const PlanarMap& m, std::uint32_t e) { return kerf::distance(m.vertices[m.edges[e].v0], m.vertices[m.edges[e].v1]); }
 
@@ -60,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   kerf::fuzz::check_pieces(after, lw, enclosed_after);
 
   // Edges of the input map, with the same sources.
-  std::map<std::pair<Point, Point>, std::uint32_t, EdgeLess> edges_before;
+  std::map<EdgeKey, std::uint32_t> edges_before;
   for (std::uint32_t e = 0; e < before.edges.size(); ++e) edges_before.emplace(key(before, before.edges[e]), e);
   for (std::uint32_t e = 0; e < after.edges.size(); ++e) {
     const auto it = edges_before.find(key(after, after.edges[e]));
@@ -97,10 +92,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Removals: known kinds consistent with the thresholds, at vertices of the input map, naming
   // curves of the input; the enclosed area lost is what was dropped into the outside (a piece's
   // size is its area when it was removed, with whatever had merged into it in earlier rounds).
-  std::set<Point, PointLess> vertices(before.vertices.begin(), before.vertices.end());
+  std::set<PointKey> vertices;
+  for (const Point& v : before.vertices) vertices.insert(key(v));
   double dropped = 0;
   for (const auto& r : out.removed) {
-    KERF_FUZZ_CHECK(vertices.count(r.at) == 1);
+    KERF_FUZZ_CHECK(vertices.count(key(r.at)) == 1);
     KERF_FUZZ_CHECK(!r.paths.empty());
     KERF_FUZZ_CHECK(std::is_sorted(r.curves.begin(), r.curves.end()) &&
                     std::adjacent_find(r.curves.begin(), r.curves.end()) == r.curves.end());
@@ -109,7 +105,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       double length = 0;
       for (const auto& p : r.paths) {
         KERF_FUZZ_CHECK(p.size() == 2);
-        KERF_FUZZ_CHECK(edges_before.count(ordered(p[0], p[1])) == 1);
+        KERF_FUZZ_CHECK(edges_before.count(key(p[0], p[1])) == 1);
         length += kerf::distance(p[0], p[1]);
       }
       KERF_FUZZ_CHECK(std::abs(length - r.size) <= 1e-9 * (1 + length));
@@ -119,7 +115,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (r.kind == "small-piece") KERF_FUZZ_CHECK(r.size < opt.min_area_mm2);
     if (r.kind == "thin-piece") KERF_FUZZ_CHECK(r.width < opt.min_width_mm);
     if (r.kind == "sliver") KERF_FUZZ_CHECK(r.width < opt.sliver_width_mm);
-    for (const Point& p : r.paths.front()) KERF_FUZZ_CHECK(vertices.count(p) == 1);
+    for (const Point& p : r.paths.front()) KERF_FUZZ_CHECK(vertices.count(key(p)) == 1);
     if (!r.merged) dropped += r.size;
   }
   const double lost = enclosed_before - enclosed_after, eps = 1e-9 * (1 + enclosed_before);

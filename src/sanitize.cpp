@@ -120,8 +120,8 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, std::vector<Removal>&
         else if (g != find(f)) shared[g] += edge_length(m, h >> 1);
       }
     // Every neighbour of f has merged into f this round: f and they are one face in the next,
-    // which decides where it goes. (Dropping f would not move it into the outside: the edges
-    // between its group and the faces around it stay, so it would only be misreported.)
+    // which decides where it goes. (Dropping f would drop them too, though together they may be
+    // below no threshold; or, where they border no outside, move nothing and only misreport it.)
     if (shared.empty() && !outside) continue;
     std::uint32_t best = 0;
     double best_len = -1;
