@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The fabrication job end to end (read, flatten, snap, planar map, sanitize, pieces, trimmed
-// Béziers, report and SVG writers) on drawings written from the bytes: up to 12 paths of one or
-// two subpaths of lines, quadratics and cubics, open or closed, filled in one of four colours or
-// not, either fill rule, with coordinates biased as in segment_sets.h (small integers, values a
-// few grid steps apart, repeats); the gap, sanitize thresholds, `filled_only` and the flattening
-// tolerance from the first two bytes. Oracle: an Error, or a result passing tests/fab_check.h
-// (map and pieces exact, areas adding up, runs and trimmed Béziers on the polygon, the fill
-// uniform over each piece) whose JSON report and fab SVG are valid text.
+// Béziers, fit offsets, machinability checks, report and SVG writers) on drawings written from the
+// bytes: up to 12 paths of one or two subpaths of lines, quadratics and cubics, open or closed,
+// filled in one of four colours or not, either fill rule, with coordinates biased as in
+// segment_sets.h (small integers, values a few grid steps apart, repeats); the gap, sanitize
+// thresholds, `filled_only` and the flattening tolerance, and fit offsets and machinability checks
+// (bit, δ, minimum feature and area, compensation) from the first two bytes. Oracle: an Error, or a
+// result passing tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers
+// on the polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
+// findings deeper than the limit and every span on an art curve, whose JSON report and SVGs are
+// valid text, whose fab SVG reads back as the very pieces and cuts and whose art-issues SVG reads
+// back.
 
 #include <kerf/fabricate.h>
 #include <kerf/preview.h>
@@ -32,6 +36,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.pieces.filled_only = (b0 >> 7) != 0;
   o.flatten_tolerance_mm = (b1 & 1) ? 0.01 : 0.001;
   const bool curves = (b1 & 2) != 0;
+  // A quarter of the inputs each: no offsets or checks; fit offsets; checks on the pieces; both
+  // (with compensation on half of those). Coarse disks keep an execution cheap.
+  o.fit = (b1 & 4) != 0;
+  o.offset.fit_mm = 0.05 + 0.05 * ((b1 >> 5) & 3);
+  o.check = (b1 & 8) != 0;
+  o.tool.diameter_mm = 0.5 + 0.5 * ((b1 >> 5) & 7);
+  o.stock = kerf::Stock{20, 30, 1};
+  o.checks.min_feature_mm = (b1 & 16) ? o.tool.diameter_mm / 2 : 0;
+  o.checks.min_area_mm2 = (b1 & 16) ? 0.5 : 0;
+  o.checks.arc_tolerance_mm = 0.01;
+  o.checks.compensate = o.fit && (b1 & 16) != 0;
 
   kerf::fuzz::Coords coord{in};
   char buf[64];
@@ -75,7 +90,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::size_t k = 0; k < v.problems.size() && k < 8; ++k) std::fprintf(stderr, "%s\n", v.problems[k].c_str());
   }
   KERF_FUZZ_CHECK(v.ok());
+  // Offsets: none of offset validation's findings (signed distances, neighbour gaps, overlaps).
+  for (const auto& is : r->issues) {
+    const bool validation = is.kind == "outside-piece" || is.kind == "too-close" || is.kind == "not-at-fit" ||
+                            is.kind == "neighbour-gap" || is.kind == "overlap" || is.kind == "self-intersection";
+    if (validation) std::fprintf(stderr, "offset validation: %s at %.17g %.17g, piece %u\n", is.kind.c_str(), is.at.x, is.at.y, is.piece);
+    KERF_FUZZ_CHECK(!validation);
+  }
+  // Checks: each unreachable finding deeper than the limit, every finding's spans on art curves.
+  for (const auto& is : r->machining.issues) {
+    if (is.kind == "unreachable") KERF_FUZZ_CHECK(is.measured > o.checks.max_deviation_mm && !is.curves.empty());
+    for (const auto& c : is.curves) KERF_FUZZ_CHECK(c.curve < r->art.curves.size() && c.t0 >= 0 && c.t0 <= 1 && c.t1 >= 0 && c.t1 <= 1);
+  }
+  // Writers: valid text; the fab SVG reads back as the very pieces and cuts; the art-issues SVG
+  // reads back.
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_report_json(*r), false));
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_svg(*r, curves), true));
+  const std::string sheet = kerf::fab_svg(*r, false);
+  const kerf::test::FabValidity back = kerf::test::check_fab_svg_reads_back(*r, sheet, "fab_fuzz");
+  for (std::size_t k = 0; k < back.problems.size() && k < 8; ++k) std::fprintf(stderr, "%s\n", back.problems[k].c_str());
+  KERF_FUZZ_CHECK(back.ok());
+  if (o.check) {
+    const std::string issues = kerf::art_issues_svg(*r);
+    KERF_FUZZ_CHECK(kerf::fuzz::valid_text(issues, true));
+    KERF_FUZZ_CHECK(kerf::read_svg(issues).has_value());
+  }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include "utf8.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace kerf {
 namespace {
@@ -81,13 +82,17 @@ std::string svg_open(double x0, double y0, double w, double h) {
          detail::number(y0) + " " + detail::number(w) + " " + detail::number(h) + "\">\n";
 }
 
-// A white page over the whole drawing (its control bounds, the origin and the viewport), and
-// in `line` a hairline width relative to it.
-std::string art_page(const Art& art, double& line) {
+// The art's page: its viewport from the origin, and everything drawn (the control bounds).
+Box page_box(const Art& art) {
   Box b = art.control_bounds();
-  if (b.empty()) b.add(Point{0, 0});
   b.add(Point{0, 0});
   b.add(Point{art.width_mm, art.height_mm});
+  return b;
+}
+
+// A white page over the whole drawing (page_box), and in `line` a hairline width relative to it.
+std::string art_page(const Art& art, double& line) {
+  const Box b = page_box(art);
   const double w = std::max(b.width(), 1e-3), h = std::max(b.height(), 1e-3);
   line = std::max(w, h) / 1500;
   return svg_open(b.min_x, b.min_y, w, h) + "<rect x=\"" + detail::number(b.min_x) + "\" y=\"" + detail::number(b.min_y) +
@@ -154,15 +159,22 @@ namespace {
 std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sink) {
   detail::TextOut out(sink);
   std::string& o = out.buf();
-  Box b;
+  // The art's page, so that the sheet lies over the drawing, with what the job made (snapping
+  // and rounding may reach a little beyond the art's control bounds).
+  Box b = page_box(fab.art);
   for (const Piece& p : fab.pieces)
     for (const Point& q : p.outer) b.add(q);
   for (const Removal& r : fab.removed)
     for (const auto& path : r.paths)
       for (const Point& q : path) b.add(q);
-  if (b.empty()) b.add(Point{0, 0}), b.add(Point{fab.art.width_mm, fab.art.height_mm});
-  const double pad = 0.02 * std::max(b.width(), b.height()) + 1e-3;
-  const double x0 = b.min_x - pad, y0 = b.min_y - pad, w = b.width() + 2 * pad, h = b.height() + 2 * pad;
+  // The page's origin is (0, 0), or below it on the output grid (multiples of the coarser of
+  // the map's and the offsets' grid steps, both powers of two). A reader that maps the
+  // document to mm moves the viewBox origin to the viewport's (x − x0), which for grid
+  // coordinates is exact: pieces, cuts and regions read back as the doubles written (moved
+  // by whole grid steps where the origin is not (0, 0)), still a valid partition.
+  const double q = std::max(fab.map.quantum_mm, kGridQuantumMm);
+  const double x0 = std::floor(b.min_x / q) * q, y0 = std::floor(b.min_y / q) * q;
+  const double w = std::max(b.max_x - x0, 1e-3), h = std::max(b.max_y - y0, 1e-3);
   const double line = std::max(w, h) / 1500;
   out.reserve_whole(detail::ring_output_bytes(fab) + 4096);
   o += svg_open(x0, y0, w, h);
@@ -194,11 +206,12 @@ std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sin
   if (!fab.cuts.empty()) {
     o += "</g>\n<g id=\"cuts\" inkscape:groupmode=\"layer\" inkscape:label=\"cuts (fit offset)\" fill=\"none\" "
          "stroke=\"#1f4fd1\" stroke-width=\"" + detail::number(line) + "\">\n";
-    for (const Cut& c : fab.cuts) {
+    for (std::size_t k = 0; k < fab.cuts.size(); ++k) {
+      const Cut& c = fab.cuts[k];
       std::string d;
       append_points_d(d, c.outer, true);
       for (const auto& hole : c.holes) append_points_d(d, hole, true);
-      o += "<path data-piece=\"" + std::to_string(c.piece) + "\" d=\"" + d + "\"/>\n";
+      o += "<path id=\"cut-" + std::to_string(k) + "\" data-piece=\"" + std::to_string(c.piece) + "\" d=\"" + d + "\"/>\n";
       out.boundary();
     }
   }

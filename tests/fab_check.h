@@ -2,15 +2,17 @@
 #pragma once
 // The invariants of a fabrication job's result, as data: the planar map and pieces (exact,
 // map_check.h), areas adding up, runs and trimmed Béziers following the polygon, and the fill
-// uniform over each piece (decided here independently from the art's own polylines). Used by
-// the tests and by fuzz/fab_fuzz.cpp.
+// uniform over each piece (decided here independently from the art's own polylines); and the fab
+// SVG read back giving the very pieces and cuts. Used by the tests and by fuzz/fab_fuzz.cpp.
 
 #include <kerf/fabricate.h>
+#include <kerf/svg.h>
 
 #include "map_check.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
@@ -178,6 +180,65 @@ inline FabValidity check_fab(const FabResult& f, const std::string& what = "", b
     }
   }
   if (curves) check_curves_follow_polygon(f, what, v);
+  return v;
+}
+
+/// The fab SVG (`fab_svg(f, false)`) read back with kerf's own reader: every ring of every piece
+/// (paths `piece-<id>`) and of every cut (`cut-<index>`) comes back as the same closed polygon,
+/// vertex for vertex and bit for bit once the page's origin is added back (the origin is on the
+/// output grid, so moving it to the viewport's rounds nothing), and nothing else of those names.
+inline FabValidity check_fab_svg_reads_back(const FabResult& f, const std::string& svg, const std::string& what = "") {
+  FabValidity v;
+  const auto back = read_svg(svg);
+  if (!back) {
+    v.problems.push_back(what + ": the fab SVG does not read back: " + back.error().describe());
+    return v;
+  }
+  std::vector<const std::vector<Point>*> piece_rings, cut_rings;  // in the order written
+  std::vector<std::string> piece_ids, cut_ids;
+  for (const Piece& p : f.pieces) {
+    for (std::size_t k = 0; k <= p.holes.size(); ++k) {
+      piece_rings.push_back(k ? &p.holes[k - 1] : &p.outer);
+      piece_ids.push_back("piece-" + std::to_string(p.id) + "#" + std::to_string(k));
+    }
+  }
+  for (std::size_t c = 0; c < f.cuts.size(); ++c) {
+    for (std::size_t k = 0; k <= f.cuts[c].holes.size(); ++k) {
+      cut_rings.push_back(k ? &f.cuts[c].holes[k - 1] : &f.cuts[c].outer);
+      cut_ids.push_back("cut-" + std::to_string(c) + "#" + std::to_string(k));
+    }
+  }
+  // The page's origin, which the reader moves to the viewport's: (0, 0) unless the drawing
+  // reaches below it.
+  double x0 = 0, y0 = 0;
+  if (const auto at = svg.find("viewBox=\""); at != std::string::npos) {
+    char* end = nullptr;
+    x0 = std::strtod(svg.c_str() + at + 9, &end);
+    y0 = std::strtod(end, nullptr);
+  }
+  std::size_t next_piece = 0, next_cut = 0;
+  for (const ArtCurve& c : back->curves) {
+    const bool is_piece = c.id.rfind("piece-", 0) == 0, is_cut = c.id.rfind("cut-", 0) == 0;
+    if (!is_piece && !is_cut) continue;
+    std::size_t& next = is_piece ? next_piece : next_cut;
+    const auto& rings = is_piece ? piece_rings : cut_rings;
+    const auto& ids = is_piece ? piece_ids : cut_ids;
+    if (next >= rings.size() || c.id != ids[next]) {
+      v.problems.push_back(what + ": read back " + c.id + ", expected " + (next < ids.size() ? ids[next] : std::string("nothing")));
+      return v;
+    }
+    const std::vector<Point>& ring = *rings[next++];
+    bool same = c.closed && !c.implied_close && c.segments.size() == ring.size();
+    for (std::size_t i = 0; same && i < ring.size(); ++i) {
+      const Segment& s = c.segments[i];
+      const Point a = ring[i], b = ring[(i + 1) % ring.size()];
+      same = s.kind == SegmentKind::Line && s.p[0].x + x0 == a.x && s.p[0].y + y0 == a.y && s.p[1].x + x0 == b.x && s.p[1].y + y0 == b.y;
+    }
+    if (!same) v.problems.push_back(what + ": " + c.id + " reads back other than written");
+  }
+  if (next_piece != piece_rings.size() || next_cut != cut_rings.size())
+    v.problems.push_back(what + ": " + std::to_string(next_piece) + " of " + std::to_string(piece_rings.size()) + " piece rings and " +
+                         std::to_string(next_cut) + " of " + std::to_string(cut_rings.size()) + " cut rings read back");
   return v;
 }
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "fab_check.h"
 #include "test_util.h"
 #include "utf8.h"
 
@@ -141,6 +142,37 @@ TEST(Report, SvgPathDataComesInShortLines) {
   auto again = fabricate(fab_svg(*fab, false));
   ASSERT_TRUE(again) << again.error().describe();
   ASSERT_GE(again->pieces.size(), 1u);
+}
+
+// The fab SVG read back is the very pieces and cuts: a consumer that maps the document to mm
+// (as kerf's reader does, moving the viewBox origin to the viewport's) must get the exact
+// doubles kerf validated, or a valid planar partition could come back with rounded, crossing
+// edges. The drawing sits at awkward coordinates (its page origin is no round number), with a
+// hole, curves and fit offsets.
+TEST(Report, FabSvgReadsBackAsTheVeryPiecesAndCuts) {
+  const std::string body = R"~(<rect x="1.1" y="1.3" width="13.7" height="9.1" fill="red"/><circle cx="7.9" cy="5.7" r="2.3" fill="blue"/>
+    <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>)~";
+  const std::string open = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="30mm" height="20mm" viewBox="0.3 0.7 30 20">)~";
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  // On the page, and reaching below its origin (the sheet's origin moves there, on the grid).
+  for (const std::string& d : {open + body + "</svg>", open + "<g transform=\"translate(-3.3 -5.1)\">" + body + "</g></svg>"}) {
+    auto fab = fabricate(d, o);
+    ASSERT_TRUE(fab) << fab.error().describe();
+    ASSERT_GE(fab->pieces.size(), 4u);
+    ASSERT_GE(fab->cuts.size(), fab->pieces.size());
+    const std::string svg = fab_svg(*fab, false);
+    const auto v = test::check_fab_svg_reads_back(*fab, svg, "hand");
+    for (const auto& p : v.problems) ADD_FAILURE() << p;
+    EXPECT_EQ(svg.find("viewBox=\"0 0 ") != std::string::npos, d.find("translate") == std::string::npos);
+  }
+  // And a jigsaw's 115 pieces.
+  auto job = test::fab_jigsaw("mchrisman-irregular-115.svg");
+  if (!job) return;
+  ASSERT_TRUE(job->has_value());
+  const auto jv = test::check_fab_svg_reads_back(**job, fab_svg(**job, false), "jigsaw");
+  for (std::size_t k = 0; k < jv.problems.size() && k < 10; ++k) ADD_FAILURE() << jv.problems[k];
 }
 
 // The writers given a sink send the very text of their string versions, in pieces: a large
