@@ -59,7 +59,9 @@ fuzz_runs() {
   cmake --build build-fuzz
   local scratch t
   scratch=$(mktemp -d)
-  for t in svg path_data flatten planar_map sanitize snap fab offset_checks; do
+  local targets
+  mapfile -t targets < build-fuzz/fuzz/targets.txt  # written by fuzz/CMakeLists.txt
+  for t in "${targets[@]}"; do
     mkdir -p "$scratch/$t"
     local seeds=(fuzz/seeds tests/data)
     [ "$t" = offset_checks ] && seeds=(fuzz/seeds tests/data/regressions)

@@ -4,6 +4,9 @@
 # the targets never rot.
 
 set(KERF_FUZZ_TARGETS svg path_data flatten planar_map sanitize snap fab offset_checks)
+# The list for dev.sh's bounded runs (one name a line), so that it is written only here.
+list(JOIN KERF_FUZZ_TARGETS "\n" kerf_fuzz_lines)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${kerf_fuzz_lines}\n")
 foreach(name IN LISTS KERF_FUZZ_TARGETS)
   add_executable(${name}_fuzz ${name}_fuzz.cpp)
   target_link_libraries(${name}_fuzz PRIVATE kerf::kerf kerf_warnings)
