@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <kerf/fabricate.h>
 #include <kerf/planar_map.h>
+#include <kerf/preview.h>
 #include <kerf/report.h>
 #include <kerf/svg.h>
 
@@ -698,6 +699,7 @@ TEST(PlanarMapCorpus, EveryCorpusDrawingGivesValidPieces) {
     if (!r) continue;  // reading errors are counted by the corpus reading test
     fill_samples += expect_valid(*r, f);
     expect_curves_follow_polygon(*r, f);
+    for (const auto& p : test::check_fab_svg_reads_back(*r, fab_svg(*r, false), f).problems) ADD_FAILURE() << p;
     ++files;
     pieces += r->pieces.size();
     crossings += r->map_stats.crossings;
@@ -741,6 +743,8 @@ TEST(PlanarMapCorpus, TurnedMovedAndShrunkDrawingsGiveValidPieces) {
       auto r = fabricate(std::move(moved));
       ASSERT_TRUE(r) << all[k] << ": " << r.error().describe();
       expect_valid(*r, all[k]);
+      // Read back, the sheet is the very pieces (its origin below the drawing, on the grid).
+      for (const auto& p : test::check_fab_svg_reads_back(*r, fab_svg(*r, false), all[k]).problems) ADD_FAILURE() << p;
       pieces += r->pieces.size();
     }
   }
