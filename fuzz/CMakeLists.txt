@@ -3,6 +3,7 @@
 # libFuzzer; otherwise it links replay_main.cpp, which feeds it the seed corpus under ctest so
 # the targets never rot.
 
+find_package(nlohmann_json 3.10 REQUIRED)  # fab_fuzz reads the report back, as the tests do
 set(KERF_FUZZ_TARGETS svg path_data flatten planar_map sanitize snap fab offset_checks)
 # The list for dev.sh's bounded runs (one name a line), so that it is written only here.
 list(JOIN KERF_FUZZ_TARGETS "\n" kerf_fuzz_lines)
@@ -17,6 +18,7 @@ foreach(name IN LISTS KERF_FUZZ_TARGETS)
     target_sources(${name}_fuzz PRIVATE replay_main.cpp)
   endif()
 endforeach()
+target_link_libraries(fab_fuzz PRIVATE nlohmann_json::nlohmann_json)
 
 if(KERF_BUILD_TESTS AND NOT KERF_LIBFUZZER)
   set(seeds ${CMAKE_SOURCE_DIR}/tests/data ${KERF_CORPUS_DIR}/parser-resvg ${KERF_CORPUS_DIR}/parser-w3c-svg11

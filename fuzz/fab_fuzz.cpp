@@ -9,8 +9,8 @@
 // result passing tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers
 // on the polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
 // findings deeper than the limit and every span on an art curve, whose JSON report and SVGs are
-// valid text, whose fab SVG reads back as the very pieces and cuts and whose art-issues SVG reads
-// back.
+// valid text, whose report (nlohmann-json) and fab SVG (kerf's reader) read back as the very pieces
+// and cuts and whose art-issues SVG reads back.
 
 #include <kerf/fabricate.h>
 #include <kerf/preview.h>
@@ -19,6 +19,7 @@
 #include "fuzz_util.h"
 #include "segment_sets.h"
 #include "../tests/fab_check.h"
+#include "../tests/report_check.h"
 
 #include <cstdio>
 #include <string>
@@ -102,9 +103,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (is.kind == "unreachable") KERF_FUZZ_CHECK(is.measured > o.checks.max_deviation_mm && !is.curves.empty());
     for (const auto& c : is.curves) KERF_FUZZ_CHECK(c.curve < r->art.curves.size() && c.t0 >= 0 && c.t0 <= 1 && c.t1 >= 0 && c.t1 <= 1);
   }
-  // Writers: valid text; the fab SVG reads back as the very pieces and cuts; the art-issues SVG
-  // reads back.
-  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_report_json(*r), false));
+  // Writers: valid text; the report (an independent JSON parser) and the fab SVG (kerf's reader)
+  // read back as the very pieces and cuts; the art-issues SVG reads back.
+  const std::string report = kerf::fab_report_json(*r);
+  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(report, false));
+  const std::vector<std::string> read = kerf::test::check_report_reads_back(*r, report, "fab_fuzz");
+  for (std::size_t k = 0; k < read.size() && k < 8; ++k) std::fprintf(stderr, "%s\n", read[k].c_str());
+  KERF_FUZZ_CHECK(read.empty());
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_svg(*r, curves), true));
   const std::string sheet = kerf::fab_svg(*r, false);
   const kerf::test::FabValidity back = kerf::test::check_fab_svg_reads_back(*r, sheet, "fab_fuzz");

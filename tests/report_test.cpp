@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fab_check.h"
+#include "report_check.h"
 #include "test_util.h"
 #include "utf8.h"
 
@@ -144,12 +145,12 @@ TEST(Report, SvgPathDataComesInShortLines) {
   ASSERT_GE(again->pieces.size(), 1u);
 }
 
-// The fab SVG read back is the very pieces and cuts: a consumer that maps the document to mm
+// The fab SVG and the report read back are the very pieces and cuts: a consumer that maps the document to mm
 // (as kerf's reader does, moving the viewBox origin to the viewport's) must get the exact
 // doubles kerf validated, or a valid planar partition could come back with rounded, crossing
 // edges. The drawing sits at awkward coordinates (its page origin is no round number), with a
 // hole, curves and fit offsets.
-TEST(Report, FabSvgReadsBackAsTheVeryPiecesAndCuts) {
+TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
   const std::string body = R"~(<rect x="1.1" y="1.3" width="13.7" height="9.1" fill="red"/><circle cx="7.9" cy="5.7" r="2.3" fill="blue"/>
     <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>)~";
   const std::string open = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="30mm" height="20mm" viewBox="0.3 0.7 30 20">)~";
@@ -165,7 +166,13 @@ TEST(Report, FabSvgReadsBackAsTheVeryPiecesAndCuts) {
     const std::string svg = fab_svg(*fab, false);
     const auto v = test::check_fab_svg_reads_back(*fab, svg, "hand");
     for (const auto& p : v.problems) ADD_FAILURE() << p;
+    for (const auto& p : test::check_report_reads_back(*fab, fab_report_json(*fab), "hand")) ADD_FAILURE() << p;
     EXPECT_EQ(svg.find("viewBox=\"0 0 ") != std::string::npos, d.find("translate") == std::string::npos);
+    // The checks see one vertex of one ring moved by an ulp, in the sheet and in the report.
+    FabResult nudged = *fab;
+    nudged.cuts.back().outer[1].x = std::nextafter(nudged.cuts.back().outer[1].x, 1e9);
+    EXPECT_EQ(test::check_fab_svg_reads_back(*fab, fab_svg(nudged, false)).problems.size(), 1u);
+    EXPECT_EQ(test::check_report_reads_back(*fab, fab_report_json(nudged)).size(), 1u);
   }
   // And a jigsaw's 115 pieces.
   auto job = test::fab_jigsaw("mchrisman-irregular-115.svg");
@@ -173,6 +180,7 @@ TEST(Report, FabSvgReadsBackAsTheVeryPiecesAndCuts) {
   ASSERT_TRUE(job->has_value());
   const auto jv = test::check_fab_svg_reads_back(**job, fab_svg(**job, false), "jigsaw");
   for (std::size_t k = 0; k < jv.problems.size() && k < 10; ++k) ADD_FAILURE() << jv.problems[k];
+  for (const auto& p : test::check_report_reads_back(**job, fab_report_json(**job), "jigsaw")) ADD_FAILURE() << p;
 }
 
 // The writers given a sink send the very text of their string versions, in pieces: a large
