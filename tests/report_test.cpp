@@ -157,22 +157,32 @@ TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
   FabOptions o;
   o.fit = true;
   o.offset.fit_mm = 0.1;
+  o.check = true;  // issues and compensated cuts in the report too
+  o.tool.diameter_mm = 2;
+  o.checks.compensate = true;
+  o.checks.min_feature_mm = 1;
   // On the page, and reaching below its origin (the sheet's origin moves there, on the grid).
   for (const std::string& d : {open + body + "</svg>", open + "<g transform=\"translate(-3.3 -5.1)\">" + body + "</g></svg>"}) {
     auto fab = fabricate(d, o);
     ASSERT_TRUE(fab) << fab.error().describe();
     ASSERT_GE(fab->pieces.size(), 4u);
     ASSERT_GE(fab->cuts.size(), fab->pieces.size());
+    ASSERT_GE(fab->machining.issues.size(), 3u);
+    ASSERT_FALSE(fab->machining.compensated.empty());
+    ASSERT_FALSE(fab->machining.issues.back().curves.empty());
     const std::string svg = fab_svg(*fab, false);
     const auto v = test::check_fab_svg_reads_back(*fab, svg, "hand");
     for (const auto& p : v.problems) ADD_FAILURE() << p;
     for (const auto& p : test::check_report_reads_back(*fab, fab_report_json(*fab), "hand")) ADD_FAILURE() << p;
     EXPECT_EQ(svg.find("viewBox=\"0 0 ") != std::string::npos, d.find("translate") == std::string::npos);
-    // The checks see one vertex of one ring moved by an ulp, in the sheet and in the report.
+    // The checks see one vertex of one ring moved by an ulp, in the sheet and in the report, and
+    // an issue's measure or curve stretch moved by an ulp in the report.
     FabResult nudged = *fab;
     nudged.cuts.back().outer[1].x = std::nextafter(nudged.cuts.back().outer[1].x, 1e9);
+    nudged.machining.issues.front().measured = std::nextafter(nudged.machining.issues.front().measured, 1e9);
+    nudged.machining.issues.back().curves.back().t1 = std::nextafter(nudged.machining.issues.back().curves.back().t1, -1.0);
     EXPECT_EQ(test::check_fab_svg_reads_back(*fab, fab_svg(nudged, false)).problems.size(), 1u);
-    EXPECT_EQ(test::check_report_reads_back(*fab, fab_report_json(nudged)).size(), 1u);
+    EXPECT_EQ(test::check_report_reads_back(*fab, fab_report_json(nudged)).size(), 3u);
   }
   // And a jigsaw's 115 pieces.
   auto job = test::fab_jigsaw("mchrisman-irregular-115.svg");
