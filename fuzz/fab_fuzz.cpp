@@ -5,9 +5,10 @@
 // filled in one of four colours or not, either fill rule, with coordinates biased as in
 // segment_sets.h (small integers, values a few grid steps apart, repeats); the gap, sanitize
 // thresholds, `filled_only` and the flattening tolerance, and fit offsets and machinability checks
-// (bit, δ, minimum feature and area, compensation) from the first two bytes. Oracle: an Error, or a
-// result passing tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers
-// on the polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
+// (bit, δ, minimum feature and area, compensation) from the first two bytes. Oracle: an Error for a
+// work limit or for the options (a gap not above twice the tolerance), or a result passing
+// tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers on the
+// polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
 // findings deeper than the limit and every span on an art curve, whose JSON report and SVGs are
 // valid text, whose report (nlohmann-json) and fab SVG (kerf's reader) read back as the very pieces
 // and cuts and whose art-issues SVG reads back.
@@ -83,7 +84,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   svg += "</svg>";
 
   auto r = kerf::fabricate(svg, o);
-  if (!r) return 0;
+  if (!r) {
+    // The drawing is well-formed SVG with small finite coordinates, so the only errors it may
+    // get are a work limit, or the options' own: a gap not above twice the flattening tolerance.
+    const kerf::ErrorKind k = r.error().kind;
+    const bool options = k == kerf::ErrorKind::InvalidArgument && o.snap.gap_mm > 0 && o.snap.gap_mm <= 2 * o.flatten_tolerance_mm;
+    if (!options && k != kerf::ErrorKind::LimitExceeded) std::fprintf(stderr, "unexpected error: %s\n%s\n", r.error().describe().c_str(), svg.c_str());
+    KERF_FUZZ_CHECK(options || k == kerf::ErrorKind::LimitExceeded);
+    return 0;
+  }
   const kerf::test::FabValidity v = kerf::test::check_fab(*r, "fab_fuzz", true, o.pieces.filled_only);
   if (!v.ok()) {  // the drawing and options, to reproduce with kerf fab
     std::fprintf(stderr, "gap %g min-area %g min-width %g filled-only %d tolerance %g\n%s\n", o.snap.gap_mm, o.sanitize.min_area_mm2,
