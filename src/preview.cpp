@@ -218,17 +218,21 @@ std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sin
   if (!fab.issues.empty()) {
     o += "</g>\n<g id=\"issues\" inkscape:groupmode=\"layer\" inkscape:label=\"issues\" fill=\"none\" "
          "stroke=\"#d62728\" stroke-width=\"" + detail::number(2 * line) + "\">\n";
-    for (const OffsetIssue& is : fab.issues)
-      o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" cx=\"" + detail::number(is.at.x) +
-           "\" cy=\"" + detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\"/>\n";
+    for (std::size_t k = 0; k < fab.issues.size(); ++k) {
+      const OffsetIssue& is = fab.issues[k];
+      o += "<circle data-issue=\"" + std::to_string(k) + "\" data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) +
+           "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" + detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\"/>\n";
+    }
   }
   if (!fab.machining.issues.empty()) {
     o += "</g>\n<g id=\"machining\" inkscape:groupmode=\"layer\" inkscape:label=\"machinability\" stroke-width=\"" +
          detail::number(2 * line) + "\" fill-rule=\"evenodd\">\n";
-    for (const MachiningIssue& is : fab.machining.issues) {
+    for (std::size_t k = 0; k < fab.machining.issues.size(); ++k) {
+      const MachiningIssue& is = fab.machining.issues[k];
       const std::string colour = severity_colour(is.severity);
-      const std::string attrs = "data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" data-measured=\"" +
-                                detail::number(is.measured) + "\" data-limit=\"" + detail::number(is.limit) + "\"";
+      const std::string attrs = "data-issue=\"" + std::to_string(fab.issues.size() + k) + "\" data-kind=\"" + is.kind + "\" data-piece=\"" +
+                                std::to_string(is.piece) + "\" data-measured=\"" + detail::number(is.measured) + "\" data-limit=\"" +
+                                detail::number(is.limit) + "\"";
       std::string d;
       for (const Region& r : is.region) {
         append_points_d(d, r.outer, true);
@@ -291,7 +295,9 @@ std::string write_art_issues_svg(const FabResult& fab, const TextSink* sink) {
   }
   o += "</g>\n<g id=\"issues\" inkscape:groupmode=\"layer\" inkscape:label=\"machinability issues on the art\" fill=\"none\" "
        "stroke-linecap=\"round\" stroke-opacity=\"0.75\">\n";
-  for (const MachiningIssue& is : fab.machining.issues) {
+  for (std::size_t k = 0; k < fab.machining.issues.size(); ++k) {
+    const MachiningIssue& is = fab.machining.issues[k];
+    const std::string issue = "data-issue=\"" + std::to_string(fab.issues.size() + k) + "\" ";
     const std::string colour = severity_colour(is.severity);
     const std::string title = "<title>" + is.kind + " (" + is.severity + "), piece " + std::to_string(is.piece) + ": measured " +
                               detail::number(is.measured) + ", limit " + detail::number(is.limit) + "</title>";
@@ -299,11 +305,11 @@ std::string write_art_issues_svg(const FabResult& fab, const TextSink* sink) {
       std::string d;
       append_segments_d(d, span_segments(art.curves[c.curve], c.t0, c.t1), false);
       if (d.empty()) continue;
-      o += "<path data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" data-curve=\"" +
+      o += "<path " + issue + "data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" data-curve=\"" +
            escape(art.curves[c.curve].id) + "\" data-t0=\"" + detail::number(c.t0) + "\" data-t1=\"" + detail::number(c.t1) +
            "\" stroke=\"" + colour + "\" stroke-width=\"" + detail::number(6 * line) + "\" d=\"" + d + "\">" + title + "</path>\n";
     }
-    o += "<circle data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" stroke=\"" + colour +
+    o += "<circle " + issue + "data-kind=\"" + is.kind + "\" data-piece=\"" + std::to_string(is.piece) + "\" stroke=\"" + colour +
          "\" stroke-width=\"" + detail::number(2 * line) + "\" cx=\"" + detail::number(is.at.x) + "\" cy=\"" +
          detail::number(is.at.y) + "\" r=\"" + detail::number(10 * line) + "\">" + title + "</circle>\n";
     out.boundary();

@@ -152,7 +152,8 @@ TEST(Report, SvgPathDataComesInShortLines) {
 // hole, curves and fit offsets.
 TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
   const std::string body = R"~(<rect x="1.1" y="1.3" width="13.7" height="9.1" fill="red"/><circle cx="7.9" cy="5.7" r="2.3" fill="blue"/>
-    <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>)~";
+    <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>
+    <rect x="20" y="18" width="8" height="0.15" fill="black"/>)~";  // vanishes in the fit: an offset issue
   const std::string open = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="30mm" height="20mm" viewBox="0.3 0.7 30 20">)~";
   FabOptions o;
   o.fit = true;
@@ -166,8 +167,9 @@ TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
     auto fab = fabricate(d, o);
     ASSERT_TRUE(fab) << fab.error().describe();
     ASSERT_GE(fab->pieces.size(), 4u);
-    ASSERT_GE(fab->cuts.size(), fab->pieces.size());
+    ASSERT_GE(fab->cuts.size(), 4u);
     ASSERT_GE(fab->machining.issues.size(), 3u);
+    ASSERT_FALSE(fab->issues.empty());
     ASSERT_FALSE(fab->machining.compensated.empty());
     ASSERT_FALSE(fab->machining.issues.back().curves.empty());
     const std::string svg = fab_svg(*fab, false);
@@ -175,6 +177,16 @@ TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
     for (const auto& p : v.problems) ADD_FAILURE() << p;
     for (const auto& p : test::check_report_reads_back(*fab, fab_report_json(*fab), "hand")) ADD_FAILURE() << p;
     EXPECT_EQ(svg.find("viewBox=\"0 0 ") != std::string::npos, d.find("translate") == std::string::npos);
+    // Every issue's marks in the SVGs name its index in the report's "issues" (offset issues,
+    // then the checks'): the fab sheet marks each, the art-issues SVG each of the checks'.
+    const std::string art = art_issues_svg(*fab);
+    const std::size_t offset_issues = fab->issues.size();
+    for (std::size_t k = 0; k < offset_issues + fab->machining.issues.size(); ++k) {
+      const std::string& kind = k < offset_issues ? fab->issues[k].kind : fab->machining.issues[k - offset_issues].kind;
+      const std::string mark = "data-issue=\"" + std::to_string(k) + "\" data-kind=\"" + kind + "\"";
+      EXPECT_NE(svg.find(mark), std::string::npos) << mark;
+      EXPECT_EQ(art.find(mark) != std::string::npos, k >= offset_issues) << mark;
+    }
     // The checks see one vertex of one ring moved by an ulp, in the sheet and in the report, and
     // an issue's measure or curve stretch moved by an ulp in the report.
     FabResult nudged = *fab;

@@ -23,7 +23,8 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines);
 /// `data-curves` with the bounding art curve ids), filled with the piece's colour (light grey
 /// when unfilled), holes as even-odd subpaths; with `curves`, rings are written as trimmed
 /// Béziers (`piece_curves`) instead of polygons. A second layer draws what sanitize removed,
-/// then come the cuts (`id="cut-K"` for `fab.cuts[K]`), findings, junctions. The page is the
+/// then come the cuts (`id="cut-K"` for `fab.cuts[K]`), findings (each mark with `data-issue`,
+/// its index in the report's `issues`: the offsets' first, then the checks'), junctions. The page is the
 /// art's (its viewport from the origin and its control bounds, with everything drawn), its
 /// origin (0, 0) or on the output grid below it, so that read back in mm the polygons of
 /// pieces and cuts are the very doubles of the result (moved by whole grid steps where the
@@ -34,9 +35,9 @@ std::string fab_svg(const FabResult& fab, bool curves);
 void fab_svg(const FabResult& fab, bool curves, const TextSink& sink);
 
 /// The artist's drawing annotated with the machinability findings: every art curve, and over
-/// it each issue's responsible curve stretches (`data-kind`, `data-piece`, `data-curve`,
-/// `data-t0`, `data-t1`, coloured by severity, with a <title> describing the finding) and a
-/// marker at the issue's location.
+/// it each issue's responsible curve stretches (`data-issue` as in fab_svg, `data-kind`,
+/// `data-piece`, `data-curve`, `data-t0`, `data-t1`, coloured by severity, with a <title>
+/// describing the finding) and a marker at the issue's location.
 std::string art_issues_svg(const FabResult& fab);
 /// The same, to `sink` a piece at a time (as fab_svg's).
 void art_issues_svg(const FabResult& fab, const TextSink& sink);
