@@ -119,8 +119,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<std::string> read = kerf::test::check_report_reads_back(*r, report, "fab_fuzz");
   for (std::size_t k = 0; k < read.size() && k < 8; ++k) std::fprintf(stderr, "%s\n", read[k].c_str());
   KERF_FUZZ_CHECK(read.empty());
-  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_svg(*r, curves), true));
   const std::string sheet = kerf::fab_svg(*r, false);
+  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(sheet, true));
+  if (curves) KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::fab_svg(*r, true), true));
   const kerf::test::FabValidity back = kerf::test::check_fab_svg_reads_back(*r, sheet, "fab_fuzz");
   for (std::size_t k = 0; k < back.problems.size() && k < 8; ++k) std::fprintf(stderr, "%s\n", back.problems[k].c_str());
   KERF_FUZZ_CHECK(back.ok());

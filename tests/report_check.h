@@ -2,7 +2,8 @@
 #pragma once
 // The fab job's JSON report read back with an independent, strict parser (nlohmann-json): it
 // must parse, and give every piece's id, area and rings, every cut's rings and area, every
-// issue's numbers and curve stretches and the compensated cuts as the very doubles of the result. Used by tests/report_test.cpp and fuzz/fab_fuzz.cpp.
+// issue's numbers and curve stretches and the compensated cuts as the very doubles of the
+// result. Used by tests/report_test.cpp and fuzz/fab_fuzz.cpp.
 
 #include <kerf/fabricate.h>
 

@@ -145,11 +145,11 @@ TEST(Report, SvgPathDataComesInShortLines) {
   ASSERT_GE(again->pieces.size(), 1u);
 }
 
-// The fab SVG and the report read back are the very pieces and cuts: a consumer that maps the document to mm
-// (as kerf's reader does, moving the viewBox origin to the viewport's) must get the exact
-// doubles kerf validated, or a valid planar partition could come back with rounded, crossing
-// edges. The drawing sits at awkward coordinates (its page origin is no round number), with a
-// hole, curves and fit offsets.
+// The fab SVG and the report read back are the very pieces and cuts: a consumer that maps the
+// document to mm (as kerf's reader does, moving the viewBox origin to the viewport's) must get
+// the exact doubles kerf validated, or a valid planar partition could come back with rounded,
+// crossing edges. The drawing sits at awkward coordinates (its page origin is no round number),
+// with a hole, curves, fit offsets, checks and compensation.
 TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
   const std::string body = R"~(<rect x="1.1" y="1.3" width="13.7" height="9.1" fill="red"/><circle cx="7.9" cy="5.7" r="2.3" fill="blue"/>
     <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>

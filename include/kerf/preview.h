@@ -24,11 +24,11 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines);
 /// when unfilled), holes as even-odd subpaths; with `curves`, rings are written as trimmed
 /// Béziers (`piece_curves`) instead of polygons. A second layer draws what sanitize removed,
 /// then come the cuts (`id="cut-K"` for `fab.cuts[K]`), findings (each mark with `data-issue`,
-/// its index in the report's `issues`: the offsets' first, then the checks'), junctions. The page is the
-/// art's (its viewport from the origin and its control bounds, with everything drawn), its
-/// origin (0, 0) or on the output grid below it, so that read back in mm the polygons of
-/// pieces and cuts are the very doubles of the result (moved by whole grid steps where the
-/// origin is not (0, 0)).
+/// its index in the report's `issues`: the offsets' first, then the checks'), junctions. The
+/// page is the art's (its viewport from the origin and its control bounds, with everything
+/// drawn), its origin (0, 0) or on the output grid below it, so that read back in mm the
+/// polygons of pieces and cuts are the very doubles of the result (moved by whole grid steps
+/// where the origin is not (0, 0)).
 std::string fab_svg(const FabResult& fab, bool curves);
 /// The same document sent to `sink` a piece at a time as it is made (about a megabyte each, at
 /// element boundaries): the whole text is never in memory. Byte-identical to the string.
