@@ -5,6 +5,7 @@
 #include <kerf/path_data.h>
 #include <kerf/svg.h>
 
+#include "css.h"
 #include "named_colors.h"
 #include "number.h"
 
@@ -191,8 +192,10 @@ struct Inherited {
   bool visible = true;
 };
 
+// What relative lengths refer to.
 struct Viewport {
   double w = 100, h = 100;  // user units, for percentages
+  double em = 16;           // the font size in user units, for em (and ex, taken as em / 2)
 };
 
 struct Ctx {
@@ -222,6 +225,29 @@ bool not_rendered(const std::string& name) {
       "animate", "animateTransform", "animateMotion", "set", "stop", "glyph", "missing-glyph"};
   return kNotRendered.count(name) > 0;
 }
+
+// The document tree as CSS matching sees it: elements by local name, their attributes, parents.
+struct CssAccess {
+  static std::string_view name(const pugi::xml_node& n) {
+    const std::string_view q = n.name();
+    const auto colon = q.find(':');
+    return colon == std::string_view::npos ? q : q.substr(colon + 1);
+  }
+  static std::optional<std::string_view> attribute(const pugi::xml_node& n, const std::string& a) {
+    const pugi::xml_attribute at = n.attribute(a.c_str());
+    if (!at) return std::nullopt;
+    return std::string_view(at.value());
+  }
+  static pugi::xml_node parent(const pugi::xml_node& n) {
+    const pugi::xml_node p = n.parent();
+    return p.type() == pugi::node_element ? p : pugi::xml_node{};
+  }
+};
+
+// Compound tests a document's selector matching may make in all: 2^25 plus 256 per element (a
+// sheet of many descendant selectors over a deep tree is the worst case); beyond it reading fails
+// with LimitExceeded.
+constexpr std::uint64_t kCssMatchBudget = std::uint64_t{1} << 25, kCssMatchPerElement = 256;
 
 class Reader {
  public:
@@ -255,7 +281,10 @@ class Reader {
   std::string local_name(const pugi::xml_node& n, bool& is_svg) const;
   std::string_view attr(const pugi::xml_node& n, const char* name) const;
   bool resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx);
+  void read_style_sheets();
+  bool conditions_pass(const pugi::xml_node& n) const;
   std::optional<double> length(std::string_view v, int axis, const Viewport& vp, bool& ok) const;
+  std::optional<double> font_size(std::string_view v, double parent_em) const;
   double length_attr(const pugi::xml_node& n, const char* name, int axis, const Viewport& vp,
                      double fallback, const std::string& id);
   std::optional<Affine> parse_transform(std::string_view v) const;
@@ -285,6 +314,10 @@ class Reader {
   std::size_t visited_ = 0;
   std::size_t segments_ = 0;
   std::size_t dropped_dots_ = 0;
+  detail::Stylesheet css_;
+  std::uint64_t css_budget_ = kCssMatchBudget;
+  CssAccess css_access_;
+  std::optional<detail::CssMatcher<pugi::xml_node, CssAccess>> css_match_;
   Art art_;
 };
 
@@ -328,8 +361,8 @@ std::optional<double> Reader::length(std::string_view v, int axis, const Viewpor
   else if (unit == "pt") f = 96.0 / 72.0;
   else if (unit == "pc") f = 16;
   else if (unit == "Q") f = kPxPerMm / 4;
-  else if (unit == "em") f = 16;
-  else if (unit == "ex") f = 8;
+  else if (unit == "em") f = vp.em;
+  else if (unit == "ex") f = vp.em / 2;
   else if (unit == "%") {
     const double ref = axis == 0 ? vp.w : axis == 1 ? vp.h : std::sqrt((vp.w * vp.w + vp.h * vp.h) / 2);
     return *num / 100 * ref;
@@ -338,6 +371,31 @@ std::optional<double> Reader::length(std::string_view v, int axis, const Viewpor
     return std::nullopt;
   }
   return *num * f;
+}
+
+// A font-size value in user units: a length (em, ex and % of the parent's), or a keyword (CSS's
+// absolute sizes from medium = 16 px, larger / smaller by 1.2). nullopt when invalid.
+std::optional<double> Reader::font_size(std::string_view v, double parent_em) const {
+  v = trim(v);
+  static constexpr std::pair<std::string_view, double> kSizes[] = {
+      {"xx-small", 9}, {"x-small", 10}, {"small", 13}, {"medium", 16}, {"large", 18}, {"x-large", 24}, {"xx-large", 32}};
+  for (const auto& [k, px] : kSizes)
+    if (v == k) return px;
+  if (v == "larger") return parent_em * 1.2;
+  if (v == "smaller") return parent_em / 1.2;
+  Viewport vp;
+  vp.em = parent_em;
+  bool ok = true;
+  std::optional<double> r;
+  if (!v.empty() && v.back() == '%') {
+    std::size_t i = 0;
+    const auto num = detail::parse_number(v, i);
+    if (num && trim(v.substr(i)) == "%") r = *num / 100 * parent_em;
+  } else {
+    r = length(v, 2, vp, ok);
+  }
+  if (!ok || !r || !(*r >= 0) || !std::isfinite(*r)) return std::nullopt;
+  return r;
 }
 
 double Reader::length_attr(const pugi::xml_node& n, const char* name, int axis, const Viewport& vp,
@@ -452,25 +510,46 @@ Affine Reader::viewbox_transform(const pugi::xml_node& n, double w, double h, bo
 bool Reader::resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx) {
   ctx.style = parent.style;
   ctx.style.visible = parent.style.visible;
-  // Collect declarations: attributes first, then the style attribute (which wins).
+  // Collect declarations in the cascade's order, the last of a property winning: presentation
+  // attributes, style sheet rules (by specificity, then document order), the style attribute,
+  // then the !important declarations of the rules and of the style attribute.
   std::vector<std::pair<std::string, std::string>> decls;
   static const char* kProps[] = {"fill", "stroke", "stroke-width", "fill-rule", "color", "display",
-                                 "visibility", "fill-opacity", "stroke-opacity"};
+                                 "visibility", "fill-opacity", "stroke-opacity", "font-size"};
   for (const char* p : kProps)
     if (pugi::xml_attribute a = n.attribute(p)) decls.emplace_back(p, a.value());
-  const std::string_view style = attr(n, "style");
-  std::size_t i = 0;
-  while (i < style.size()) {
-    std::size_t semi = style.find(';', i);
-    if (semi == std::string_view::npos) semi = style.size();
-    const std::string_view decl = style.substr(i, semi - i);
-    i = semi + 1;
-    const std::size_t colon = decl.find(':');
-    if (colon == std::string_view::npos) continue;
-    std::string_view val = trim(decl.substr(colon + 1));
-    const auto imp = val.find("!important");
-    if (imp != std::string_view::npos) val = trim(val.substr(0, imp));
-    decls.emplace_back(std::string(trim(decl.substr(0, colon))), std::string(val));
+  const std::vector<detail::CssDeclaration> style_decls = detail::css_parse_declarations(attr(n, "style"));
+  std::vector<const detail::CssRule*> rules;
+  if (css_match_) {
+    rules = css_match_->matching(n);
+    if (css_match_->exhausted() && !error_)
+      error_ = Error{ErrorKind::LimitExceeded,
+                     "matching the style sheet's selectors exceeds the work limit (" + std::to_string(css_budget_) +
+                         " tests)",
+                     loc(n)};
+  }
+  // Properties CSS may set that kerf takes from attributes only, or does not apply at all.
+  static const std::unordered_set<std::string_view> kNotApplied = {
+      "transform", "x", "y", "width", "height", "r", "rx", "ry", "cx", "cy", "d", "clip-path", "mask",
+      "filter", "marker", "marker-start", "marker-mid", "marker-end"};
+  auto take = [&](const detail::CssDeclaration& d) {
+    if (kNotApplied.count(d.property) && d.value != "none")
+      warn("ignored-property", d.property,
+           "the CSS property " + d.property + " (in a style sheet or style=) is not applied", loc(n));
+    decls.emplace_back(d.property, d.value);
+  };
+  for (const bool important : {false, true}) {
+    for (const detail::CssRule* r : rules)
+      for (const detail::CssDeclaration& d : *r->declarations)
+        if (d.important == important) take(d);
+    for (const detail::CssDeclaration& d : style_decls)
+      if (d.important == important) take(d);
+  }
+  // font-size first: the element's own em and ex lengths (stroke-width among them) use it.
+  for (auto it = decls.rbegin(); it != decls.rend(); ++it) {
+    if (it->first != "font-size") continue;
+    if (const auto fs = font_size(it->second, parent.vp.em)) ctx.vp.em = *fs;
+    break;
   }
   std::optional<std::string> fill_v, stroke_v;
   for (auto& [k, v] : decls) {
@@ -484,7 +563,7 @@ bool Reader::resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx)
       else if (v == "nonzero") ctx.style.fill_rule = FillRule::NonZero;
     } else if (k == "stroke-width") {
       bool ok = true;
-      if (auto w = length(v, 2, parent.vp, ok); ok && *w >= 0) {
+      if (auto w = length(v, 2, ctx.vp, ok); ok && *w >= 0) {
         ctx.style.stroke_width = *w;
         ctx.style.stroke_scale = ctx.ctm.max_scale();
       }
@@ -548,10 +627,86 @@ bool Reader::resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx)
   };
   if (fill_v) paint(*fill_v, ctx.style.fill, "fill");
   if (stroke_v) paint(*stroke_v, ctx.style.stroke, "stroke");
-  // currentColor is resolved where it is set, against the color in effect there.
-  if (ctx.style.fill.kind == Paint::Current) ctx.style.fill = {Paint::Rgb, ctx.style.color};
-  if (ctx.style.stroke.kind == Paint::Current) ctx.style.stroke = {Paint::Rgb, ctx.style.color};
+  // currentColor is inherited as itself and resolved where it paints, against the color there
+  // (CSS Color 4, as browsers do).
   return true;
+}
+
+// SVG's conditional processing: an element whose requiredExtensions, systemLanguage (or
+// requiredFeatures, in SVG 1.1) do not hold is not rendered, and a <switch> renders its first
+// child whose conditions hold. kerf implements no extension, so any requiredExtensions (even
+// empty) fails (Illustrator's <switch> puts its own data first that way); systemLanguage holds
+// when one of its tags is SvgOptions::language or starts with it and a '-'; requiredFeatures
+// holds unless empty (SVG 2 dropped it; browsers treat it so).
+bool Reader::conditions_pass(const pugi::xml_node& n) const {
+  if (n.attribute("requiredExtensions")) return false;
+  if (const pugi::xml_attribute f = n.attribute("requiredFeatures"); f && trim(f.value()).empty()) return false;
+  if (const pugi::xml_attribute l = n.attribute("systemLanguage")) {
+    const std::string_view v = l.value();
+    const std::string_view want = opt_.language;
+    bool any = false;
+    std::size_t i = 0;
+    while (i <= v.size() && !any) {
+      std::size_t comma = v.find(',', i);
+      if (comma == std::string_view::npos) comma = v.size();
+      const std::string_view tag = trim(v.substr(i, comma - i));
+      i = comma + 1;
+      auto lower_eq = [](std::string_view a, std::string_view b) {
+        if (a.size() != b.size()) return false;
+        for (std::size_t k = 0; k < a.size(); ++k)
+          if (detail::ascii_lower(a[k]) != detail::ascii_lower(b[k])) return false;
+        return true;
+      };
+      any = !want.empty() && (lower_eq(tag, want) ||
+                              (tag.size() > want.size() && tag[want.size()] == '-' && lower_eq(tag.substr(0, want.size()), want)));
+    }
+    if (!any) return false;
+  }
+  return true;
+}
+
+// Every <style> sheet of the document (wherever it stands, as CSS applies), in document order,
+// before anything is drawn; a sheet of another type than text/css is skipped with a warning.
+void Reader::read_style_sheets() {
+  std::vector<pugi::xml_node> stack{doc_.document_element()};
+  std::uint32_t sheets = 0;
+  while (!stack.empty()) {
+    const pugi::xml_node n = stack.back();
+    stack.pop_back();
+    bool is_svg = false;
+    if (local_name(n, is_svg) == "style" && is_svg) {
+      std::string type(trim(attr(n, "type")));
+      for (char& c : type) c = detail::ascii_lower(c);
+      if (!type.empty() && type != "text/css") {
+        warn("skipped-element", "style-type", "<style type=\"" + type + "\"> is not CSS; skipped", loc(n));
+        continue;
+      }
+      std::string text;
+      pugi::xml_node first_text;
+      for (pugi::xml_node c = n.first_child(); c; c = c.next_sibling())
+        if (c.type() == pugi::node_pcdata || c.type() == pugi::node_cdata) {
+          if (!first_text) first_text = c;
+          text += c.value();
+        }
+      std::vector<detail::CssSkipped> skipped;
+      css_.add(text, skipped);
+      ++sheets;
+      for (const detail::CssSkipped& k : skipped) {
+        Location l = loc(n);
+        // The position in the sheet when it is one text node (for CDATA, past "<![CDATA[").
+        if (first_text && first_text.offset_debug() >= 0 && text == first_text.value()) {
+          const std::size_t base = static_cast<std::size_t>(first_text.offset_debug()) +
+                                   (first_text.type() == pugi::node_cdata ? 9 : 0);
+          if (base + k.offset < text_.size()) line_col(base + k.offset, l.line, l.column);
+        }
+        warn("css-skipped", k.what.substr(0, k.what.find(" (")), k.what + " is not applied", l);
+      }
+      continue;
+    }
+    for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling())
+      if (c.type() == pugi::node_element) stack.push_back(c);
+  }
+  if (!css_.empty()) css_match_.emplace(css_, css_access_, css_budget_);
 }
 
 std::string Reader::shape_id(const pugi::xml_node& n, const Ctx& ctx) {
@@ -587,9 +742,9 @@ bool Reader::emit(const pugi::xml_node& n, const Ctx& ctx, const std::string& el
   sh.id = id;
   sh.element = element;
   sh.where = loc(n, id);
-  auto resolve = [](const Paint& p, double opacity) -> std::optional<Color> {
-    if (p.kind != Paint::Rgb) return std::nullopt;
-    Color c = p.color;
+  auto resolve = [&](const Paint& p, double opacity) -> std::optional<Color> {
+    if (p.kind != Paint::Rgb && p.kind != Paint::Current) return std::nullopt;
+    Color c = p.kind == Paint::Current ? ctx.style.color : p.color;
     c.a = static_cast<std::uint8_t>(std::lround(c.a * opacity));
     return c;
   };
@@ -717,6 +872,24 @@ bool Reader::shape(const pugi::xml_node& n, const Ctx& ctx, const std::string& e
     warn("invalid-attribute", element + what, "<" + element + "> with a negative " + what + " is not drawn",
          loc(n, ctx.path));
   };
+  // rx and ry of a rect or an ellipse: "auto" (or absent, or invalid, or negative: SVG 2 makes
+  // those "auto", with a warning) takes the other's value.
+  auto corner_radii = [&](double& rx, double& ry) {
+    auto one = [&](const char* a, int axis) -> std::optional<double> {
+      const std::string_view v = trim(attr(n, a));
+      if (v.empty() || v == "auto") return std::nullopt;
+      const double r = len(a, axis, -1);  // -1 when invalid (len warns): auto
+      if (r < 0) {
+        if (v.front() == '-')
+          warn("invalid-attribute", element + a, "<" + element + "> with a negative " + a + ": taken as auto", loc(n, ctx.path));
+        return std::nullopt;
+      }
+      return r;
+    };
+    const auto x = one("rx", 0), y = one("ry", 1);
+    rx = x ? *x : y ? *y : 0;
+    ry = y ? *y : x ? *x : 0;
+  };
   if (element == "path") {
     PathData pd = parse_path_data(attr(n, "d"), po);
     sps = std::move(pd.subpaths);
@@ -733,11 +906,8 @@ bool Reader::shape(const pugi::xml_node& n, const Ctx& ctx, const std::string& e
     if (w < 0 || h < 0) {
       bad_size("width or height");
     } else if (w > 0 && h > 0) {
-      const bool has_rx = !attr(n, "rx").empty() && attr(n, "rx") != "auto";
-      const bool has_ry = !attr(n, "ry").empty() && attr(n, "ry") != "auto";
-      double rx = has_rx ? len("rx", 0) : 0, ry = has_ry ? len("ry", 1) : 0;
-      if (!has_rx) rx = ry;
-      if (!has_ry) ry = rx;
+      double rx = 0, ry = 0;
+      corner_radii(rx, ry);
       rx = std::clamp(rx, 0.0, w / 2);
       ry = std::clamp(ry, 0.0, h / 2);
       Subpath sp;
@@ -766,13 +936,9 @@ bool Reader::shape(const pugi::xml_node& n, const Ctx& ctx, const std::string& e
     if (r < 0) bad_size("r");
     else if (r > 0) ellipse(len("cx", 0), len("cy", 1), r, r);
   } else if (element == "ellipse") {
-    const bool has_rx = !attr(n, "rx").empty() && attr(n, "rx") != "auto";
-    const bool has_ry = !attr(n, "ry").empty() && attr(n, "ry") != "auto";
-    double rx = has_rx ? len("rx", 0) : 0, ry = has_ry ? len("ry", 1) : 0;
-    if (!has_rx) rx = ry;
-    if (!has_ry) ry = rx;
-    if (rx < 0 || ry < 0) bad_size("rx or ry");
-    else if (rx > 0 && ry > 0) ellipse(len("cx", 0), len("cy", 1), rx, ry);
+    double rx = 0, ry = 0;
+    corner_radii(rx, ry);
+    if (rx > 0 && ry > 0) ellipse(len("cx", 0), len("cy", 1), rx, ry);
   }
   return emit(n, ctx, element, std::move(sps), perr);
 }
@@ -825,6 +991,7 @@ bool Reader::use(const pugi::xml_node& n, const Ctx& ctx) {
     Viewport vp;
     const Affine vbm = viewbox_transform(target, w, h, has_vb, vp);
     sym.ctm = inst.ctm * vbm;
+    vp.em = sym.vp.em;
     sym.vp = vp;
     sym.path = tpath;
     sym.depth = ctx.depth + 1;
@@ -913,10 +1080,8 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
   ctx.vp = parent.vp;
   ctx.id_prefix = parent.id_prefix;
   ctx.path = parent.path + "/" + std::string(n.name()) + "[" + std::to_string(sibling_index) + "]";
-  if (name == "style") {
-    warn("skipped-element", "style", "<style> stylesheets are not applied; only attributes and style= are", loc(n));
-    return true;
-  }
+  if (name == "style") return true;  // read before the traversal (read_style_sheets)
+  if (!conditions_pass(n)) return true;
   if (name == "font") {
     warn("skipped-element", "font", "SVG fonts (<font>/<glyph>) are not drawn", loc(n));
     return true;
@@ -951,12 +1116,12 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
     visit_children(n, ctx);
     return !error_;
   }
-  if (name == "switch") {
+  if (name == "switch") {  // the first child whose conditions hold
     for (pugi::xml_node c = n.first_child(); c; c = c.next_sibling()) {
       if (c.type() != pugi::node_element) continue;
       bool is_svg = false;
       const std::string cn = local_name(c, is_svg);
-      if (is_svg) return visit(c, ctx, 1, cn);
+      if (is_svg && conditions_pass(c)) return visit(c, ctx, 1, cn);
     }
     return true;
   }
@@ -969,6 +1134,7 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
     Viewport vp;
     const Affine vbm = viewbox_transform(n, w, h, has_vb, vp);
     ctx.ctm = ctx.ctm * Affine::translate(x, y) * vbm;
+    vp.em = ctx.vp.em;
     ctx.vp = vp;
     warn("ignored-attribute", "nested-svg-clip", "nested <svg> viewports do not clip their content here", loc(n));
     visit_children(n, ctx);
@@ -1021,11 +1187,13 @@ Expected<Art> Reader::run() {
     for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling())
       if (c.type() == pugi::node_element) stack.push_back(c);
   }
+  css_budget_ = kCssMatchBudget + kCssMatchPerElement * elements;
   const pugi::xml_node root = doc_.document_element();
   bool is_svg = false;
   if (!root || local_name(root, is_svg) != "svg" || !is_svg)
     return Error{ErrorKind::InvalidInput, "the document's root element is not <svg>", root ? loc(root) : Location{}};
 
+  read_style_sheets();
   // Document size: width/height with units give the physical size; user units map via viewBox.
   auto abs_length_mm = [&](const char* a, bool& physical, bool& present) -> double {
     const std::string_view v = trim(attr(root, a));

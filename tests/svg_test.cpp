@@ -182,13 +182,165 @@ TEST(Svg, SymbolWithViewBoxThroughUse) {
 TEST(Svg, SkippedContentIsNamedInWarnings) {
   Art a = read_ok(R"~(<text>hello</text><text>again</text><image href="x.png"/>
       <path d="M0 0 L1 1" clip-path="url(#c)"/><g display="none"><path d="M0 0 L5 5"/></g>
-      <foo:bar xmlns:foo="urn:x"/><marker id="m"/><style>path{fill:red}</style>)~");
+      <foo:bar xmlns:foo="urn:x"/><marker id="m"/><style type="text/x-less">path{fill:red}</style>)~");
   EXPECT_EQ(a.curves.size(), 1u);
   EXPECT_TRUE(has_warning(a, "skipped-element", "<text>"));
   EXPECT_TRUE(has_warning(a, "skipped-element", "(2 times)"));
   EXPECT_TRUE(has_warning(a, "skipped-element", "<image>"));
-  EXPECT_TRUE(has_warning(a, "skipped-element", "<style>"));
+  EXPECT_TRUE(has_warning(a, "skipped-element", "text/x-less"));  // not CSS: not applied
+  EXPECT_EQ(a.shapes[0].style.fill, (Color{0, 0, 0, 255}));
   EXPECT_TRUE(has_warning(a, "ignored-attribute", "clip-path"));
+}
+
+// <style> sheets as CorelDRAW and Illustrator write them (classes), with the cascade's order:
+// presentation attributes < rules by specificity, then document order < style= < !important.
+TEST(Svg, StyleSheetsApplyWithTheCascade) {
+  Art a = read_ok(R"~(<style>
+      /* a comment { with a brace */ rect { fill: red; stroke: blue }
+      .a { fill: #00ff00 }
+      #x { fill: #0000ff }
+      g > .b { fill: #111111 }
+      g.c path { fill: #222222 }
+      [data-k="v"] { fill: #333333 }
+      .imp { fill: #444444 !important }
+      @media print { rect { fill: yellow } }
+      a:hover, .d { fill: #555555 }
+      .e { fill: #666666 } .e { fill: #777777 }
+      rect.a.f { fill-rule: evenodd; stroke-width: 3 }
+    </style>
+    <rect class="a" width="1" height="1"/>
+    <rect class="a" id="x" width="1" height="1"/>
+    <rect class="a" fill="black" width="1" height="1"/>
+    <rect class="a" style="fill:#abcdef" width="1" height="1"/>
+    <rect class="imp" style="fill:#abcdef" width="1" height="1"/>
+    <g><rect class="b" width="1" height="1"/></g>
+    <g class="c"><g><path d="M0 0 L1 1"/></g></g>
+    <path data-k="v" d="M0 0 L1 1"/>
+    <path class="d" d="M0 0 L1 1"/>
+    <rect class="b" width="1" height="1"/>
+    <path class="e" d="M0 0 L1 1"/>
+    <rect class=" f  a " width="1" height="1"/>)~");
+  ASSERT_EQ(a.shapes.size(), 12u);
+  auto fill = [&](int i) { return a.shapes[static_cast<std::size_t>(i)].style.fill; };
+  EXPECT_EQ(fill(0), (Color{0, 255, 0, 255}));  // .a beats rect
+  EXPECT_EQ(a.shapes[0].style.stroke, (Color{0, 0, 255, 255}));  // and rect's stroke still applies
+  EXPECT_EQ(fill(1), (Color{0, 0, 255, 255}));  // #x beats .a
+  EXPECT_EQ(fill(2), (Color{0, 255, 0, 255}));  // a rule beats a presentation attribute
+  EXPECT_EQ(fill(3), (Color{0xab, 0xcd, 0xef, 255}));  // style= beats a rule
+  EXPECT_EQ(fill(4), (Color{0x44, 0x44, 0x44, 255}));  // !important beats style=
+  EXPECT_EQ(fill(5), (Color{0x11, 0x11, 0x11, 255}));  // child combinator
+  EXPECT_EQ(fill(6), (Color{0x22, 0x22, 0x22, 255}));  // descendant combinator
+  EXPECT_EQ(fill(7), (Color{0x33, 0x33, 0x33, 255}));  // attribute selector
+  EXPECT_EQ(fill(8), (Color{0x55, 0x55, 0x55, 255}));  // the list's other selector still applies
+  EXPECT_EQ(fill(9), (Color{255, 0, 0, 255}));        // .b outside a <g>: only rect's rule
+  EXPECT_EQ(fill(10), (Color{0x77, 0x77, 0x77, 255}));  // equal specificity: the later rule
+  EXPECT_EQ(a.shapes[11].style.fill_rule, FillRule::EvenOdd);
+  EXPECT_DOUBLE_EQ(a.shapes[11].style.stroke_width_mm, 3);
+  // What is not applied is said, at its place in the sheet.
+  bool media = false, hover = false;
+  for (const Warning& w : a.warnings) {
+    media = media || (w.code == "css-skipped" && w.message.find("@media") != std::string::npos && w.where.line == 9);
+    hover = hover || (w.code == "css-skipped" && w.message.find("a:hover") != std::string::npos && w.where.line == 10);
+  }
+  EXPECT_TRUE(media);
+  EXPECT_TRUE(hover);
+  EXPECT_FALSE(has_warning(a, "skipped-element"));
+}
+
+TEST(Svg, StyleSheetsApplyWhereverTheyStandAndInCdata) {
+  // After the elements it styles, inside <defs>, as CDATA (Illustrator's form), two sheets in
+  // document order; a <use> instance is styled as its element.
+  Art a = read_ok(R"~(<path class="st0" d="M0 0 L1 1"/><use href="#p"/>
+    <defs><path id="p" class="st1" d="M0 0 L2 2"/><style type="text/css"><![CDATA[
+      .st0{fill:#FFFFFF;} .st1{fill:none;stroke:#1D1D1B;stroke-miterlimit:10;}
+    ]]></style></defs><style>.st0{stroke:#ff0000}</style>)~");
+  ASSERT_EQ(a.shapes.size(), 2u);
+  EXPECT_EQ(a.shapes[0].style.fill, (Color{255, 255, 255, 255}));
+  EXPECT_EQ(a.shapes[0].style.stroke, (Color{255, 0, 0, 255}));
+  EXPECT_FALSE(a.shapes[1].style.fill);
+  EXPECT_EQ(a.shapes[1].style.stroke, (Color{0x1d, 0x1d, 0x1b, 255}));
+  // Geometry set through CSS is not applied, and said so; display: none from a rule hides.
+  Art b = read_ok(R"~(<style>.t { transform: rotate(45deg) } .h { display: none }</style>
+    <path class="t" d="M0 0 L1 0"/><g class="h"><path d="M0 0 L2 0"/></g>)~");
+  ASSERT_EQ(b.curves.size(), 1u);
+  EXPECT_EQ(b.curves[0].segments[0].end(), (Point{1, 0}));
+  EXPECT_TRUE(has_warning(b, "ignored-property", "transform"));
+}
+
+TEST(Svg, StyleSheetMatchingIsBoundedByAWorkLimit) {
+  // Deep nesting under many descendant selectors that fail only at their first compound: each
+  // (element, rule) pair costs compounds x depth^2 tests without the limit.
+  std::string sheet, body, close;
+  for (int r = 0; r < 400; ++r) {
+    sheet += ".none" + std::to_string(r);
+    for (int k = 0; k < 15; ++k) sheet += " .g";
+    sheet += " { fill: red }\n";
+  }
+  for (int d = 0; d < 200; ++d) body += "<g class=\"g\">", close += "</g>";
+  const std::string doc = "<svg xmlns=\"http://www.w3.org/2000/svg\"><style>" + sheet + "</style>" + body +
+                          "<path class=\"g\" d=\"M0 0 L1 1\"/>" + close + "</svg>";
+  auto r = read_svg(doc);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().kind, ErrorKind::LimitExceeded);
+  EXPECT_NE(r.error().message.find("style sheet"), std::string::npos);
+}
+
+// Illustrator's <switch>: its own data first (requiredExtensions), the drawing after.
+TEST(Svg, SwitchDrawsTheFirstChildWhoseConditionsHold) {
+  Art a = read_ok(R"~(<switch>
+      <foreignObject requiredExtensions="http://ns.adobe.com/AdobeIllustrator/10.0/" width="1" height="1"/>
+      <g><path d="M0 0 L1 1"/></g>
+      <path d="M0 0 L9 9"/>
+    </switch>
+    <switch><path systemLanguage="fr, de" d="M0 0 L2 2"/><path systemLanguage="en-GB" d="M0 0 L3 3"/><path d="M0 0 L4 4"/></switch>
+    <path requiredExtensions="" d="M0 0 L5 5"/><path requiredFeatures="http://www.w3.org/TR/SVG11/feature#Shape" d="M0 0 L6 6"/>)~");
+  ASSERT_EQ(a.curves.size(), 3u);
+  EXPECT_EQ(a.curves[0].segments[0].end(), (Point{1, 1}));
+  EXPECT_EQ(a.curves[1].segments[0].end(), (Point{3, 3}));  // "en" matches "en-GB"
+  EXPECT_EQ(a.curves[2].segments[0].end(), (Point{6, 6}));
+  EXPECT_FALSE(has_warning(a, "skipped-element"));  // the foreignObject was not chosen
+  SvgOptions fr;
+  fr.language = "fr";
+  auto b = read_svg(R"~(<svg xmlns="http://www.w3.org/2000/svg" width="10mm" height="10mm" viewBox="0 0 10 10">
+    <switch><path systemLanguage="en" d="M0 0 L2 2"/><path systemLanguage="de,FR" d="M0 0 L3 3"/></switch></svg>)~", fr);
+  ASSERT_TRUE(b.has_value());
+  ASSERT_EQ(b->curves.size(), 1u);
+  EXPECT_EQ(b->curves[0].segments[0].end(), (Point{3, 3}));
+}
+
+TEST(Svg, EmAndExLengthsFollowTheFontSize) {
+  Art a = read_ok(R"~(<g font-size="20"><rect x="1em" y="1ex" width="2em" height="1em"/>
+      <g style="font-size: 50%"><rect width="1em" height="1em"/></g>
+      <rect font-size="2mm" width="1em" height="1em"/></g><rect width="1em" height="1em"/>)~",
+                  R"~(width="1000mm" height="1000mm" viewBox="0 0 1000 1000")~");
+  ASSERT_EQ(a.shapes.size(), 4u);
+  auto box = [&](int i) {
+    Box b;
+    for (const Segment& s : a.curves[a.shapes[static_cast<std::size_t>(i)].first_curve].segments) b.add(s.start()), b.add(s.end());
+    return b;
+  };
+  EXPECT_EQ(box(0).min_x, 20);
+  EXPECT_EQ(box(0).min_y, 10);
+  EXPECT_EQ(box(0).max_x, 60);
+  EXPECT_EQ(box(0).max_y, 30);
+  EXPECT_EQ(box(1).max_x, 10);
+  EXPECT_NEAR(box(2).max_x, 2 * 96 / 25.4, 1e-12);  // 2 mm in px, the user unit here
+  EXPECT_EQ(box(3).max_x, 16);                       // CSS's medium
+}
+
+TEST(Svg, NegativeRadiiAreAutoAndCurrentColorIsInheritedAsItself) {
+  // SVG 2: a negative (invalid) rx or ry is auto, which takes the other.
+  Art a = read_ok(R"~(<ellipse cx="50" cy="50" rx="-8" ry="8"/><rect width="20" height="20" rx="-1" ry="4"/>)~");
+  ASSERT_EQ(a.shapes.size(), 2u);
+  Box e;
+  for (const Segment& s : a.curves[0].segments) e.add(s.start());
+  EXPECT_NEAR(e.min_x, 42, 1e-9);
+  EXPECT_NEAR(e.max_x, 58, 1e-9);
+  EXPECT_TRUE(has_warning(a, "invalid-attribute", "negative rx"));
+  EXPECT_GT(a.curves[1].segments.size(), 4u);  // rounded corners (rx = ry = 4)
+  // currentColor set above a color change paints with the color where it paints (CSS Color 4).
+  Art b = read_ok(R"~(<g fill="currentColor" color="red"><g color="#00ff00"><rect width="1" height="1"/></g></g>)~");
+  EXPECT_EQ(b.shapes[0].style.fill, (Color{0, 255, 0, 255}));
 }
 
 TEST(Svg, ADocumentThatDrawsNothingSaysSo) {

@@ -26,6 +26,9 @@ struct SvgOptions {
   std::size_t max_elements = kMaxSvgElements;
   std::size_t max_segments = kMaxArtSegments;
   int max_depth = kMaxSvgDepth;
+  /// The reader's language for `systemLanguage` conditions (a BCP 47 tag; "en" matches "en" and
+  /// "en-GB"); empty matches none. <switch> draws its first child whose conditions hold.
+  std::string language = "en";
 };
 
 /// Reads an SVG document from memory.
@@ -34,8 +37,10 @@ struct SvgOptions {
 /// with `transform`; `use` of elements (also from `defs`/`symbol`), cycles rejected. Units: the
 /// root's viewBox with width/height (mm, cm, in, pt, pc, px, Q) and preserveAspectRatio map user
 /// units to mm; without a physical size the document is taken as px at 96/in, with a warning.
-/// Paint: fill, stroke, stroke-width, fill-rule from attributes and `style`, inherited through
-/// groups, with `none`, `currentColor`, named/hex/rgb() colours.
+/// Paint: fill, stroke, stroke-width, fill-rule from attributes, <style> sheets (type, class, id,
+/// universal and attribute selectors, descendant and child combinators, specificity, !important)
+/// and `style`, inherited through groups, with `none`, `currentColor`, named/hex/rgb() colours.
+/// Conditional processing (requiredExtensions, systemLanguage, <switch>) as SVG 2 defines it.
 ///
 /// Errors: Parse for XML that is not well-formed (with line and column), InvalidInput for NaN/inf
 /// or out-of-range coordinates and documents without an <svg> root, LimitExceeded for the
