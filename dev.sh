@@ -16,7 +16,8 @@ PACKAGES=(cmake ninja-build g++ ccache pkg-config
           libpugixml-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev
           libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-          clang libclang-rt-14-dev)
+          clang libclang-rt-14-dev
+          librsvg2-bin libpng-dev)
 
 ensure_packages() {
   local missing=() p
@@ -44,8 +45,9 @@ sanitized_tests() {
   cmake --build build-asan
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     # CgalReference: CGAL 5.5's arrangement iterators trip UBSan's downcast check in CGAL's own
-    # headers; those tests run in the regular build above.
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E 'install.consumer|CgalReference'
+    # headers; those tests run in the regular build above. Render: its work is librsvg's (the
+    # corpus is read under the sanitizers by Corpus.*).
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E 'install.consumer|CgalReference|Render'
 }
 
 # Each fuzz target under libFuzzer + sanitizers for a bounded time, from the seed corpora, with a

@@ -154,6 +154,41 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines) {
   return o;
 }
 
+std::string art_svg(const Art& art) {
+  const double w = art.width_mm, h = art.height_mm;
+  std::string o = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
+                  detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"0 0 " + detail::number(w) + " " +
+                  detail::number(h) + "\">\n";
+  auto paint = [](const std::optional<Color>& c, const char* name) {
+    std::string a = std::string(" ") + name + "=\"" + (c ? c->hex().substr(0, 7) : std::string("none")) + "\"";
+    if (c && c->a != 255) a += std::string(" ") + name + "-opacity=\"" + detail::number(c->a / 255.0) + "\"";
+    return a;
+  };
+  for (const ArtShape& sh : art.shapes) {
+    std::string d;
+    for (std::uint32_t k = sh.first_curve; k < sh.first_curve + sh.curve_count; ++k) {
+      const ArtCurve& c = art.curves[k];
+      if (c.implied_close) {
+        const std::vector<Segment> drawn(c.segments.begin(), c.segments.end() - 1);
+        if (drawn.empty()) {  // a single drawn segment's closing line: the fill is empty anyway
+          d += "M";
+          append_xy(d, c.segments.front().start());
+        }
+        append_segments_d(d, drawn, false);
+      } else {
+        append_segments_d(d, c.segments, c.closed);
+      }
+      d += '\n';
+    }
+    o += "<path data-shape=\"" + escape(sh.id) + "\"" + paint(sh.style.fill, "fill") +
+         (sh.style.fill_rule == FillRule::EvenOdd ? " fill-rule=\"evenodd\"" : "") + paint(sh.style.stroke, "stroke");
+    if (sh.style.stroke) o += " stroke-width=\"" + detail::number(sh.style.stroke_width_mm) + "\"";
+    o += " d=\"" + d + "\"/>\n";
+  }
+  o += "</svg>\n";
+  return o;
+}
+
 namespace {
 
 std::string write_fab_svg(const FabResult& fab, bool curves, const TextSink* sink) {

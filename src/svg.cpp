@@ -1219,7 +1219,8 @@ Expected<Art> Reader::run() {
     }
     if (!num || f == 0 || !(*num > 0)) {
       present = false;
-      if (!num || f == 0) warn("invalid-attribute", a, std::string("invalid ") + a + " on the root <svg>; ignored", loc(root));
+      warn("invalid-attribute", a,
+           std::string(!num || f == 0 ? "invalid " : "non-positive ") + a + " on the root <svg>; ignored", loc(root));
       return 0;
     }
     return *num * f;

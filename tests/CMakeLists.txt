@@ -43,6 +43,18 @@ add_test(NAME install.consumer COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
 
+# kerf's reading of the corpus against librsvg's rendering (render_test.cpp): rsvg-convert
+# (librsvg2-bin) at run time, libpng to read its images; both test-only.
+find_package(PNG)
+if(PNG_FOUND)
+  add_executable(kerf_render_tests render_test.cpp)
+  target_link_libraries(kerf_render_tests PRIVATE kerf::kerf PNG::PNG pugixml::pugixml GTest::gtest GTest::gtest_main kerf_warnings)
+  target_compile_definitions(kerf_render_tests PRIVATE KERF_CORPUS_DIR="${KERF_CORPUS_DIR}")
+  gtest_discover_tests(kerf_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800)
+else()
+  message(WARNING "libpng not found: the rendering comparison is not built (apt-get install libpng-dev)")
+endif()
+
 # The CGAL reference cross-check lives in its own binary: it is the one test translation unit
 # that includes CGAL (slow to compile), and it needs CGAL only as a test dependency.
 find_package(CGAL QUIET)

@@ -3,6 +3,7 @@
 // and every curve flattened within the tolerance contract, measured directly.
 
 #include <kerf/flatten.h>
+#include <kerf/preview.h>
 #include <kerf/svg.h>
 
 #include "test_util.h"
@@ -76,6 +77,36 @@ TEST(Corpus, EverySvgReadsOrFailsWithAClearError) {
   // Errors are allowed only where the input really is unusable; nearly all files must read.
   EXPECT_GE(ok, files.size() * 98 / 100);
   EXPECT_GT(curves, 10000u);
+}
+
+// art_svg writes what kerf read as plain SVG in mm; read again, it is the same art, bit for bit:
+// every curve's segments and flags, and every drawn shape's paint.
+TEST(Corpus, ArtSvgReadsBackAsTheSameArt) {
+  require_corpus();
+  std::size_t shapes = 0;
+  for (const CorpusArt& ca : corpus_art()) {
+    const Art& a = ca.art;
+    auto b = read_svg(art_svg(a));
+    ASSERT_TRUE(b.has_value()) << ca.file << ": " << b.error().describe();
+    EXPECT_EQ(b->width_mm, a.width_mm) << ca.file;
+    EXPECT_EQ(b->height_mm, a.height_mm) << ca.file;
+    ASSERT_EQ(b->curves.size(), a.curves.size()) << ca.file;
+    for (std::size_t k = 0; k < a.curves.size(); ++k) {
+      const ArtCurve &x = a.curves[k], &y = b->curves[k];
+      ASSERT_EQ(y.segments, x.segments) << ca.file << " curve " << x.id;
+      ASSERT_EQ(y.closed, x.closed) << ca.file << " curve " << x.id;
+      ASSERT_EQ(y.implied_close, x.implied_close) << ca.file << " curve " << x.id;
+      const Style &sx = a.shapes[x.shape].style, &sy = b->shapes[y.shape].style;
+      ASSERT_EQ(sy.fill, sx.fill) << ca.file << " curve " << x.id;
+      ASSERT_EQ(sy.stroke, sx.stroke) << ca.file << " curve " << x.id;
+      ASSERT_EQ(sy.fill_rule, sx.fill_rule) << ca.file << " curve " << x.id;
+      if (sx.stroke) {
+        ASSERT_EQ(sy.stroke_width_mm, sx.stroke_width_mm) << ca.file << " curve " << x.id;
+      }
+    }
+    shapes += a.shapes.size();
+  }
+  EXPECT_GT(shapes, 5000u);
 }
 
 TEST(Corpus, FlatteningContractHoldsOnEveryCurve) {

@@ -19,6 +19,14 @@ namespace kerf {
 /// attributes so editors show them as layers.
 std::string flatten_preview_svg(const Art& art, const Linework& lines);
 
+/// The drawing as kerf read it, as plain SVG: the art's viewport in mm (width/height in mm and
+/// viewBox "0 0 w h"), one path per shape in paint order with its exact Béziers in mm (transforms,
+/// units, <use> and style sheets resolved), its fill with fill-opacity and fill-rule, its stroke
+/// with stroke-opacity and width, and `data-shape` naming it. An implied closing line is left out,
+/// as SVG draws it (the fill closes the subpath; the stroke does not). Rendered, it looks as the
+/// input does wherever kerf read it fully: tests/render_test.cpp checks that against librsvg.
+std::string art_svg(const Art& art);
+
 /// The fabrication sheet: one path per piece (attributes `id="piece-N"`, `data-piece`,
 /// `data-curves` with the bounding art curve ids), filled with the piece's colour (light grey
 /// when unfilled), holes as even-odd subpaths; with `curves`, rings are written as trimmed
