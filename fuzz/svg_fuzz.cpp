@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // SVG document reader: any bytes give Art or an Error; Art always satisfies the model invariants,
-// and the writers turn it into valid text (UTF-8, no raw control characters; XML characters in
-// the SVG preview) whatever bytes its ids and messages came from.
+// the writers turn it into valid text (UTF-8, no raw control characters; XML characters in the
+// SVG preview) whatever bytes its ids and messages came from, and art_svg's plain SVG of it reads
+// back as the same art, bit for bit.
 
 #include <kerf/preview.h>
 #include <kerf/report.h>
@@ -39,5 +40,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const kerf::Linework none;  // the writers without polylines: ids, paint, segments
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::flatten_report_json(*art, none), false));
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(kerf::flatten_preview_svg(*art, none), true));
+  // What kerf read, written as plain SVG (art_svg), reads back as the same art, bit for bit.
+  const std::string again = kerf::art_svg(*art);
+  KERF_FUZZ_CHECK(kerf::fuzz::valid_text(again, true));
+  const auto back = kerf::read_svg(again);
+  KERF_FUZZ_CHECK(back.has_value());
+  KERF_FUZZ_CHECK(back->curves.size() == art->curves.size());
+  for (std::size_t k = 0; k < art->curves.size(); ++k) {
+    const kerf::ArtCurve &x = art->curves[k], &y = back->curves[k];
+    KERF_FUZZ_CHECK(x.segments == y.segments && x.closed == y.closed && x.implied_close == y.implied_close);
+    const kerf::Style &sx = art->shapes[x.shape].style, &sy = back->shapes[y.shape].style;
+    KERF_FUZZ_CHECK(sx.fill == sy.fill && sx.stroke == sy.stroke && sx.fill_rule == sy.fill_rule);
+    KERF_FUZZ_CHECK(!sx.stroke || sx.stroke_width_mm == sy.stroke_width_mm);
+  }
   return 0;
 }
