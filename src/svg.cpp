@@ -282,6 +282,7 @@ class Reader {
   std::string_view attr(const pugi::xml_node& n, const char* name) const;
   bool resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx);
   void read_style_sheets();
+  std::optional<Error> resolve_references();
   bool conditions_pass(const pugi::xml_node& n) const;
   std::optional<double> length(std::string_view v, int axis, const Viewport& vp, bool& ok) const;
   std::optional<double> font_size(std::string_view v, double parent_em) const;
@@ -663,6 +664,153 @@ bool Reader::conditions_pass(const pugi::xml_node& n) const {
     if (!any) return false;
   }
   return true;
+}
+
+// The DTD's internal entities whose replacement is plain text (no markup, no references), by name;
+// `others` is set when it declares any other kind (external, parameter, or with markup or
+// references), which kerf does not expand.
+std::unordered_map<std::string, std::string> text_entities(std::string_view dtd, bool& others) {
+  std::unordered_map<std::string, std::string> out;
+  for (std::size_t i = dtd.find("<!ENTITY"); i != std::string_view::npos; i = dtd.find("<!ENTITY", i)) {
+    i += 8;
+    while (i < dtd.size() && detail::is_svg_space(dtd[i])) ++i;
+    if (i < dtd.size() && dtd[i] == '%') {
+      others = true;
+      continue;
+    }
+    const std::size_t b = i;
+    while (i < dtd.size() && !detail::is_svg_space(dtd[i]) && dtd[i] != '"' && dtd[i] != '\'' && dtd[i] != '>') ++i;
+    const std::string name(dtd.substr(b, i - b));
+    while (i < dtd.size() && detail::is_svg_space(dtd[i])) ++i;
+    if (name.empty() || i >= dtd.size() || (dtd[i] != '"' && dtd[i] != '\'')) {
+      others = true;  // SYSTEM or PUBLIC: external
+      continue;
+    }
+    const char q = dtd[i];
+    const std::size_t e = dtd.find(q, i + 1);
+    if (e == std::string_view::npos) break;
+    const std::string_view value = dtd.substr(i + 1, e - i - 1);
+    i = e + 1;
+    if (value.find_first_of("<&%") != std::string_view::npos) {
+      others = true;
+      continue;
+    }
+    out.emplace(name, std::string(value));  // the first declaration binds, as XML has it
+  }
+  return out;
+}
+
+// Appends the UTF-8 encoding of code point c (U+FFFD for what XML does not allow).
+void append_code_point(std::string& o, std::uint32_t c) {
+  const bool ok = (c == 0x9 || c == 0xA || c == 0xD || (c >= 0x20 && c < 0xD800) || (c >= 0xE000 && c < 0xFFFE) ||
+                   (c >= 0x10000 && c <= 0x10FFFF));
+  if (!ok) c = 0xFFFD;
+  if (c < 0x80) {
+    o += static_cast<char>(c);
+  } else if (c < 0x800) {
+    o += static_cast<char>(0xC0 | (c >> 6)), o += static_cast<char>(0x80 | (c & 0x3F));
+  } else if (c < 0x10000) {
+    o += static_cast<char>(0xE0 | (c >> 12)), o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
+  } else {
+    o += static_cast<char>(0xF0 | (c >> 18)), o += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+    o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
+  }
+}
+
+// Text with its references resolved as XML does: the five predefined entities, character
+// references (&#n; &#xh;) and the document's plain-text entities; any other reference is left as
+// written and counted in `unresolved`.
+std::string resolve_text(std::string_view in, const std::unordered_map<std::string, std::string>& ents, std::size_t& unresolved) {
+  std::string o;
+  o.reserve(in.size());
+  std::size_t i = 0;
+  while (i < in.size()) {
+    const std::size_t amp = in.find('&', i);
+    o.append(in.substr(i, (amp == std::string_view::npos ? in.size() : amp) - i));
+    if (amp == std::string_view::npos) break;
+    const std::size_t semi = in.find(';', amp + 1);
+    const std::string_view ref = semi == std::string_view::npos ? std::string_view{} : in.substr(amp + 1, semi - amp - 1);
+    i = amp + 1;
+    if (ref.empty() || ref.size() > 64) {
+      o += '&', ++unresolved;
+      continue;
+    }
+    i = semi + 1;
+    if (ref[0] == '#') {
+      const bool hex = ref.size() > 1 && (ref[1] == 'x');
+      std::uint32_t c = 0;
+      bool digits = ref.size() > (hex ? 2u : 1u);
+      for (std::size_t k = hex ? 2 : 1; k < ref.size() && digits; ++k) {
+        const char d = ref[k];
+        const int v = d >= '0' && d <= '9' ? d - '0' : hex && d >= 'a' && d <= 'f' ? d - 'a' + 10 : hex && d >= 'A' && d <= 'F' ? d - 'A' + 10 : -1;
+        if (v < 0) digits = false;
+        else c = std::min<std::uint32_t>(c * (hex ? 16 : 10) + static_cast<std::uint32_t>(v), 0x110000);
+      }
+      if (digits) append_code_point(o, c);
+      else o.append(in.substr(amp, semi + 1 - amp)), ++unresolved;
+      continue;
+    }
+    static const std::pair<std::string_view, char> kPredefined[] = {{"lt", '<'}, {"gt", '>'}, {"amp", '&'}, {"apos", '\''}, {"quot", '"'}};
+    bool done = false;
+    for (const auto& [n, c] : kPredefined)
+      if (ref == n) o += c, done = true;
+    if (done) continue;
+    if (auto it = ents.find(std::string(ref)); it != ents.end()) {
+      o += it->second;
+    } else {
+      o.append(in.substr(amp, semi + 1 - amp)), ++unresolved;
+    }
+  }
+  return o;
+}
+
+// Resolves the references in every attribute value and text node (not CDATA) once, in place,
+// after parsing: plain-text entities are what old Illustrator files declare their namespaces and
+// styles with (xmlns="&ns_svg;", style="&st0;"). Expansion is linear: no replacement holds a
+// reference, and the text may grow to the byte limit at most (beyond it, LimitExceeded).
+std::optional<Error> Reader::resolve_references() {
+  bool others = false;
+  std::unordered_map<std::string, std::string> ents;
+  for (pugi::xml_node c = doc_.first_child(); c; c = c.next_sibling())
+    if (c.type() == pugi::node_doctype) ents = text_entities(c.value(), others);
+  std::size_t unresolved = 0, total = 0;
+  std::vector<pugi::xml_node> stack{doc_.document_element()};
+  auto grow = [&](std::size_t before, std::size_t after) -> bool {
+    total += after > before ? after - before : 0;
+    return total <= opt_.max_bytes;
+  };
+  while (!stack.empty()) {
+    const pugi::xml_node n = stack.back();
+    stack.pop_back();
+    if (!n) continue;
+    for (pugi::xml_attribute a = n.first_attribute(); a; a = a.next_attribute()) {
+      const std::string_view v = a.value();
+      if (v.find('&') == std::string_view::npos) continue;
+      const std::string t = resolve_text(v, ents, unresolved);
+      if (!grow(v.size(), t.size())) return Error{ErrorKind::LimitExceeded, "entity references expand beyond the byte limit", loc(n)};
+      a.set_value(t.c_str());
+    }
+    for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling()) {
+      if (c.type() == pugi::node_element) {
+        stack.push_back(c);
+      } else if (c.type() == pugi::node_pcdata && std::string_view(c.value()).find('&') != std::string_view::npos) {
+        const std::string_view v = c.value();
+        const std::string t = resolve_text(v, ents, unresolved);
+        if (!grow(v.size(), t.size())) return Error{ErrorKind::LimitExceeded, "entity references expand beyond the byte limit", loc(n)};
+        c.set_value(t.c_str());
+      }
+    }
+  }
+  if (others || unresolved > 0) {
+    pugi::xml_node where = doc_.document_element();
+    for (pugi::xml_node c = doc_.first_child(); c; c = c.next_sibling())
+      if (c.type() == pugi::node_doctype) where = c;
+    warn("entities-not-expanded", "doctype",
+         "DTD entities other than plain text (external, parameter, or holding markup or references) are not expanded "
+         "(a safety measure); references to them stay as written",
+         loc(where));
+  }
+  return std::nullopt;
 }
 
 // Every <style> sheet of the document (wherever it stands, as CSS applies), in document order,
@@ -1155,20 +1303,17 @@ Expected<Art> Reader::run() {
   line_starts_.push_back(0);
   for (std::size_t i = 0; i < text_.size(); ++i)
     if (text_[i] == '\n') line_starts_.push_back(i + 1);
-  // pugixml: no DTD processing, so entity declarations are never expanded (no "billion laughs").
-  const pugi::xml_parse_result r =
-      doc_.load_buffer(text_.data(), text_.size(), pugi::parse_default | pugi::parse_doctype, pugi::encoding_auto);
+  // pugixml does no DTD processing and here resolves no references either: resolve_references
+  // does, expanding only entities of plain text (no "billion laughs").
+  const pugi::xml_parse_result r = doc_.load_buffer(text_.data(), text_.size(),
+                                                    (pugi::parse_default & ~pugi::parse_escapes) | pugi::parse_doctype,
+                                                    pugi::encoding_auto);
   if (!r) {
     Location l;
     line_col(std::min(static_cast<std::size_t>(std::max<std::ptrdiff_t>(r.offset, 0)), text_.size()), l.line, l.column);
     return Error{ErrorKind::Parse, std::string("XML is not well-formed: ") + r.description(), l};
   }
-  for (pugi::xml_node c = doc_.first_child(); c; c = c.next_sibling()) {
-    if (c.type() == pugi::node_doctype && std::string_view(c.value()).find("<!ENTITY") != std::string_view::npos) {
-      warn("entities-not-expanded", "doctype",
-           "DTD entity declarations are not expanded (a safety measure); references to them stay unresolved", loc(c));
-    }
-  }
+  if (auto e = resolve_references()) return *e;
   // Count elements and index ids, iteratively (documents can be deeply nested).
   std::size_t elements = 0;
   std::vector<pugi::xml_node> stack{doc_.document_element()};

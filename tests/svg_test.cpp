@@ -445,6 +445,46 @@ TEST(Svg, EntityBombsAreNotExpanded) {
   EXPECT_TRUE(warned);
 }
 
+// Adobe Illustrator (to CS6) declares its namespaces and styles as DTD entities and writes
+// xmlns="&ns_svg;": plain-text entities are expanded (the document read as nothing before), the
+// rest is left as written with a warning, and expansion cannot exceed the byte limit.
+TEST(Svg, PlainTextEntitiesAreExpandedAsIllustratorWritesThem) {
+  const std::string doc = R"~(<?xml version="1.0" encoding="utf-8"?>
+<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd" [
+	<!ENTITY ns_svg "http://www.w3.org/2000/svg">
+	<!ENTITY ns_ai "http://ns.adobe.com/AdobeIllustrator/10.0/">
+	<!ENTITY st0 'fill:#FF0000;'>
+	<!ENTITY markup "<rect width='1' height='1'/>">
+]>
+<svg version="1.1" id="Layer_1" xmlns="&ns_svg;" width="100mm" height="100mm" viewBox="0 0 100 100">
+<switch>
+	<foreignObject requiredExtensions="&ns_ai;" x="0" y="0" width="1" height="1"/>
+	<g><rect id="a&amp;b&#x43;&#68;" x="10" y="10" style="&st0;" width="50" height="50"/><rect id="&nope;" width="1" height="1"/></g>
+</switch>
+</svg>)~";
+  auto a = read_svg(doc);
+  ASSERT_TRUE(a.has_value()) << a.error().describe();
+  ASSERT_EQ(a->shapes.size(), 2u);
+  EXPECT_EQ(a->shapes[0].id, "a&bCD");
+  EXPECT_EQ(a->shapes[0].style.fill, (Color{255, 0, 0, 255}));
+  EXPECT_EQ(a->shapes[1].id, "&nope;");  // not declared: as written
+  EXPECT_TRUE(has_warning(*a, "entities-not-expanded"));
+  // Without undeclared or markup entities, no warning.
+  auto b = read_svg("<!DOCTYPE svg [<!ENTITY ns \"http://www.w3.org/2000/svg\">]><svg xmlns=\"&ns;\"><path d=\"M0 0 L1 1\"/></svg>");
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->curves.size(), 1u);
+  EXPECT_FALSE(has_warning(*b, "entities-not-expanded"));
+  // A kilobyte entity referenced a hundred times grows the text by 100 kB: over a 50 kB limit.
+  std::string big = "<!DOCTYPE svg [<!ENTITY k \"" + std::string(1000, 'k') + "\">]><svg xmlns=\"http://www.w3.org/2000/svg\"><desc>";
+  for (int i = 0; i < 100; ++i) big += "&k;";
+  big += "</desc></svg>";
+  SvgOptions small;
+  small.max_bytes = 50000;
+  auto c = read_svg(big, small);
+  ASSERT_FALSE(c.has_value());
+  EXPECT_EQ(c.error().kind, ErrorKind::LimitExceeded);
+}
+
 TEST(Svg, LimitsAreEnforced) {
   SvgOptions o;
   o.max_elements = 50;
