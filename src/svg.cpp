@@ -1281,11 +1281,39 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
     bool has_vb = false;
     Viewport vp;
     const Affine vbm = viewbox_transform(n, w, h, has_vb, vp);
+    // The viewport in mm: a parallelogram under the transforms above it.
+    const std::array<Point, 4> corner = {ctx.ctm.apply(Point{x, y}), ctx.ctm.apply(Point{x + w, y}),
+                                         ctx.ctm.apply(Point{x + w, y + h}), ctx.ctm.apply(Point{x, y + h})};
     ctx.ctm = ctx.ctm * Affine::translate(x, y) * vbm;
     vp.em = ctx.vp.em;
     ctx.vp = vp;
-    warn("ignored-attribute", "nested-svg-clip", "nested <svg> viewports do not clip their content here", loc(n));
+    const std::size_t first = art_.curves.size();
     visit_children(n, ctx);
+    // SVG clips a nested viewport's content to it (overflow hidden, the default); kerf does not
+    // clip, and says so where some control point of the content lies outside the viewport.
+    bool clips = !(attr(n, "overflow") == "visible" || attr(n, "overflow") == "auto");
+    for (const detail::CssDeclaration& d : detail::css_parse_declarations(attr(n, "style")))
+      if (d.property == "overflow") clips = !(d.value == "visible" || d.value == "auto");
+    auto inside = [&](Point p) {
+      const double scale = std::max({std::abs(corner[2].x - corner[0].x), std::abs(corner[2].y - corner[0].y),
+                                     std::abs(corner[1].x - corner[3].x), std::abs(corner[1].y - corner[3].y)});
+      double sign = 0;
+      for (int k = 0; k < 4; ++k) {
+        const Point a = corner[static_cast<std::size_t>(k)], b = corner[static_cast<std::size_t>((k + 1) % 4)];
+        const double c = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+        if (std::abs(c) <= 1e-9 * scale * scale) continue;  // on this side's line (within rounding)
+        if (sign == 0) sign = c;
+        else if ((c > 0) != (sign > 0)) return false;
+      }
+      return true;
+    };
+    bool outside = false;
+    for (std::size_t k = first; k < art_.curves.size() && clips && !outside; ++k)
+      for (const Segment& sg : art_.curves[k].segments)
+        for (int i = 0; i <= sg.degree() && !outside; ++i) outside = !inside(sg.p[static_cast<std::size_t>(i)]);
+    if (outside)
+      warn("ignored-attribute", "nested-svg-clip",
+           "a nested <svg> viewport's content reaches beyond it and is not clipped here", loc(n));
     return !error_;
   }
   warn("skipped-element", name, "unknown element <" + name + "> skipped with its content", loc(n));

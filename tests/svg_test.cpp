@@ -485,6 +485,19 @@ TEST(Svg, PlainTextEntitiesAreExpandedAsIllustratorWritesThem) {
   EXPECT_EQ(c.error().kind, ErrorKind::LimitExceeded);
 }
 
+// kerf does not clip a nested <svg> to its viewport; it says so only where that matters: content
+// reaching beyond the viewport, which is not overflow: visible.
+TEST(Svg, NestedViewportsWarnOnlyWhereClippingWouldCut) {
+  Art a = read_ok(R"~(<svg x="10" y="10" width="20" height="20" viewBox="0 0 2 2"><circle cx="1" cy="1" r="1"/></svg>)~");
+  ASSERT_EQ(a.curves.size(), 1u);
+  EXPECT_FALSE(has_warning(a, "ignored-attribute"));
+  Art b = read_ok(R"~(<g transform="rotate(30)"><svg x="10" y="10" width="20" height="20"><rect x="15" width="10" height="5"/></svg></g>)~");
+  EXPECT_TRUE(has_warning(b, "ignored-attribute", "beyond"));
+  Art c = read_ok(R"~(<svg width="20" height="20" overflow="visible"><rect x="15" width="10" height="5"/></svg>
+      <svg width="20" height="20" style="overflow: auto"><rect x="15" width="10" height="5"/></svg>)~");
+  EXPECT_FALSE(has_warning(c, "ignored-attribute"));
+}
+
 TEST(Svg, LimitsAreEnforced) {
   SvgOptions o;
   o.max_elements = 50;
