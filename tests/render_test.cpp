@@ -8,7 +8,11 @@
 // rule, opacity or style sheet shows. Text, images and foreign objects (kerf skips them, with a
 // warning) are hidden in both; so are line caps and widths, which do not survive non-uniform
 // transforms in kerf's stroke model (a display width) and are not geometry.
+// Render.PiecesRepaintTheDrawing does the same for the fabrication pieces: with snapping and
+// sanitize off, the pieces filled with their colours (the planar map's faces, coloured by the
+// topmost fill over them) must repaint the drawing as librsvg paints it.
 
+#include <kerf/fabricate.h>
 #include <kerf/preview.h>
 #include <kerf/svg.h>
 
@@ -62,8 +66,10 @@ std::string quoted(const std::string& s) {
 
 bool have_rsvg() { return std::system("rsvg-convert --version > /dev/null 2>&1") == 0; }
 
+// librsvg's image of an SVG file, 300 px wide on white, under a user style sheet unless empty.
 bool render(const std::string& svg, const std::string& css, const std::string& png) {
-  const std::string cmd = "rsvg-convert -s " + quoted(css) + " -w 300 -b white " + quoted(svg) + " -o " + quoted(png) + " 2>/dev/null";
+  const std::string cmd = "rsvg-convert " + (css.empty() ? std::string() : "-s " + quoted(css) + " ") + "-w 300 -b white " + quoted(svg) +
+                          " -o " + quoted(png) + " 2>/dev/null";
   return std::system(cmd.c_str()) == 0;
 }
 
@@ -126,90 +132,94 @@ std::string departure(const std::string& file) {
 // filters, geometry set by CSS, style sheet parts), and entities it does not expand.
 const std::set<std::string> kNotCompared = {"ignored-attribute", "ignored-property", "css-skipped", "entities-not-expanded"};
 
+
 struct Outcome {
   std::string file;
-  double geometry = 0, paint = 0;  // mismatching share of the page, -1 when not compared
-  std::string why;
+  double geometry = -1, paint = -1;  // share of the page that differs; -1 when not compared
+  std::string why;                   // why not compared, or what differs
 };
 
-TEST(Render, KerfReadsWhatLibrsvgDraws) {
+// The shared corpus and rsvg-convert, or a skip (a failure in CI).
+bool prerequisites() {
   if (test::corpus_dir().empty()) {
-    if (test::in_ci()) FAIL() << "the shared corpus (../shared/corpus) is missing";
-    GTEST_SKIP() << "shared corpus not found";
+    if (test::in_ci()) ADD_FAILURE() << "the shared corpus (../shared/corpus) is missing";
+    return false;
   }
   if (!have_rsvg()) {
-    if (test::in_ci()) FAIL() << "rsvg-convert (Debian: librsvg2-bin) is missing";
-    GTEST_SKIP() << "rsvg-convert not found (Debian: librsvg2-bin)";
+    if (test::in_ci()) ADD_FAILURE() << "rsvg-convert (Debian: librsvg2-bin) is missing";
+    return false;
   }
-  const fs::path work = fs::temp_directory_path() / ("kerf-render-" + std::to_string(::getpid()));
-  fs::create_directories(work);
-  const std::string geometry_css = (work / "geometry.css").string(), paint_css = (work / "paint.css").string();
-  std::ofstream(geometry_css) << "* { fill: #000000 !important; fill-opacity: 1 !important; opacity: 1 !important; stroke: none !important }\n"
-                                 "text, image, foreignObject { display: none !important }\n";
-  std::ofstream(paint_css) << "* { stroke: none !important; opacity: 1 !important }\n"
-                              "text, image, foreignObject { display: none !important }\n";
+  return true;
+}
 
-  const std::vector<std::string> files = test::files_under(test::corpus_dir(), ".svg");
-  std::vector<Outcome> outcomes(files.size());
+// A scratch folder with the two user style sheets, removed at the end.
+struct Scratch {
+  fs::path dir = fs::temp_directory_path() / ("kerf-render-" + std::to_string(::getpid()));
+  std::string geometry_css = (dir / "geometry.css").string(), paint_css = (dir / "paint.css").string();
+  Scratch() {
+    fs::create_directories(dir);
+    std::ofstream(geometry_css) << "* { fill: #000000 !important; fill-opacity: 1 !important; opacity: 1 !important; stroke: none !important }\n"
+                                   "text, image, foreignObject { display: none !important }\n";
+    std::ofstream(paint_css) << "* { stroke: none !important; opacity: 1 !important }\n"
+                                "text, image, foreignObject { display: none !important }\n";
+  }
+  ~Scratch() { fs::remove_all(dir); }
+  std::string file(int worker, const std::string& name) const { return (dir / ("t" + std::to_string(worker) + name)).string(); }
+};
+
+// fn(i, worker) for every corpus file i, on up to four threads.
+template <class Fn>
+void for_each_file(const std::vector<std::string>& files, Fn&& fn) {
   std::atomic<std::size_t> next{0};
-  auto worker = [&](int t) {
-    for (std::size_t i; (i = next++) < files.size();) {
-      Outcome& o = outcomes[i];
-      o.file = files[i];
-      o.geometry = o.paint = -1;
-      auto art = read_svg_file(files[i]);
-      if (!art) {
-        o.why = "not read";
-        continue;
-      }
-      if (!has_page(files[i])) {
-        o.why = "no page";
-        continue;
-      }
-      bool skip = false, paint_server = false;
-      for (const Warning& w : art->warnings) {
-        skip = skip || kNotCompared.count(w.code) > 0;
-        paint_server = paint_server || w.code == "paint-server";
-      }
-      if (skip) {
-        o.why = "kerf says it draws differently";
-        continue;
-      }
-      const std::string base = (work / ("t" + std::to_string(t))).string();
-      std::ofstream(base + ".svg") << art_svg(*art);
-      for (const bool paint : {false, true}) {
-        if (paint && paint_server) break;  // gradients are one colour to kerf, with a warning
-        const std::string& css = paint ? paint_css : geometry_css;
-        if (!render(files[i], css, base + "-in.png")) {
-          o.why = "librsvg cannot render it";
-          break;
-        }
-        ASSERT_TRUE(render(base + ".svg", css, base + "-kerf.png")) << "librsvg cannot render kerf's art_svg of " << files[i];
-        const auto a = read_png(base + "-in.png"), b = read_png(base + "-kerf.png");
-        ASSERT_TRUE(a && b) << files[i];
-        double& share = paint ? o.paint : o.geometry;
-        if (std::abs(a->w - b->w) > 1 || std::abs(a->h - b->h) > 1) {
-          share = 1;  // the page itself is misread
-          o.why = "page " + std::to_string(a->w) + " x " + std::to_string(a->h) + " px, kerf's " + std::to_string(b->w) + " x " +
-                  std::to_string(b->h);
-        } else {
-          share = static_cast<double>(mismatches(*a, *b)) / (static_cast<double>(a->w) * a->h);
-        }
-      }
-    }
-  };
   std::vector<std::thread> pool;
   const unsigned n = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker, static_cast<int>(t));
+  for (unsigned t = 0; t < n; ++t)
+    pool.emplace_back([&, t] {
+      for (std::size_t i; (i = next++) < files.size();) fn(i, static_cast<int>(t));
+    });
   for (auto& t : pool) t.join();
-  fs::remove_all(work);
+}
 
-  // A read is wrong where more than 0.1 % of the page differs beyond a pixel's tolerance.
-  constexpr double kMaxShare = 0.001;
+// Why a read document is not compared ("" when it is): no page of its own, or a warning that
+// kerf draws it differently on purpose.
+std::string not_compared(const std::string& file, const Art& art) {
+  if (!has_page(file)) return "no page";
+  for (const Warning& w : art.warnings)
+    if (kNotCompared.count(w.code)) return "kerf says it draws differently";
+  return {};
+}
+
+bool has_warning(const Art& art, const std::string& code) {
+  return std::any_of(art.warnings.begin(), art.warnings.end(), [&](const Warning& w) { return w.code == code; });
+}
+
+// The share of the page where librsvg's images of `original` and `ours` under `css` (none when
+// empty) differ; 1 with `why` set when the pages differ by more than a pixel; nullopt when
+// librsvg cannot render the original.
+std::optional<double> compare(const std::string& original, const std::string& ours, const std::string& css, const std::string& css_ours,
+                              const std::string& png, std::string& why) {
+  if (!render(original, css, png + "-in.png")) return std::nullopt;
+  EXPECT_TRUE(render(ours, css_ours, png + "-kerf.png")) << "librsvg cannot render kerf's " << ours << " for " << original;
+  const auto a = read_png(png + "-in.png"), b = read_png(png + "-kerf.png");
+  EXPECT_TRUE(a && b) << original;
+  if (!a || !b) return 1.0;
+  if (std::abs(a->w - b->w) > 1 || std::abs(a->h - b->h) > 1) {
+    why = "page " + std::to_string(a->w) + " x " + std::to_string(a->h) + " px, kerf's " + std::to_string(b->w) + " x " + std::to_string(b->h);
+    return 1.0;
+  }
+  return static_cast<double>(mismatches(*a, *b)) / (static_cast<double>(a->w) * a->h);
+}
+
+// A read is wrong where more than 0.1 % of the page differs beyond a pixel's tolerance.
+constexpr double kMaxShare = 0.001;
+
+// The verdicts: each compared file within kMaxShare (the listed librsvg departures beyond it),
+// and most of the corpus compared, so that the test cannot pass by comparing nothing.
+void judge(const std::vector<Outcome>& outcomes, const char* what, std::size_t min_compared) {
   std::size_t compared = 0, painted = 0;
   std::map<std::string, std::size_t> skipped;
   for (const Outcome& o : outcomes) {
-    if (o.geometry < 0) {
+    if (o.geometry < 0 && o.paint < 0) {
       ++skipped[o.why];
       continue;
     }
@@ -219,14 +229,108 @@ TEST(Render, KerfReadsWhatLibrsvgDraws) {
       EXPECT_GT(std::max(o.geometry, o.paint), kMaxShare) << o.file << " now matches librsvg: " << why << "? Update the list.";
       continue;
     }
-    EXPECT_LE(o.geometry, kMaxShare) << o.file << ": the geometry differs from librsvg's " << o.why;
-    EXPECT_LE(o.paint, kMaxShare) << o.file << ": the paint differs from librsvg's " << o.why;
+    EXPECT_LE(o.geometry, kMaxShare) << o.file << ": the geometry of " << what << " differs from librsvg's " << o.why;
+    EXPECT_LE(o.paint, kMaxShare) << o.file << ": the paint of " << what << " differs from librsvg's " << o.why;
   }
-  std::cout << "compared " << compared << " of " << files.size() << " corpus SVGs with librsvg (paint too: " << painted << ")";
+  std::cout << what << ": compared " << compared << " of " << outcomes.size() << " corpus SVGs with librsvg (paint: " << painted << ")";
   for (const auto& [why, count] : skipped) std::cout << "; " << why << ": " << count;
   std::cout << "\n";
-  // Most of the corpus is compared: the test cannot pass by comparing nothing.
-  EXPECT_GT(compared, files.size() * 3 / 4);
+  EXPECT_GE(compared, min_compared);
+}
+
+TEST(Render, KerfReadsWhatLibrsvgDraws) {
+  if (!prerequisites()) GTEST_SKIP() << "needs the shared corpus and rsvg-convert (librsvg2-bin)";
+  const Scratch work;
+  const std::vector<std::string> files = test::files_under(test::corpus_dir(), ".svg");
+  std::vector<Outcome> outcomes(files.size());
+  for_each_file(files, [&](std::size_t i, int t) {
+    Outcome& o = outcomes[i];
+    o.file = files[i];
+    auto art = read_svg_file(files[i]);
+    if (!art) {
+      o.why = "not read";
+      return;
+    }
+    if (o.why = not_compared(files[i], *art); !o.why.empty()) return;
+    const std::string ours = work.file(t, ".svg");
+    std::ofstream(ours) << art_svg(*art);
+    const auto g = compare(files[i], ours, work.geometry_css, work.geometry_css, work.file(t, "g"), o.why);
+    if (!g) {
+      o.why = "librsvg cannot render it";
+      return;
+    }
+    o.geometry = *g;
+    // Gradients are one colour to kerf, with a warning: the geometry pass only.
+    if (!has_warning(*art, "paint-server")) o.paint = compare(files[i], ours, work.paint_css, work.paint_css, work.file(t, "p"), o.why).value_or(-1);
+  });
+  judge(outcomes, "what kerf read", files.size() * 3 / 4);
+}
+
+// The pieces of the fab job, snapping and sanitize off so that they are the planar map's faces
+// as drawn, filled with the colour extract_pieces gives each (the topmost fill over it), must
+// repaint the drawing. Translucent fills are left out: a piece takes its topmost fill, not the
+// blend that a renderer paints.
+TEST(Render, PiecesRepaintTheDrawing) {
+  if (!prerequisites()) GTEST_SKIP() << "needs the shared corpus and rsvg-convert (librsvg2-bin)";
+  const Scratch work;
+  const std::vector<std::string> files = test::files_under(test::corpus_dir(), ".svg");
+  std::vector<Outcome> outcomes(files.size());
+  FabOptions opt;
+  opt.snap.gap_mm = 0;
+  opt.sanitize = SanitizeOptions{};
+  for_each_file(files, [&](std::size_t i, int t) {
+    Outcome& o = outcomes[i];
+    o.file = files[i];
+    auto art = read_svg_file(files[i]);
+    if (!art) {
+      o.why = "not read";
+      return;
+    }
+    if (o.why = not_compared(files[i], *art); !o.why.empty()) return;
+    if (has_warning(*art, "paint-server")) {
+      o.why = "gradients";
+      return;
+    }
+    for (const ArtShape& sh : art->shapes)
+      if (sh.style.fill && sh.style.fill->a != 255) o.why = "translucent fills";
+    if (!o.why.empty()) return;
+    const double w = art->width_mm, h = art->height_mm;
+    auto fab = fabricate(std::move(*art), opt);
+    if (!fab) {
+      o.why = "not fabricated: " + std::string(to_string(fab.error().kind));
+      return;
+    }
+    // One path per colour, nonzero: the pieces' outer rings all turn one way and their holes the
+    // other, so a ring two pieces share cancels inside the path and leaves no seam.
+    std::map<std::string, std::string> by_colour;
+    char xy[64];
+    for (const Piece& p : fab->pieces) {
+      if (!p.fill) continue;
+      std::string& d = by_colour[p.fill->hex().substr(0, 7)];
+      auto ring = [&](const std::vector<Point>& r) {
+        for (std::size_t k = 0; k < r.size(); ++k) {
+          std::snprintf(xy, sizeof xy, "%c%.17g %.17g", k ? 'L' : 'M', r[k].x, r[k].y);
+          d += xy;
+        }
+        d += "Z\n";
+      };
+      ring(p.outer);
+      for (const auto& hole : p.holes) ring(hole);
+    }
+    std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(w) + "mm\" height=\"" +
+                      std::to_string(h) + "mm\" viewBox=\"0 0 " + std::to_string(w) + " " + std::to_string(h) + "\">\n";
+    for (const auto& [c, d] : by_colour) svg += "<path fill=\"" + c + "\" d=\"" + d + "\"/>\n";
+    svg += "</svg>\n";
+    const std::string ours = work.file(t, "-pieces.svg");
+    std::ofstream(ours) << svg;
+    const auto p = compare(files[i], ours, work.paint_css, {}, work.file(t, "q"), o.why);
+    if (!p) {
+      o.why = "librsvg cannot render it";
+      return;
+    }
+    o.paint = *p;
+  });
+  judge(outcomes, "the pieces", files.size() / 2);
 }
 
 }  // namespace
