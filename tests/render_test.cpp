@@ -189,6 +189,25 @@ std::string not_compared(const std::string& file, const Art& art) {
   return {};
 }
 
+// fn(outcome, art, worker) for every corpus file that reads and is to be compared, on up to four
+// threads; the others' outcomes say why not.
+template <class Fn>
+std::vector<Outcome> for_each_comparable(const std::vector<std::string>& files, Fn&& fn) {
+  std::vector<Outcome> outcomes(files.size());
+  for_each_file(files, [&](std::size_t i, int t) {
+    Outcome& o = outcomes[i];
+    o.file = files[i];
+    auto art = read_svg_file(files[i]);
+    if (!art) {
+      o.why = "not read";
+      return;
+    }
+    if (o.why = not_compared(files[i], *art); !o.why.empty()) return;
+    fn(o, *art, t);
+  });
+  return outcomes;
+}
+
 bool has_warning(const Art& art, const std::string& code) {
   return std::any_of(art.warnings.begin(), art.warnings.end(), [&](const Warning& w) { return w.code == code; });
 }
@@ -242,26 +261,17 @@ TEST(Render, KerfReadsWhatLibrsvgDraws) {
   if (!prerequisites()) GTEST_SKIP() << "needs the shared corpus and rsvg-convert (librsvg2-bin)";
   const Scratch work;
   const std::vector<std::string> files = test::files_under(test::corpus_dir(), ".svg");
-  std::vector<Outcome> outcomes(files.size());
-  for_each_file(files, [&](std::size_t i, int t) {
-    Outcome& o = outcomes[i];
-    o.file = files[i];
-    auto art = read_svg_file(files[i]);
-    if (!art) {
-      o.why = "not read";
-      return;
-    }
-    if (o.why = not_compared(files[i], *art); !o.why.empty()) return;
+  const auto outcomes = for_each_comparable(files, [&](Outcome& o, Art& art, int t) {
     const std::string ours = work.file(t, ".svg");
-    std::ofstream(ours) << art_svg(*art);
-    const auto g = compare(files[i], ours, work.geometry_css, work.geometry_css, work.file(t, "g"), o.why);
+    std::ofstream(ours) << art_svg(art);
+    const auto g = compare(o.file, ours, work.geometry_css, work.geometry_css, work.file(t, "g"), o.why);
     if (!g) {
       o.why = "librsvg cannot render it";
       return;
     }
     o.geometry = *g;
     // Gradients are one colour to kerf, with a warning: the geometry pass only.
-    if (!has_warning(*art, "paint-server")) o.paint = compare(files[i], ours, work.paint_css, work.paint_css, work.file(t, "p"), o.why).value_or(-1);
+    if (!has_warning(art, "paint-server")) o.paint = compare(o.file, ours, work.paint_css, work.paint_css, work.file(t, "p"), o.why).value_or(-1);
   });
   judge(outcomes, "what kerf read", files.size() * 3 / 4);
 }
@@ -274,28 +284,19 @@ TEST(Render, PiecesRepaintTheDrawing) {
   if (!prerequisites()) GTEST_SKIP() << "needs the shared corpus and rsvg-convert (librsvg2-bin)";
   const Scratch work;
   const std::vector<std::string> files = test::files_under(test::corpus_dir(), ".svg");
-  std::vector<Outcome> outcomes(files.size());
   FabOptions opt;
   opt.snap.gap_mm = 0;
   opt.sanitize = SanitizeOptions{};
-  for_each_file(files, [&](std::size_t i, int t) {
-    Outcome& o = outcomes[i];
-    o.file = files[i];
-    auto art = read_svg_file(files[i]);
-    if (!art) {
-      o.why = "not read";
-      return;
-    }
-    if (o.why = not_compared(files[i], *art); !o.why.empty()) return;
-    if (has_warning(*art, "paint-server")) {
+  const auto outcomes = for_each_comparable(files, [&](Outcome& o, Art& art, int t) {
+    if (has_warning(art, "paint-server")) {
       o.why = "gradients";
       return;
     }
-    for (const ArtShape& sh : art->shapes)
+    for (const ArtShape& sh : art.shapes)
       if (sh.style.fill && sh.style.fill->a != 255) o.why = "translucent fills";
     if (!o.why.empty()) return;
-    const double w = art->width_mm, h = art->height_mm;
-    auto fab = fabricate(std::move(*art), opt);
+    const double w = art.width_mm, h = art.height_mm;
+    auto fab = fabricate(std::move(art), opt);
     if (!fab) {
       o.why = "not fabricated: " + std::string(to_string(fab.error().kind));
       return;
@@ -323,7 +324,7 @@ TEST(Render, PiecesRepaintTheDrawing) {
     svg += "</svg>\n";
     const std::string ours = work.file(t, "-pieces.svg");
     std::ofstream(ours) << svg;
-    const auto p = compare(files[i], ours, work.paint_css, {}, work.file(t, "q"), o.why);
+    const auto p = compare(o.file, ours, work.paint_css, {}, work.file(t, "q"), o.why);
     if (!p) {
       o.why = "librsvg cannot render it";
       return;
