@@ -53,6 +53,7 @@ struct FlattenArgs {
   std::string input;
   std::string output;
   std::string preview;
+  std::string art;
   double tolerance = kerf::kDefaultFlattenToleranceMm;
   double arc_tolerance = kerf::kDefaultArcToleranceMm;
 };
@@ -74,13 +75,16 @@ int run_flatten(const FlattenArgs& a) {
     if (auto s = out.add(a.output, kerf::flatten_report_json(*art, *lines)); !s) return fail(s.error().describe());
     if (!a.preview.empty())
       if (auto s = out.add(a.preview, kerf::flatten_preview_svg(*art, *lines)); !s) return fail(s.error().describe());
+    if (!a.art.empty())
+      if (auto s = out.add(a.art, kerf::art_svg(*art)); !s) return fail(s.error().describe());
     if (auto s = out.commit(); !s) return fail(s.error().describe());
   }
   const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   std::printf("kerf flatten: %s: %zu curves, %zu segments -> %zu vertices (tolerance %g mm), %zu warnings, %.1f ms\n",
               a.input.c_str(), art->curves.size(), art->segment_count(), lines->vertex_count(), a.tolerance,
               art->warnings.size(), ms);
-  std::printf("  wrote %s%s%s\n", a.output.c_str(), a.preview.empty() ? "" : " and ", a.preview.c_str());
+  std::printf("  wrote %s%s%s%s%s\n", a.output.c_str(), a.preview.empty() ? "" : " and ", a.preview.c_str(),
+              a.art.empty() ? "" : " and ", a.art.c_str());
   return kExitOk;
 }
 
@@ -242,6 +246,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   flat->add_option("--svg", fa.preview, "Also write an SVG preview of curves and polylines");
+  flat->add_option("--art", fa.art,
+                   "Also write the drawing as kerf read it: plain SVG in mm, one path per shape with its\n"
+                   "resolved paint (style sheets, units, transforms and <use> applied)");
 
   FabArgs fb;
   CLI::App* fabc = app.add_subcommand(
