@@ -58,14 +58,6 @@ struct CssSkipped {
   std::size_t offset = 0;  // in the sheet's text
 };
 
-inline bool css_space(char c) { return is_svg_space(c); }
-
-inline std::string_view css_trim(std::string_view s) {
-  while (!s.empty() && css_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && css_space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
 inline char ascii_lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
 
 /// The text with comments replaced by a space each (an unterminated comment runs to the end), as
@@ -120,17 +112,17 @@ inline std::vector<CssDeclaration> css_parse_declarations(std::string_view block
     i = semi + 1;
     const std::size_t colon = decl.find(':');
     if (colon == std::string_view::npos) continue;
-    const std::string_view name = css_trim(decl.substr(0, colon));
-    std::string_view value = css_trim(decl.substr(colon + 1));
+    const std::string_view name = trim(decl.substr(0, colon));
+    std::string_view value = trim(decl.substr(colon + 1));
     if (name.empty()) continue;
     CssDeclaration d;
     for (char c : name) d.property += ascii_lower(c);
     if (const std::size_t bang = value.rfind('!'); bang != std::string_view::npos) {
       std::string word;
-      for (char c : css_trim(value.substr(bang + 1))) word += ascii_lower(c);
+      for (char c : trim(value.substr(bang + 1))) word += ascii_lower(c);
       if (word == "important") {
         d.important = true;
-        value = css_trim(value.substr(0, bang));
+        value = trim(value.substr(0, bang));
       }
     }
     d.value = std::string(value);
@@ -148,7 +140,7 @@ inline bool css_name_char(char c) {
 /// what kerf does not match (pseudo-classes and elements, sibling combinators, namespaces,
 /// escapes, more than 16 compounds) and for what is not a selector.
 inline std::optional<CssSelector> css_parse_selector(std::string_view s, std::string& why) {
-  s = css_trim(s);
+  s = trim(s);
   CssSelector sel;
   std::size_t i = 0;
   auto name_at = [&](std::size_t& j) {
@@ -177,14 +169,14 @@ inline std::optional<CssSelector> css_parse_selector(std::string_view s, std::st
       } else if (k == '[') {
         const std::size_t close = css_find_top(s, i + 1, "]");
         if (close == s.size()) return why = "an unclosed attribute selector", std::nullopt;
-        const std::string_view body = css_trim(s.substr(i + 1, close - i - 1));
+        const std::string_view body = trim(s.substr(i + 1, close - i - 1));
         i = close + 1;
         CssCompound::AttributeTest t;
         std::size_t j = 0;
         while (j < body.size() && css_name_char(body[j])) ++j;
         t.name = std::string(body.substr(0, j));
         if (t.name.empty()) return why = "an attribute selector without a name", std::nullopt;
-        std::string_view rest = css_trim(body.substr(j));
+        std::string_view rest = trim(body.substr(j));
         if (!rest.empty()) {
           static constexpr std::pair<std::string_view, CssCompound::Op> kOps[] = {
               {"~=", CssCompound::Op::Word},     {"^=", CssCompound::Op::Prefix}, {"$=", CssCompound::Op::Suffix},
@@ -192,7 +184,7 @@ inline std::optional<CssSelector> css_parse_selector(std::string_view s, std::st
           bool found = false;
           for (const auto& [tok, op] : kOps)
             if (rest.substr(0, tok.size()) == tok) {
-              t.op = op, rest = css_trim(rest.substr(tok.size())), found = true;
+              t.op = op, rest = trim(rest.substr(tok.size())), found = true;
               break;
             }
           if (!found || rest.empty()) return why = "an attribute selector with an operator kerf does not know", std::nullopt;
@@ -215,10 +207,10 @@ inline std::optional<CssSelector> css_parse_selector(std::string_view s, std::st
     if (sel.compounds.size() > 16) return why = "a selector of more than 16 compounds", std::nullopt;
     if (i == s.size()) break;
     const std::size_t b = i;
-    while (i < s.size() && css_space(s[i])) ++i;
+    while (i < s.size() && is_svg_space(s[i])) ++i;
     if (i < s.size() && s[i] == '>') {
       ++i;
-      while (i < s.size() && css_space(s[i])) ++i;
+      while (i < s.size() && is_svg_space(s[i])) ++i;
       sel.combinators.push_back('>');
     } else if (i > b && i < s.size()) {
       sel.combinators.push_back(' ');
@@ -252,7 +244,7 @@ struct Stylesheet {
     const std::string_view s = text;
     std::size_t i = 0;
     while (i < s.size()) {
-      while (i < s.size() && css_space(s[i])) ++i;
+      while (i < s.size() && is_svg_space(s[i])) ++i;
       if (s.substr(i, 4) == "<!--") { i += 4; continue; }
       if (s.substr(i, 3) == "-->") { i += 3; continue; }
       if (i >= s.size()) break;
@@ -280,7 +272,7 @@ struct Stylesheet {
         if (auto sel = css_parse_selector(prelude.substr(p, comma - p), why)) {
           add_rule(std::move(*sel), decls);
         } else {
-          skipped.push_back({"a rule with " + why + " (\"" + std::string(css_trim(prelude.substr(p, comma - p))) + "\")", i + p});
+          skipped.push_back({"a rule with " + why + " (\"" + std::string(trim(prelude.substr(p, comma - p))) + "\")", i + p});
         }
         p = comma + 1;
       }
@@ -305,9 +297,9 @@ inline std::vector<std::string_view> css_words(std::string_view v) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < v.size()) {
-    while (i < v.size() && css_space(v[i])) ++i;
+    while (i < v.size() && is_svg_space(v[i])) ++i;
     const std::size_t b = i;
-    while (i < v.size() && !css_space(v[i])) ++i;
+    while (i < v.size() && !is_svg_space(v[i])) ++i;
     if (i > b && std::find(out.begin(), out.end(), v.substr(b, i - b)) == out.end()) out.push_back(v.substr(b, i - b));
   }
   return out;

@@ -11,6 +11,13 @@
 namespace kerf::detail {
 
 inline bool is_svg_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f'; }
+
+/// s without the SVG/CSS white space at either end.
+inline std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_svg_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_svg_space(s.back())) s.remove_suffix(1);
+  return s;
+}
 inline bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 /// Lexes one number at s[i] (SVG's grammar: sign? (digits ("." digits?)? | "." digits) exponent?)

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace kerf {
 namespace {
@@ -25,7 +26,7 @@ void append_xy(std::string& out, Point p) {
 constexpr std::size_t kWrap = 32;
 
 // Path data for a chain of segments (each starting where the previous ends).
-void append_segments_d(std::string& d, const std::vector<Segment>& segs, bool closed) {
+void append_segments_d(std::string& d, std::span<const Segment> segs, bool closed) {
   if (segs.empty()) return;
   d += "M";
   append_xy(d, segs.front().start());
@@ -155,10 +156,7 @@ std::string flatten_preview_svg(const Art& art, const Linework& lines) {
 }
 
 std::string art_svg(const Art& art) {
-  const double w = art.width_mm, h = art.height_mm;
-  std::string o = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
-                  detail::number(w) + "mm\" height=\"" + detail::number(h) + "mm\" viewBox=\"0 0 " + detail::number(w) + " " +
-                  detail::number(h) + "\">\n";
+  std::string o = svg_open(0, 0, art.width_mm, art.height_mm);
   auto paint = [](const std::optional<Color>& c, const char* name) {
     std::string a = std::string(" ") + name + "=\"" + (c ? c->hex().substr(0, 7) : std::string("none")) + "\"";
     if (c && c->a != 255) a += std::string(" ") + name + "-opacity=\"" + detail::number(c->a / 255.0) + "\"";
@@ -169,7 +167,7 @@ std::string art_svg(const Art& art) {
     for (std::uint32_t k = sh.first_curve; k < sh.first_curve + sh.curve_count; ++k) {
       const ArtCurve& c = art.curves[k];
       if (c.implied_close) {
-        const std::vector<Segment> drawn(c.segments.begin(), c.segments.end() - 1);
+        const auto drawn = std::span(c.segments).first(c.segments.size() - 1);
         if (drawn.empty()) {  // a single drawn segment's closing line: the fill is empty anyway
           d += "M";
           append_xy(d, c.segments.front().start());

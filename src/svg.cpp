@@ -8,6 +8,7 @@
 #include "css.h"
 #include "named_colors.h"
 #include "number.h"
+#include "utf8.h"
 
 #include <pugixml.hpp>
 
@@ -75,11 +76,7 @@ namespace {
 constexpr const char* kSvgNs = "http://www.w3.org/2000/svg";
 constexpr double kPxPerMm = 96.0 / 25.4;
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && detail::is_svg_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && detail::is_svg_space(s.back())) s.remove_suffix(1);
-  return s;
-}
+using detail::trim;
 
 // True when every control point of the chain lies on the line through its first point and the
 // farthest control point from it (decided in doubles: exact for the axis-parallel and
@@ -281,7 +278,7 @@ class Reader {
   std::string local_name(const pugi::xml_node& n, bool& is_svg) const;
   std::string_view attr(const pugi::xml_node& n, const char* name) const;
   bool resolve_style(const pugi::xml_node& n, const Ctx& parent, Ctx& ctx);
-  void read_style_sheets();
+  void read_style_sheets(const std::vector<pugi::xml_node>& styles);
   std::optional<Error> resolve_references();
   bool conditions_pass(const pugi::xml_node& n) const;
   std::optional<double> length(std::string_view v, int axis, const Viewport& vp, bool& ok) const;
@@ -652,14 +649,8 @@ bool Reader::conditions_pass(const pugi::xml_node& n) const {
       if (comma == std::string_view::npos) comma = v.size();
       const std::string_view tag = trim(v.substr(i, comma - i));
       i = comma + 1;
-      auto lower_eq = [](std::string_view a, std::string_view b) {
-        if (a.size() != b.size()) return false;
-        for (std::size_t k = 0; k < a.size(); ++k)
-          if (detail::ascii_lower(a[k]) != detail::ascii_lower(b[k])) return false;
-        return true;
-      };
-      any = !want.empty() && (lower_eq(tag, want) ||
-                              (tag.size() > want.size() && tag[want.size()] == '-' && lower_eq(tag.substr(0, want.size()), want)));
+      any = !want.empty() && (iequals(tag, want) ||
+                              (tag.size() > want.size() && tag[want.size()] == '-' && iequals(tag.substr(0, want.size()), want)));
     }
     if (!any) return false;
   }
@@ -700,21 +691,11 @@ std::unordered_map<std::string, std::string> text_entities(std::string_view dtd,
   return out;
 }
 
-// Appends the UTF-8 encoding of code point c (U+FFFD for what XML does not allow).
-void append_code_point(std::string& o, std::uint32_t c) {
+// Appends a character reference's code point as UTF-8, U+FFFD for what XML does not allow.
+void append_xml_char(std::string& o, std::uint32_t c) {
   const bool ok = (c == 0x9 || c == 0xA || c == 0xD || (c >= 0x20 && c < 0xD800) || (c >= 0xE000 && c < 0xFFFE) ||
                    (c >= 0x10000 && c <= 0x10FFFF));
-  if (!ok) c = 0xFFFD;
-  if (c < 0x80) {
-    o += static_cast<char>(c);
-  } else if (c < 0x800) {
-    o += static_cast<char>(0xC0 | (c >> 6)), o += static_cast<char>(0x80 | (c & 0x3F));
-  } else if (c < 0x10000) {
-    o += static_cast<char>(0xE0 | (c >> 12)), o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
-  } else {
-    o += static_cast<char>(0xF0 | (c >> 18)), o += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
-    o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
-  }
+  detail::append_code_point(o, ok ? c : 0xFFFD);
 }
 
 // Text with its references resolved as XML does: the five predefined entities, character
@@ -746,7 +727,7 @@ std::string resolve_text(std::string_view in, const std::unordered_map<std::stri
         if (v < 0) digits = false;
         else c = std::min<std::uint32_t>(c * (hex ? 16 : 10) + static_cast<std::uint32_t>(v), 0x110000);
       }
-      if (digits) append_code_point(o, c);
+      if (digits) append_xml_char(o, c);
       else o.append(in.substr(amp, semi + 1 - amp)), ++unresolved;
       continue;
     }
@@ -815,44 +796,36 @@ std::optional<Error> Reader::resolve_references() {
 
 // Every <style> sheet of the document (wherever it stands, as CSS applies), in document order,
 // before anything is drawn; a sheet of another type than text/css is skipped with a warning.
-void Reader::read_style_sheets() {
-  std::vector<pugi::xml_node> stack{doc_.document_element()};
-  std::uint32_t sheets = 0;
-  while (!stack.empty()) {
-    const pugi::xml_node n = stack.back();
-    stack.pop_back();
+// `styles` are the elements named style, in document order; those in the SVG namespace count.
+void Reader::read_style_sheets(const std::vector<pugi::xml_node>& styles) {
+  for (const pugi::xml_node& n : styles) {
     bool is_svg = false;
-    if (local_name(n, is_svg) == "style" && is_svg) {
-      std::string type(trim(attr(n, "type")));
-      for (char& c : type) c = detail::ascii_lower(c);
-      if (!type.empty() && type != "text/css") {
-        warn("skipped-element", "style-type", "<style type=\"" + type + "\"> is not CSS; skipped", loc(n));
-        continue;
-      }
-      std::string text;
-      pugi::xml_node first_text;
-      for (pugi::xml_node c = n.first_child(); c; c = c.next_sibling())
-        if (c.type() == pugi::node_pcdata || c.type() == pugi::node_cdata) {
-          if (!first_text) first_text = c;
-          text += c.value();
-        }
-      std::vector<detail::CssSkipped> skipped;
-      css_.add(text, skipped);
-      ++sheets;
-      for (const detail::CssSkipped& k : skipped) {
-        Location l = loc(n);
-        // The position in the sheet when it is one text node (for CDATA, past "<![CDATA[").
-        if (first_text && first_text.offset_debug() >= 0 && text == first_text.value()) {
-          const std::size_t base = static_cast<std::size_t>(first_text.offset_debug()) +
-                                   (first_text.type() == pugi::node_cdata ? 9 : 0);
-          if (base + k.offset < text_.size()) line_col(base + k.offset, l.line, l.column);
-        }
-        warn("css-skipped", k.what.substr(0, k.what.find(" (")), k.what + " is not applied", l);
-      }
+    if (local_name(n, is_svg) != "style" || !is_svg) continue;
+    std::string type(trim(attr(n, "type")));
+    for (char& c : type) c = detail::ascii_lower(c);
+    if (!type.empty() && type != "text/css") {
+      warn("skipped-element", "style-type", "<style type=\"" + type + "\"> is not CSS; skipped", loc(n));
       continue;
     }
-    for (pugi::xml_node c = n.last_child(); c; c = c.previous_sibling())
-      if (c.type() == pugi::node_element) stack.push_back(c);
+    std::string text;
+    pugi::xml_node first_text;
+    for (pugi::xml_node c = n.first_child(); c; c = c.next_sibling())
+      if (c.type() == pugi::node_pcdata || c.type() == pugi::node_cdata) {
+        if (!first_text) first_text = c;
+        text += c.value();
+      }
+    std::vector<detail::CssSkipped> skipped;
+    css_.add(text, skipped);
+    for (const detail::CssSkipped& k : skipped) {
+      Location l = loc(n);
+      // The position in the sheet when it is one text node (for CDATA, past "<![CDATA[").
+      if (first_text && first_text.offset_debug() >= 0 && text == first_text.value()) {
+        const std::size_t base = static_cast<std::size_t>(first_text.offset_debug()) +
+                                 (first_text.type() == pugi::node_cdata ? 9 : 0);
+        if (base + k.offset < text_.size()) line_col(base + k.offset, l.line, l.column);
+      }
+      warn("css-skipped", k.what.substr(0, k.what.find(" (")), k.what + " is not applied", l);
+    }
   }
   if (!css_.empty()) css_match_.emplace(css_, css_access_, css_budget_);
 }
@@ -1294,9 +1267,9 @@ bool Reader::visit(const pugi::xml_node& n, const Ctx& parent, int sibling_index
     bool clips = !(attr(n, "overflow") == "visible" || attr(n, "overflow") == "auto");
     for (const detail::CssDeclaration& d : detail::css_parse_declarations(attr(n, "style")))
       if (d.property == "overflow") clips = !(d.value == "visible" || d.value == "auto");
+    const double scale = std::max({std::abs(corner[2].x - corner[0].x), std::abs(corner[2].y - corner[0].y),
+                                   std::abs(corner[1].x - corner[3].x), std::abs(corner[1].y - corner[3].y)});
     auto inside = [&](Point p) {
-      const double scale = std::max({std::abs(corner[2].x - corner[0].x), std::abs(corner[2].y - corner[0].y),
-                                     std::abs(corner[1].x - corner[3].x), std::abs(corner[1].y - corner[3].y)});
       double sign = 0;
       for (int k = 0; k < 4; ++k) {
         const Point a = corner[static_cast<std::size_t>(k)], b = corner[static_cast<std::size_t>((k + 1) % 4)];
@@ -1343,8 +1316,9 @@ Expected<Art> Reader::run() {
   }
   if (auto e = resolve_references()) return *e;
   // Count elements and index ids, iteratively (documents can be deeply nested).
+  // <style> elements are gathered on the way, in document order.
   std::size_t elements = 0;
-  std::vector<pugi::xml_node> stack{doc_.document_element()};
+  std::vector<pugi::xml_node> stack{doc_.document_element()}, styles;
   while (!stack.empty()) {
     const pugi::xml_node n = stack.back();
     stack.pop_back();
@@ -1352,6 +1326,7 @@ Expected<Art> Reader::run() {
     if (++elements > opt_.max_elements)
       return Error{ErrorKind::LimitExceeded,
                    "the document has more than " + std::to_string(opt_.max_elements) + " elements", loc(n)};
+    if (CssAccess::name(n) == "style") styles.push_back(n);
     if (const char* id = n.attribute("id").value(); *id) {
       if (!ids_.emplace(id, n).second && duplicate_ids_.insert(id).second)
         warn("duplicate-id", id, std::string("id \"") + id + "\" is used more than once; the first is referenced, "
@@ -1366,7 +1341,7 @@ Expected<Art> Reader::run() {
   if (!root || local_name(root, is_svg) != "svg" || !is_svg)
     return Error{ErrorKind::InvalidInput, "the document's root element is not <svg>", root ? loc(root) : Location{}};
 
-  read_style_sheets();
+  read_style_sheets(styles);
   // Document size: width/height with units give the physical size; user units map via viewBox.
   auto abs_length_mm = [&](const char* a, bool& physical, bool& present) -> double {
     const std::string_view v = trim(attr(root, a));

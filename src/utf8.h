@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // UTF-8 for the writers: strings from the input (element ids, messages quoting them) are bytes
-// the document gave; the JSON and SVG kerf writes must be valid UTF-8 whatever they were.
-// Private to src/.
+// the document gave; the JSON and SVG kerf writes must be valid UTF-8 whatever they were. And
+// the encoder the SVG reader writes character references with. Private to src/.
 
 #include <cstddef>
 #include <string>
@@ -28,6 +28,20 @@ inline std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
 }
 
 inline constexpr std::string_view kReplacementCharacter = "\xEF\xBF\xBD";  // U+FFFD
+
+/// Appends the UTF-8 encoding of code point c (at most U+10FFFF, not a surrogate).
+inline void append_code_point(std::string& o, char32_t c) {
+  if (c < 0x80) {
+    o += static_cast<char>(c);
+  } else if (c < 0x800) {
+    o += static_cast<char>(0xC0 | (c >> 6)), o += static_cast<char>(0x80 | (c & 0x3F));
+  } else if (c < 0x10000) {
+    o += static_cast<char>(0xE0 | (c >> 12)), o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
+  } else {
+    o += static_cast<char>(0xF0 | (c >> 18)), o += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+    o += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), o += static_cast<char>(0x80 | (c & 0x3F));
+  }
+}
 
 /// Appends s to out as valid UTF-8: each ASCII byte goes through ascii(out, byte) (for the
 /// format's escapes), well-formed multi-byte sequences are copied, and every byte that starts
