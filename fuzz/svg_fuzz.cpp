@@ -9,6 +9,7 @@
 #include <kerf/svg.h>
 
 #include "fuzz_util.h"
+#include "../tests/art_check.h"
 
 #include <cmath>
 #include <cstdint>
@@ -45,13 +46,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   KERF_FUZZ_CHECK(kerf::fuzz::valid_text(again, true));
   const auto back = kerf::read_svg(again);
   KERF_FUZZ_CHECK(back.has_value());
-  KERF_FUZZ_CHECK(back->curves.size() == art->curves.size());
-  for (std::size_t k = 0; k < art->curves.size(); ++k) {
-    const kerf::ArtCurve &x = art->curves[k], &y = back->curves[k];
-    KERF_FUZZ_CHECK(x.segments == y.segments && x.closed == y.closed && x.implied_close == y.implied_close);
-    const kerf::Style &sx = art->shapes[x.shape].style, &sy = back->shapes[y.shape].style;
-    KERF_FUZZ_CHECK(sx.fill == sy.fill && sx.stroke == sy.stroke && sx.fill_rule == sy.fill_rule);
-    KERF_FUZZ_CHECK(!sx.stroke || sx.stroke_width_mm == sy.stroke_width_mm);
-  }
+  KERF_FUZZ_CHECK(kerf::test::art_difference(*art, *back).empty());
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <kerf/preview.h>
 #include <kerf/svg.h>
 
+#include "art_check.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -88,22 +89,7 @@ TEST(Corpus, ArtSvgReadsBackAsTheSameArt) {
     const Art& a = ca.art;
     auto b = read_svg(art_svg(a));
     ASSERT_TRUE(b.has_value()) << ca.file << ": " << b.error().describe();
-    EXPECT_EQ(b->width_mm, a.width_mm) << ca.file;
-    EXPECT_EQ(b->height_mm, a.height_mm) << ca.file;
-    ASSERT_EQ(b->curves.size(), a.curves.size()) << ca.file;
-    for (std::size_t k = 0; k < a.curves.size(); ++k) {
-      const ArtCurve &x = a.curves[k], &y = b->curves[k];
-      ASSERT_EQ(y.segments, x.segments) << ca.file << " curve " << x.id;
-      ASSERT_EQ(y.closed, x.closed) << ca.file << " curve " << x.id;
-      ASSERT_EQ(y.implied_close, x.implied_close) << ca.file << " curve " << x.id;
-      const Style &sx = a.shapes[x.shape].style, &sy = b->shapes[y.shape].style;
-      ASSERT_EQ(sy.fill, sx.fill) << ca.file << " curve " << x.id;
-      ASSERT_EQ(sy.stroke, sx.stroke) << ca.file << " curve " << x.id;
-      ASSERT_EQ(sy.fill_rule, sx.fill_rule) << ca.file << " curve " << x.id;
-      if (sx.stroke) {
-        ASSERT_EQ(sy.stroke_width_mm, sx.stroke_width_mm) << ca.file << " curve " << x.id;
-      }
-    }
+    EXPECT_EQ(test::art_difference(a, *b), "") << ca.file;
     shapes += a.shapes.size();
   }
   EXPECT_GT(shapes, 5000u);
