@@ -153,20 +153,32 @@ std::vector<Point> boundary_samples(const Region& r, double step) {
 
 class Attributor {
  public:
-  Attributor(const Art& art, const Piece& piece) : art_(art), piece_(piece), grid_(boundary_grid({Region{piece.outer, piece.holes, 0}}, 1.0)) {}
+  Attributor(const Art& art, const Piece& piece) : art_(art), piece_(piece), grid_(boundary_grid({Region{piece.outer, piece.holes, 0}}, 1.0)) {
+    auto prefix = [](const std::vector<Point>& ring) {  // arc length to each vertex, the perimeter last
+      std::vector<double> P(ring.size() + 1, 0.0);
+      for (std::size_t i = 0; i < ring.size(); ++i) P[i + 1] = P[i] + distance(ring[i], ring[(i + 1) % ring.size()]);
+      return P;
+    };
+    prefix_.push_back(prefix(piece.outer));
+    for (const auto& h : piece.holes) prefix_.push_back(prefix(h));
+  }
 
   /// The art curve stretches along the piece boundary nearest to the points.
   std::vector<CurveSpan> spans(const std::vector<Point>& pts) {
     // Each point goes to its nearest boundary edge; along a run the position (edge index plus
     // the fraction along the edge) orders the curve parameter, so only the first and last point
-    // per run need the exact parameter on the curve. A run around a whole closed curve (its
-    // seam at both ends) is a circle: there the points span the circle minus its largest gap,
-    // which may pass through the seam.
+    // of each stretch need the exact parameter on the curve. The points of one finding lie in a
+    // box; where consecutive points along a run are farther apart along the boundary than the
+    // box's perimeter, the boundary between them leaves the box (around a block beyond a neck,
+    // say): the run's points are cut there into stretches of their own. A run around a whole
+    // closed curve (its seam at both ends) is a circle, cut at those gaps too, or, with none,
+    // at its largest gap, which may pass through the seam.
     struct Hit {
-      double pos;
+      double pos, arc;  // position along the run (edges), arc length from the run's start
       Point p;
     };
     std::map<std::size_t, std::vector<Hit>> hits;
+    Box box;
     for (const Point& p : pts) {
       const BSeg* s = nullptr;
       if (!std::isfinite(nearest_distance(grid_, p, 0.25, &s)) || !s) continue;
@@ -176,30 +188,65 @@ class Attributor {
         const Run& run = piece_.runs[r];
         const std::uint32_t k = (s->index + n - run.first_vertex) % n;
         if (run.ring != s->ring || run.vertex_count < 2 || k >= run.vertex_count - 1) continue;
-        const double pos = k + segment_parameter(p, s->a, s->b);
-        hits[r].push_back({pos, p});
+        const double f = segment_parameter(p, s->a, s->b);
+        const std::vector<double>& P = prefix_[s->ring];  // arc length from the run's start to its vertex k, then along edge k
+        const std::uint32_t e = run.first_vertex + k;
+        const double to_k = e < n ? P[e] - P[run.first_vertex] : P[n] - P[run.first_vertex] + P[e - n];
+        hits[r].push_back({k + f, to_k + f * (P[s->index + 1] - P[s->index]), p});
+        box.add(p);
         break;
       }
     }
+    const double apart = box.empty() ? 0 : 2 * ((box.max_x - box.min_x) + (box.max_y - box.min_y));
     acc_.clear();
     for (auto& [r, hv] : hits) {
       const Run& run = piece_.runs[r];
-      const auto n = static_cast<double>((run.ring == 0 ? piece_.outer : piece_.holes[run.ring - 1]).size());
+      const std::vector<double>& P = prefix_[run.ring];
+      const double perimeter = P.back();
       std::stable_sort(hv.begin(), hv.end(), [](const Hit& x, const Hit& y) { return x.pos < y.pos; });
-      std::size_t first = 0, last = hv.size() - 1;
-      bool wraps = false;
-      if (run.vertex_count >= n + 1 && hv.size() > 1) {  // the whole ring: a circle of length n
-        double gap = hv.front().pos + n - hv.back().pos;  // through the seam
-        for (std::size_t i = 1; i < hv.size(); ++i)
-          if (hv[i].pos - hv[i - 1].pos > gap) gap = hv[i].pos - hv[i - 1].pos, first = i, last = i - 1, wraps = true;
+      const bool circle = run.vertex_count >= P.size() && hv.size() > 1;  // the whole ring
+      // Cuts: after hit i the boundary to hit i + 1 leaves the box (on a circle, the last hit
+      // wraps to the first through the seam).
+      std::vector<std::size_t> cuts;
+      for (std::size_t i = 0; i + 1 < hv.size(); ++i)
+        if (hv[i + 1].arc - hv[i].arc > apart) cuts.push_back(i);
+      if (circle) {
+        const double through_seam = hv.front().arc + perimeter - hv.back().arc;
+        if (through_seam > apart || cuts.empty()) {
+          if (cuts.empty() && !(through_seam > apart)) {  // no long gap: cut at the largest
+            std::size_t widest = hv.size() - 1;
+            double gap = through_seam;
+            for (std::size_t i = 0; i + 1 < hv.size(); ++i)
+              if (hv[i + 1].arc - hv[i].arc > gap) gap = hv[i + 1].arc - hv[i].arc, widest = i;
+            cuts.push_back(widest);
+          } else {
+            cuts.push_back(hv.size() - 1);
+          }
+        }
       }
-      while (last > 0 && hv[last - 1].pos == hv[last].pos) --last;  // the first point at each end
-      const double a = parameter(run, hv[first].p), b = parameter(run, hv[last].p);
-      if (!wraps) {
-        acc_.push_back({run.curve, {std::min(a, b), std::max(a, b)}});
-      } else {  // from a to the run's end and from its start to b, through the seam
-        acc_.push_back({run.curve, {std::min(a, run.t1), std::max(a, run.t1)}});
-        acc_.push_back({run.curve, {std::min(run.t0, b), std::max(run.t0, b)}});
+      // Stretches between the cuts; on a circle the one across the seam joins the last hits to
+      // the first.
+      auto stretch = [&](std::size_t first, std::size_t last, bool wraps) {
+        while (last > 0 && last != first && hv[last - 1].pos == hv[last].pos) --last;  // the first point at each end
+        const double a = parameter(run, hv[first].p), b = parameter(run, hv[last].p);
+        if (!wraps) {
+          acc_.push_back({run.curve, {std::min(a, b), std::max(a, b)}});
+        } else {  // from a to the run's end and from its start to b, through the seam
+          acc_.push_back({run.curve, {std::min(a, run.t1), std::max(a, run.t1)}});
+          acc_.push_back({run.curve, {std::min(run.t0, b), std::max(run.t0, b)}});
+        }
+      };
+      if (!circle) {
+        std::size_t first = 0;
+        for (const std::size_t c : cuts) stretch(first, c, false), first = c + 1;
+        stretch(first, hv.size() - 1, false);
+      } else {
+        // cuts is not empty: stretches from after each cut to the next cut, the last one
+        // (from after the final cut round to the first cut) through the seam unless the
+        // final cut is at the last hit.
+        for (std::size_t j = 0; j + 1 < cuts.size(); ++j) stretch(cuts[j] + 1, cuts[j + 1], false);
+        const std::size_t from = (cuts.back() + 1) % hv.size(), to = cuts.front();
+        stretch(from, to, from > to);
       }
     }
     return merged();
@@ -257,6 +304,7 @@ class Attributor {
   const Art& art_;
   const Piece& piece_;
   Grid grid_;
+  std::vector<std::vector<double>> prefix_;  // per ring (outer, then holes): arc length to each vertex
   std::vector<std::pair<std::uint32_t, std::pair<double, double>>> acc_;  // (curve, parameter range)
 };
 
@@ -488,6 +536,140 @@ MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t 
   return is;
 }
 
+// Necks thinner than the band. The fragile regions are measured farther than `band` inside the
+// cut, so a neck narrower than 2 band joining two solid parts (parts that survive the erosion by
+// half the minimum feature: the components of E) lies wholly in the band and is not among them:
+// the cut would come apart there, unreported. The cut shrunk by `grow` (band less its grid
+// steps) falls apart at every such neck and only there (parts joined more than 2 grow wide stay
+// one component, and the fragile regions see what joins them): each of its components holding a
+// component of E is a solid part. Along the cut's rings (sampled every 2 band) every point
+// within 2 band of a solid part's boundary is labelled with that part; a stretch of the ring
+// from a point labelled with one part to the next labelled point, of another part, runs along a
+// neck (nothing else joins them). Each neck has two such stretches, one per side, paired by
+// their parts and nearness; each pair is a finding at the middle of its first side, `width`
+// 2 band (the neck is narrower), its curves those of both sides, its region the neck between
+// them (docs/machining.md, "Necks").
+std::optional<Error> report_necks(const std::vector<Region>& C, const std::vector<Region>& E, const detail::MatchedDisks& disks,
+                                  double band, std::uint32_t piece, double min_feature, LazyAttributor& attribution,
+                                  std::vector<MachiningIssue>& issues) {
+  std::vector<std::vector<Point>> cycles;
+  detail::add_erosion_cycles(C, disks.grow, cycles);
+  auto G = detail::positive_regions(cycles);
+  if (!G) return G.error();
+  std::vector<std::uint32_t> solid;  // indices into G of the parts holding a component of E
+  for (const Region& e : E) {
+    if (e.outer.empty()) continue;
+    for (std::uint32_t g = 0; g < G->size(); ++g)
+      if (contains((*G)[g], e.outer.front())) {
+        if (std::find(solid.begin(), solid.end(), g) == solid.end()) solid.push_back(g);
+        break;
+      }
+  }
+  if (solid.size() < 2) return std::nullopt;
+  // One grid over the solid parts' boundaries, each segment tagged with its part (BSeg::ring).
+  detail::LargeVector<BSeg> segs;
+  for (std::uint32_t k = 0; k < solid.size(); ++k)
+    for_edges((*G)[solid[k]], [&](Point a, Point b, std::uint32_t, std::uint32_t i) { segs.push_back({a, b, k, i}); });
+  const double reach = 2 * band;
+  const Grid grid(std::move(segs), 2 * reach);
+  auto part_near = [&](Point p) {
+    std::int64_t part = -1;
+    double best2 = reach * reach;
+    grid.near(p, p, reach, [&](std::uint32_t s) {
+      const BSeg& q = grid.segs()[s];
+      const double d2 = squared_distance_to_segment(p, q.a, q.b);
+      if (d2 <= best2) best2 = d2, part = q.ring;
+    });
+    return part;
+  };
+  struct Side {
+    std::vector<Point> pts;  // along the ring, from a vertex near part `a` to one near part `b`
+    std::int64_t a, b;
+  };
+  std::vector<Side> sides;
+  // Samples every `reach`, or fewer on huge rings (at most ~4 M in all): a coarser step only
+  // places a side's ends less precisely, every vertex is a sample and labels still change at
+  // every neck.
+  double perimeter = 0;
+  for_edges(C, [&](Point a, Point b, std::uint32_t, std::uint32_t) { perimeter += distance(a, b); });
+  const double step = std::max(reach, perimeter / 4e6);
+  for (const Region& c : C) {
+    auto ring = [&](const std::vector<Point>& vertices) {
+      // The ring sampled every `step` (its vertices included), so that where a side leaves a
+      // part's reach along a long edge is known to a step.
+      std::vector<Point> pts;
+      for (std::size_t i = 0; i < vertices.size(); ++i) {
+        const Point a = vertices[i], b = vertices[(i + 1) % vertices.size()];
+        const auto steps = static_cast<std::size_t>(std::min(std::ceil(distance(a, b) / step), 4e6));
+        for (std::size_t k = 0; k < std::max<std::size_t>(steps, 1); ++k) pts.push_back(lerp(a, b, static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(steps, 1))));
+      }
+      const std::size_t n = pts.size();
+      std::vector<std::int64_t> part(n);
+      std::size_t start = n;
+      for (std::size_t i = 0; i < n; ++i)
+        if ((part[i] = part_near(pts[i])) >= 0 && start == n) start = i;
+      if (start == n) return;
+      for (std::size_t k = 1, last = start; k <= n; ++k) {
+        const std::size_t i = (start + k) % n;
+        if (part[i] < 0) continue;
+        if (part[i] != part[last]) {
+          Side sd{{}, part[last], part[i]};
+          for (std::size_t j = last;; j = (j + 1) % n) {
+            sd.pts.push_back(pts[j]);
+            if (j == i) break;
+          }
+          sides.push_back(std::move(sd));
+        }
+        last = i;
+      }
+    };
+    ring(c.outer);
+    for (const auto& h : c.holes) ring(h);
+  }
+  auto middle = [](const std::vector<Point>& pts) {
+    double total = 0;
+    for (std::size_t i = 1; i < pts.size(); ++i) total += distance(pts[i - 1], pts[i]);
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const double d = distance(pts[i - 1], pts[i]);
+      if (d >= 0.5 * total) return lerp(pts[i - 1], pts[i], d > 0 ? 0.5 * total / d : 0.0);
+      total -= 2 * d;
+    }
+    return pts.front();
+  };
+  auto distance_to = [](Point p, const std::vector<Point>& pts) {
+    double best = INFINITY;
+    for (std::size_t i = 1; i < pts.size(); ++i) best = std::min(best, distance_to_segment(p, pts[i - 1], pts[i]));
+    return best;
+  };
+  std::vector<char> used(sides.size(), 0);
+  for (std::size_t s = 0; s < sides.size(); ++s) {
+    if (used[s]) continue;
+    used[s] = 1;
+    const Point at = middle(sides[s].pts);
+    std::size_t other = sides.size();  // the other side: the same two parts, the nearest
+    double best = INFINITY;
+    for (std::size_t t = s + 1; t < sides.size(); ++t) {
+      const bool same = (sides[t].a == sides[s].a && sides[t].b == sides[s].b) || (sides[t].a == sides[s].b && sides[t].b == sides[s].a);
+      if (used[t] || !same) continue;
+      const double d = distance_to(at, sides[t].pts);
+      if (d < best) best = d, other = t;
+    }
+    std::vector<Point> neck = sides[s].pts;
+    if (other < sides.size()) {
+      used[other] = 1;
+      neck.insert(neck.end(), sides[other].pts.begin(), sides[other].pts.end());
+    }
+    MachiningIssue is = make_issue("fragile", "warning", piece, at, 2 * band, min_feature);
+    is.width = 2 * band;
+    is.curves = attribution.spans(neck);
+    double area = 0;
+    for (std::size_t i = 0; i < neck.size(); ++i) area += cross(neck[i] - Point{}, neck[(i + 1) % neck.size()] - Point{});
+    is.region = {Region{std::move(neck), {}, 0.5 * std::abs(area)}};
+    issues.push_back(std::move(is));
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::size_t MachiningReport::count(const std::string& severity) const {
@@ -694,6 +876,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         is.curves = attribution.spans(blame);
         is.region = {t};
         issues.push_back(std::move(is));
+      }
+      if (E->size() >= 2 && rf > 2 * band) {
+        if (auto e = report_necks(C, *E, *feature_disks, band, cut.piece, options.min_feature_mm, attribution, issues)) return e;
       }
     }
 

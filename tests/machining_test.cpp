@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace kerf {
 namespace {
@@ -141,8 +142,14 @@ TEST(Machining, ChannelOpenAtBothEndsIsDeepestHalfway) {
     EXPECT_NEAR(i.at.x, 2.5, 0.03);
     EXPECT_NEAR(std::abs(i.at.y - 10), 0.5, 0.01);
     EXPECT_NEAR(i.width, 1.0, 0.01);
-    ASSERT_EQ(i.curves.size(), 1u);
-    EXPECT_EQ(f.art.curves[i.curves[0].curve].id, "ring#0");
+    // Both walls, each a stretch of its own (segments 4 and 10 of 12): the boundary between
+    // them runs around the hole or the outside, not along the finding.
+    ASSERT_EQ(i.curves.size(), 2u);
+    for (const CurveSpan& c : i.curves) EXPECT_EQ(f.art.curves[c.curve].id, "ring#0");
+    EXPECT_GE(i.curves[0].t0, 4 / 12.0 - 1e-3);
+    EXPECT_LE(i.curves[0].t1, 5 / 12.0 + 1e-3);
+    EXPECT_GE(i.curves[1].t0, 10 / 12.0 - 1e-3);
+    EXPECT_LE(i.curves[1].t1, 11 / 12.0 + 1e-3);
   }
   EXPECT_EQ(gaps, 1);
 }
@@ -196,6 +203,42 @@ TEST(Machining, ThinSliverIsFragileSquareIsNot) {
   EXPECT_NEAR(tail[0].measured, 0.5, 0.01);
   EXPECT_GT(tail[0].at.x, 10);
   EXPECT_NEAR(tail[0].at.y, 5, 0.01);
+}
+
+// Two blocks joined by a neck 2 mm long: 0.2 mm wide, and two grid steps wide (the width two
+// outlines meant to meet get from rounded coordinates). Either way the piece comes apart there
+// and the neck is one fragile finding, on it and on its two sides' stretches of the curve; the
+// hairline lies within the band the fragile regions leave along the boundary and was missed.
+TEST(Machining, NeckJoiningTwoBlocksIsFragileHoweverThin) {
+  CheckOptions o;
+  o.min_feature_mm = 1.0;
+  for (const double half : {0.1, 0.0000005}) {
+    SCOPED_TRACE(half);
+    char lo[32], hi[32];
+    std::snprintf(lo, sizeof lo, "%.9f", 5 - half);
+    std::snprintf(hi, sizeof hi, "%.9f", 5 + half);
+    const FabResult f = fab(std::string("<path id=\"pair\" d=\"M0 0 H10 V") + lo + " H12 V0 H22 V10 H12 V" + hi + " H10 V10 H0 Z\"/>");
+    ASSERT_EQ(f.pieces.size(), 1u);
+    const MachiningReport rep = check(f, 0.5, o);
+    const auto fr = of_kind(rep, "fragile");
+    ASSERT_EQ(fr.size(), 1u);
+    EXPECT_GT(fr[0].at.x, 10);
+    EXPECT_LT(fr[0].at.x, 12);
+    EXPECT_NEAR(fr[0].at.y, 5, 0.01 + half);
+    EXPECT_LE(fr[0].width, 2 * half + 0.01);
+    EXPECT_EQ(fr[0].limit, 1.0);
+    ASSERT_FALSE(fr[0].curves.empty());
+    bool top = false, bottom = false;  // the neck's sides: segments 2 (y = lo) and 8 (y = hi) of 12
+    for (const CurveSpan& c : fr[0].curves) {
+      EXPECT_EQ(f.art.curves[c.curve].id, "pair#0");
+      const bool on2 = c.t0 >= 2 / 12.0 - 1e-3 && c.t1 <= 3 / 12.0 + 1e-3, on8 = c.t0 >= 8 / 12.0 - 1e-3 && c.t1 <= 9 / 12.0 + 1e-3;
+      EXPECT_TRUE(on2 || on8) << c.t0 << " " << c.t1;
+      top |= on2, bottom |= on8;
+    }
+    EXPECT_TRUE(top && bottom);
+    ASSERT_EQ(fr[0].region.size(), 1u);
+    EXPECT_TRUE(contains(fr[0].region[0], fr[0].at) || distance_to_boundary(fr[0].region[0], fr[0].at) < 1e-6);
+  }
 }
 
 TEST(Machining, StockFitTriesEveryRotation) {
