@@ -199,8 +199,9 @@ class Attributor {
     }
     const double apart = box.empty() ? 0 : 2 * ((box.max_x - box.min_x) + (box.max_y - box.min_y));
     acc_.clear();
-    for (auto& [r, hv] : hits) {
-      const Run& run = piece_.runs[r];
+    for (auto& entry : hits) {
+      std::vector<Hit>& hv = entry.second;  // a plain reference: clang 14 cannot capture a structured binding
+      const Run& run = piece_.runs[entry.first];
       const std::vector<double>& P = prefix_[run.ring];
       const double perimeter = P.back();
       std::stable_sort(hv.begin(), hv.end(), [](const Hit& x, const Hit& y) { return x.pos < y.pos; });
