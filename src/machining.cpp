@@ -637,22 +637,22 @@ std::optional<Error> report_necks(const std::vector<Region>& C, const std::vecto
     }
     return pts.front();
   };
-  auto distance_to = [](Point p, const std::vector<Point>& pts) {
-    double best = INFINITY;
-    for (std::size_t i = 1; i < pts.size(); ++i) best = std::min(best, distance_to_segment(p, pts[i - 1], pts[i]));
-    return best;
-  };
+  // The other side of a neck: the same two parts, the nearest middle (the two sides run within
+  // 2 band of each other, their ends within a sample step of the parts' reach). Quadratic in
+  // the sides only through this comparison of two points.
+  std::vector<Point> mid(sides.size());
+  for (std::size_t s = 0; s < sides.size(); ++s) mid[s] = middle(sides[s].pts);
   std::vector<char> used(sides.size(), 0);
   for (std::size_t s = 0; s < sides.size(); ++s) {
     if (used[s]) continue;
     used[s] = 1;
-    const Point at = middle(sides[s].pts);
-    std::size_t other = sides.size();  // the other side: the same two parts, the nearest
+    const Point at = mid[s];
+    std::size_t other = sides.size();
     double best = INFINITY;
     for (std::size_t t = s + 1; t < sides.size(); ++t) {
       const bool same = (sides[t].a == sides[s].a && sides[t].b == sides[s].b) || (sides[t].a == sides[s].b && sides[t].b == sides[s].a);
       if (used[t] || !same) continue;
-      const double d = distance_to(at, sides[t].pts);
+      const double d = distance(at, mid[t]);
       if (d < best) best = d, other = t;
     }
     std::vector<Point> neck = sides[s].pts;
