@@ -859,6 +859,18 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       auto thin = detail::positive_regions(fcycles);
       if (!thin) return thin.error();
       const Grid egrid = boundary_grid(*E, std::max(rf, 0.5));
+      // Bridges: a lost part touching the openings of two components of E joins two solid
+      // parts through something narrower than the minimum feature, however short, and is
+      // fragile even where no point of it is deeper than rf (the depth rule is there to pass
+      // convex corners, which touch one). E's components by index, for that test.
+      std::optional<Grid> cores;
+      if (E->size() >= 2) {
+        detail::LargeVector<BSeg> segs;
+        for (std::uint32_t k = 0; k < E->size(); ++k)
+          for_edges((*E)[k], [&](Point a, Point b, std::uint32_t, std::uint32_t i) { segs.push_back({a, b, k, i}); });
+        cores.emplace(std::move(segs), std::max(rf, 0.5));
+      }
+      const double touch = rf + 2 * band;  // the opening's boundary lies within rf of E
       for (const Region& t : *thin) {
         double depth = E->empty() ? INFINITY : 0;
         std::vector<Point> blame;
@@ -868,7 +880,18 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           if (!E->empty() && !(depth > rf)) depth = std::max(depth, to_e(p) - rf);
           blame.push_back(p);
         }
-        if (!(depth > rf)) continue;
+        bool bridge = false;
+        if (cores && !(depth > rf)) {
+          std::int64_t first = -1;
+          for (std::size_t k = 0; k < blame.size() && !bridge; ++k)
+            cores->near(blame[k], blame[k], touch, [&](std::uint32_t i) {
+              const BSeg& q = cores->segs()[i];
+              if (!(squared_distance_to_segment(blame[k], q.a, q.b) <= touch * touch)) return;
+              if (first < 0) first = q.ring;
+              else bridge |= q.ring != first;
+            });
+        }
+        if (!(depth > rf) && !bridge) continue;
         const InscribedCircle ic = largest_inscribed_circle(t, 0.5 * tol);
         const double width = 2 * (ic.radius + band);
         if (!(width < options.min_feature_mm)) continue;

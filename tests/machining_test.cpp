@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 namespace kerf {
 namespace {
@@ -239,6 +240,41 @@ TEST(Machining, NeckJoiningTwoBlocksIsFragileHoweverThin) {
     ASSERT_EQ(fr[0].region.size(), 1u);
     EXPECT_TRUE(contains(fr[0].region[0], fr[0].at) || distance_to_boundary(fr[0].region[0], fr[0].at) < 1e-6);
   }
+}
+
+// The same pair of blocks turned, moved, with necks from 5 nm to 0.4 mm wide (log-uniform:
+// half of them inside the band, half the regular fragile regions' business) and 0.5–3 mm
+// long: always one fragile finding, on the neck, naming the curve.
+TEST(Machining, NecksOfEveryWidthAndDirectionAreOneFindingOnTheNeck) {
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u(0, 1);
+  CheckOptions o;
+  o.min_feature_mm = 1.0;
+  int hairlines = 0;
+  for (int k = 0; k < 48; ++k) {
+    const double w = 5e-6 * std::pow(0.4 / 5e-6, u(rng)), len = 0.5 + 2.5 * u(rng), a = 6.283185307179586 * u(rng);
+    const double tx = 100 * u(rng) - 50, ty = 100 * u(rng) - 50, c = std::cos(a), s = std::sin(a);
+    auto at = [&](double x, double y) { return Point{c * x - s * y + tx, s * x + c * y + ty}; };
+    const Point pts[] = {at(0, 0), at(10, 0), at(10, 5 - w / 2), at(10 + len, 5 - w / 2), at(10 + len, 0), at(20 + len, 0),
+                         at(20 + len, 10), at(10 + len, 10), at(10 + len, 5 + w / 2), at(10, 5 + w / 2), at(10, 10), at(0, 10)};
+    std::string d = "M";
+    char buf[64];
+    for (const Point& p : pts) {
+      std::snprintf(buf, sizeof buf, " %.12f %.12f", p.x, p.y);
+      d += buf;
+    }
+    SCOPED_TRACE(d);
+    const FabResult f = fab("<path id=\"pair\" d=\"" + d + " Z\"/>", 0, 200);
+    ASSERT_EQ(f.pieces.size(), 1u);
+    const auto fr = of_kind(check(f, 0.5, o), "fragile");
+    ASSERT_EQ(fr.size(), 1u) << "width " << w;
+    EXPECT_LT(distance_to_segment(fr[0].at, at(10, 5), at(10 + len, 5)), w / 2 + 0.01) << "width " << w;
+    EXPECT_LT(fr[0].width, std::max(2.1 * w, w + 0.01));
+    ASSERT_FALSE(fr[0].curves.empty());
+    for (const CurveSpan& cs : fr[0].curves) EXPECT_EQ(f.art.curves[cs.curve].id, "pair#0");
+    hairlines += fr[0].width < 0.005;
+  }
+  EXPECT_GE(hairlines, 12);  // the sub-band necks were among them
 }
 
 TEST(Machining, StockFitTriesEveryRotation) {
