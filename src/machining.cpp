@@ -584,7 +584,7 @@ std::optional<Error> report_necks(const std::vector<Region>& C, const std::vecto
     return part;
   };
   struct Side {
-    std::vector<Point> pts;  // along the ring, from a vertex near part `a` to one near part `b`
+    std::vector<Point> pts;  // along the ring, from a sample near part `a` to one near part `b`
     std::int64_t a, b;
   };
   std::vector<Side> sides;
