@@ -893,6 +893,10 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         }
         if (!(depth > rf) && !bridge) continue;
         const InscribedCircle ic = largest_inscribed_circle(t, 0.5 * tol);
+        // Cutting the dilation's spikes changes the winding number on triangles thinner than
+        // grow (cut_returns); beside a sharp convex corner such a triangle can lie just outside
+        // the cut (found by offset_checks_fuzz 4 um outside a 15-degree corner). Not material.
+        if (!contains(C[0], ic.centre)) continue;
         const double width = 2 * (ic.radius + band);
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
