@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <optional>
 
 namespace kerf {
@@ -65,6 +66,15 @@ void for_edges(const std::vector<Region>& rs, F&& f) {
 Grid boundary_grid(const std::vector<Region>& rs, double cell) {
   detail::LargeVector<BSeg> segs;
   for_edges(rs, [&](Point a, Point b, std::uint32_t ri, std::uint32_t i) { segs.push_back({a, b, ri, i}); });
+  return Grid(std::move(segs), cell);
+}
+
+// A grid over the boundaries of the regions rs[which[k]], each segment tagged with k (in
+// BSeg::ring, where boundary_grid keeps the ring): which region a point is near.
+Grid region_grid(const std::vector<Region>& rs, const std::vector<std::uint32_t>& which, double cell) {
+  detail::LargeVector<BSeg> segs;
+  for (std::uint32_t k = 0; k < which.size(); ++k)
+    for_edges(rs[which[k]], [&](Point a, Point b, std::uint32_t, std::uint32_t i) { segs.push_back({a, b, k, i}); });
   return Grid(std::move(segs), cell);
 }
 
@@ -213,16 +223,14 @@ class Attributor {
         if (hv[i + 1].arc - hv[i].arc > apart) cuts.push_back(i);
       if (circle) {
         const double through_seam = hv.front().arc + perimeter - hv.back().arc;
-        if (through_seam > apart || cuts.empty()) {
-          if (cuts.empty() && !(through_seam > apart)) {  // no long gap: cut at the largest
-            std::size_t widest = hv.size() - 1;
-            double gap = through_seam;
-            for (std::size_t i = 0; i + 1 < hv.size(); ++i)
-              if (hv[i + 1].arc - hv[i].arc > gap) gap = hv[i + 1].arc - hv[i].arc, widest = i;
-            cuts.push_back(widest);
-          } else {
-            cuts.push_back(hv.size() - 1);
-          }
+        if (through_seam > apart) {
+          cuts.push_back(hv.size() - 1);
+        } else if (cuts.empty()) {  // no long gap: cut at the largest
+          std::size_t widest = hv.size() - 1;
+          double gap = through_seam;
+          for (std::size_t i = 0; i + 1 < hv.size(); ++i)
+            if (hv[i + 1].arc - hv[i].arc > gap) gap = hv[i + 1].arc - hv[i].arc, widest = i;
+          cuts.push_back(widest);
         }
       }
       // Stretches between the cuts; on a circle the one across the seam joins the last hits to
@@ -567,12 +575,8 @@ std::optional<Error> report_necks(const std::vector<Region>& C, const std::vecto
       }
   }
   if (solid.size() < 2) return std::nullopt;
-  // One grid over the solid parts' boundaries, each segment tagged with its part (BSeg::ring).
-  detail::LargeVector<BSeg> segs;
-  for (std::uint32_t k = 0; k < solid.size(); ++k)
-    for_edges((*G)[solid[k]], [&](Point a, Point b, std::uint32_t, std::uint32_t i) { segs.push_back({a, b, k, i}); });
   const double reach = 2 * band;
-  const Grid grid(std::move(segs), 2 * reach);
+  const Grid grid = region_grid(*G, solid, 2 * reach);  // segments tagged with their solid part
   auto part_near = [&](Point p) {
     std::int64_t part = -1;
     double best2 = reach * reach;
@@ -663,9 +667,8 @@ std::optional<Error> report_necks(const std::vector<Region>& C, const std::vecto
     MachiningIssue is = make_issue("fragile", "warning", piece, at, 2 * band, min_feature);
     is.width = 2 * band;
     is.curves = attribution.spans(neck);
-    double area = 0;
-    for (std::size_t i = 0; i < neck.size(); ++i) area += cross(neck[i] - Point{}, neck[(i + 1) % neck.size()] - Point{});
-    is.region = {Region{std::move(neck), {}, 0.5 * std::abs(area)}};
+    const double area = std::abs(ring_area(neck));
+    is.region = {Region{std::move(neck), {}, area}};
     issues.push_back(std::move(is));
   }
   return std::nullopt;
@@ -865,10 +868,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       // convex corners, which touch one). E's components by index, for that test.
       std::optional<Grid> cores;
       if (E->size() >= 2) {
-        detail::LargeVector<BSeg> segs;
-        for (std::uint32_t k = 0; k < E->size(); ++k)
-          for_edges((*E)[k], [&](Point a, Point b, std::uint32_t, std::uint32_t i) { segs.push_back({a, b, k, i}); });
-        cores.emplace(std::move(segs), std::max(rf, 0.5));
+        std::vector<std::uint32_t> all(E->size());
+        std::iota(all.begin(), all.end(), 0u);
+        cores.emplace(region_grid(*E, all, std::max(rf, 0.5)));
       }
       const double touch = rf + 2 * band;  // the opening's boundary lies within rf of E
       for (const Region& t : *thin) {
