@@ -206,6 +206,21 @@ TEST(Machining, ThinSliverIsFragileSquareIsNot) {
   EXPECT_NEAR(tail[0].at.y, 5, 0.01);
 }
 
+// Two 10 x 10 blocks joined by a neck `len` long and `w` wide along y = 5, turned by `angle` and
+// moved by (tx, ty): one closed path "pair" of 12 lines (the neck's sides are lines 2 and 8).
+std::string blocks_joined_by_a_neck(double w, double len, double angle = 0, double tx = 0, double ty = 0) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const Point pts[] = {{0, 0}, {10, 0}, {10, 5 - w / 2}, {10 + len, 5 - w / 2}, {10 + len, 0}, {20 + len, 0},
+                       {20 + len, 10}, {10 + len, 10}, {10 + len, 5 + w / 2}, {10, 5 + w / 2}, {10, 10}, {0, 10}};
+  std::string d = "M";
+  char buf[64];
+  for (const Point& p : pts) {
+    std::snprintf(buf, sizeof buf, " %.12f %.12f", c * p.x - s * p.y + tx, s * p.x + c * p.y + ty);
+    d += buf;
+  }
+  return "<path id=\"pair\" d=\"" + d + " Z\"/>";
+}
+
 // Two blocks joined by a neck 2 mm long: 0.2 mm wide, and two grid steps wide (the width two
 // outlines meant to meet get from rounded coordinates). Either way the piece comes apart there
 // and the neck is one fragile finding, on it and on its two sides' stretches of the curve; the
@@ -215,10 +230,7 @@ TEST(Machining, NeckJoiningTwoBlocksIsFragileHoweverThin) {
   o.min_feature_mm = 1.0;
   for (const double half : {0.1, 0.0000005}) {
     SCOPED_TRACE(half);
-    char lo[32], hi[32];
-    std::snprintf(lo, sizeof lo, "%.9f", 5 - half);
-    std::snprintf(hi, sizeof hi, "%.9f", 5 + half);
-    const FabResult f = fab(std::string("<path id=\"pair\" d=\"M0 0 H10 V") + lo + " H12 V0 H22 V10 H12 V" + hi + " H10 V10 H0 Z\"/>");
+    const FabResult f = fab(blocks_joined_by_a_neck(2 * half, 2));
     ASSERT_EQ(f.pieces.size(), 1u);
     const MachiningReport rep = check(f, 0.5, o);
     const auto fr = of_kind(rep, "fragile");
@@ -255,16 +267,9 @@ TEST(Machining, NecksOfEveryWidthAndDirectionAreOneFindingOnTheNeck) {
     const double w = 5e-6 * std::pow(0.4 / 5e-6, u(rng)), len = 0.5 + 2.5 * u(rng), a = 6.283185307179586 * u(rng);
     const double tx = 100 * u(rng) - 50, ty = 100 * u(rng) - 50, c = std::cos(a), s = std::sin(a);
     auto at = [&](double x, double y) { return Point{c * x - s * y + tx, s * x + c * y + ty}; };
-    const Point pts[] = {at(0, 0), at(10, 0), at(10, 5 - w / 2), at(10 + len, 5 - w / 2), at(10 + len, 0), at(20 + len, 0),
-                         at(20 + len, 10), at(10 + len, 10), at(10 + len, 5 + w / 2), at(10, 5 + w / 2), at(10, 10), at(0, 10)};
-    std::string d = "M";
-    char buf[64];
-    for (const Point& p : pts) {
-      std::snprintf(buf, sizeof buf, " %.12f %.12f", p.x, p.y);
-      d += buf;
-    }
-    SCOPED_TRACE(d);
-    const FabResult f = fab("<path id=\"pair\" d=\"" + d + " Z\"/>", 0, 200);
+    const std::string path = blocks_joined_by_a_neck(w, len, a, tx, ty);
+    SCOPED_TRACE(path);
+    const FabResult f = fab(path, 0, 200);
     ASSERT_EQ(f.pieces.size(), 1u);
     const auto fr = of_kind(check(f, 0.5, o), "fragile");
     ASSERT_EQ(fr.size(), 1u) << "width " << w;
