@@ -102,17 +102,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   KERF_FUZZ_CHECK(checks.has_value());
   for (const auto& is : checks->issues) {
     if (is.kind == "fragile") {
-      // Narrower than the minimum feature, on its outline (inside, or on the boundary for a neck
-      // thinner than the band), naming real curve stretches. The outlines are the cuts, several
-      // to a piece where an offset splits one, or the pieces themselves when there are no cuts
-      // (every piece vanished under the fit: check_machinability then checks the pieces).
+      // Narrower than the minimum feature, on one of its piece's cuts (inside, or on the boundary
+      // for a neck thinner than the band; several cuts to a piece where an offset splits one),
+      // naming real curve stretches.
       KERF_FUZZ_CHECK(is.width < co.min_feature_mm && is.measured == is.width);
       std::vector<kerf::Region> outlines;
       for (const kerf::Cut& c : off->cuts)
         if (c.piece == is.piece) outlines.push_back({c.outer, c.holes, c.area});
-      if (off->cuts.empty())
-        for (const kerf::Piece& pc : pieces)
-          if (pc.id == is.piece) outlines.push_back({pc.outer, pc.holes, pc.area});
       bool on_one = false;
       for (const kerf::Region& r : outlines)
         on_one |= kerf::contains(r, is.at) || kerf::distance_to_boundary(r, is.at) <= 1e-9 * (1 + std::abs(is.at.x) + std::abs(is.at.y));

@@ -68,7 +68,8 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   if (o.check) {
     CheckOptions co = o.checks;
     if (o.fit) co.fit_mm = o.offset.fit_mm;
-    auto rep = check_machinability(r.art, r.pieces, r.cuts, o.tool, o.stock, co);
+    // With a fit the machine cuts the offsets (none for a piece that vanished), else the pieces.
+    auto rep = check_machinability(r.art, r.pieces, o.fit ? r.cuts : outline_cuts(r.pieces), o.tool, o.stock, co);
     if (!rep) return rep.error();
     r.machining = std::move(rep).value();
     r.timings_ms.emplace_back("checks", sw.lap());

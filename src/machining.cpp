@@ -680,7 +680,7 @@ std::size_t MachiningReport::count(const std::string& severity) const {
   return static_cast<std::size_t>(std::count_if(issues.begin(), issues.end(), [&](const MachiningIssue& i) { return i.severity == severity; }));
 }
 
-Expected<MachiningReport> check_machinability(const Art& art, const std::vector<Piece>& pieces, const std::vector<Cut>& cuts_in,
+Expected<MachiningReport> check_machinability(const Art& art, const std::vector<Piece>& pieces, const std::vector<Cut>& cuts,
                                               const Tool& tool, const Stock& stock, const CheckOptions& options) {
   const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   const double r = 0.5 * tool.diameter_mm;
@@ -696,10 +696,6 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   if (!(stock.width_mm >= 0) || !(stock.height_mm >= 0) || !std::isfinite(stock.width_mm) || !std::isfinite(stock.height_mm))
     return Error{ErrorKind::InvalidArgument, "the stock size must be finite and not negative", {}};
 
-  std::vector<Cut> outlines;  // the pieces themselves, when no cuts are given
-  if (cuts_in.empty())
-    for (const Piece& p : pieces) outlines.push_back({p.id, p.outer, p.holes, p.area});
-  const std::vector<Cut>& cuts = cuts_in.empty() ? outlines : cuts_in;
   std::map<std::uint32_t, const Piece*> by_id;
   for (const Piece& p : pieces) by_id[p.id] = &p;
   auto attributor_for = [&](std::uint32_t piece) {

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -27,7 +28,10 @@ FabResult fab(const std::string& body, double fit = 0, double size = 100) {
                          "\" fill=\"none\" stroke=\"black\">" + body + "</svg>",
                      o);
   EXPECT_TRUE(r) << (r ? "" : r.error().describe());
-  return r ? std::move(r).value() : FabResult{};
+  if (!r) return FabResult{};
+  // Without a fit the machine cuts the pieces themselves: those are the cuts to check.
+  if (!o.fit) r->cuts = outline_cuts(r->pieces);
+  return std::move(r).value();
 }
 
 MachiningReport check(const FabResult& f, double bit = kBit, CheckOptions o = {}, Stock stock = {}) {
@@ -318,6 +322,39 @@ TEST(Machining, StockFitTriesEveryRotation) {
   EXPECT_NEAR(us[0].measured, 4, 1e-9);
 }
 
+// The checks judge what the machine cuts. A sliver 0.15 mm wide vanishes under a 0.1 mm fit (it
+// is narrower than 2δ): nothing of it is cut, so the fab job reports it vanished and gives it no
+// cut finding. Without the fit the machine cuts the sliver itself, which is fragile and, 30 mm
+// long on a 5 mm sheet, oversize: the same job with checks only reports both.
+TEST(Machining, APieceThatVanishesUnderTheFitHasNothingToMachine) {
+  const std::string svg = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="40mm" height="40mm" viewBox="0 0 40 40" fill="none" stroke="black"><rect x="5" y="5" width="30" height="0.15"/></svg>)~";
+  FabOptions o;
+  o.snap.gap_mm = 0;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  o.check = true;
+  o.tool = Tool{1};
+  o.stock = Stock{5, 5, 1};
+  o.checks.min_feature_mm = 1;
+  auto fitted = fabricate(svg, o);
+  ASSERT_TRUE(fitted) << fitted.error().describe();
+  ASSERT_EQ(fitted->pieces.size(), 1u);
+  EXPECT_TRUE(fitted->cuts.empty());
+  EXPECT_TRUE(std::any_of(fitted->issues.begin(), fitted->issues.end(), [](const OffsetIssue& i) { return i.kind == "vanished"; }));
+  for (const MachiningIssue& i : fitted->machining.issues) EXPECT_EQ(i.kind, "concave-curvature") << i.kind;
+  // check_machinability itself: no cuts, nothing cut.
+  auto none = check_machinability(fitted->art, fitted->pieces, {}, o.tool, o.stock, o.checks);
+  ASSERT_TRUE(none);
+  EXPECT_TRUE(none->issues.empty());
+  o.fit = false;
+  auto as_drawn = fabricate(svg, o);
+  ASSERT_TRUE(as_drawn) << as_drawn.error().describe();
+  const auto fragile = of_kind(as_drawn->machining, "fragile");
+  ASSERT_EQ(fragile.size(), 1u);
+  EXPECT_NEAR(fragile[0].width, 0.15, 0.01);
+  EXPECT_EQ(of_kind(as_drawn->machining, "oversize").size(), 1u);
+}
+
 TEST(Machining, RejectsBadOptions) {
   const FabResult f = fab(kL);
   CheckOptions o;
@@ -415,7 +452,7 @@ TEST(Machining, BoxesPyCutSheets) {
       const double r = bit / 2;
       CheckOptions co;
       co.threads = 0;  // one per hardware thread (the report does not depend on it: below)
-      auto rep = check_machinability(f->art, f->pieces, {}, Tool{bit}, {}, co);
+      auto rep = check_machinability(f->art, f->pieces, outline_cuts(f->pieces), Tool{bit}, {}, co);
       ASSERT_TRUE(rep) << file;
       for (const auto& i : rep->issues) {
         if (i.kind != "unreachable") continue;

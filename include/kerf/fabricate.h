@@ -36,7 +36,8 @@ struct FabOptions {
   /// Fit offsets: computed when `fit` is true, with `offset.fit_mm` as δ.
   bool fit = false;
   OffsetOptions offset;
-  /// Machinability checks: run when `check` is true, on the cuts (or the pieces without `fit`).
+  /// Machinability checks: run when `check` is true, on the cuts (the pieces' outlines without
+  /// `fit`; a piece that vanished under the fit has nothing to check but its concave curvature).
   /// `checks.fit_mm` is set from the offset when `fit` is on.
   bool check = false;
   Tool tool;

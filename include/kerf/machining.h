@@ -87,9 +87,12 @@ struct MachiningReport {
   std::size_t count(const std::string& severity) const;
 };
 
-/// Runs every check on the cuts (pass the pieces' own outlines as cuts, or an empty vector to
-/// use them, when there is no fit offset). Morphology is conservative: material the bit cannot
-/// reach and thin parts are never missed; the polygonal tool errs by at most arc_tolerance_mm.
+/// Runs every check on the cuts: the outlines the machine follows, `offset_pieces`' cuts or,
+/// without a fit offset, `outline_cuts(pieces)`. Unreachable material, fragile parts, size and
+/// compensation are judged on the cuts, so a piece without one (it vanished under the fit, or
+/// the list is empty) has none of those findings; concave curvature is judged on the pieces'
+/// art curves. Morphology is conservative: material the bit cannot reach and thin parts are
+/// never missed; the polygonal tool errs by at most arc_tolerance_mm.
 /// InvalidArgument for a non-positive bit, negative limits or an arc tolerance out of range.
 Expected<MachiningReport> check_machinability(const Art& art, const std::vector<Piece>& pieces,
                                               const std::vector<Cut>& cuts, const Tool& tool,

@@ -38,6 +38,15 @@ struct Cut {
   double area = 0;  ///< mm²
 };
 
+/// The pieces' own outlines as cuts, one per piece: what a machine cuts when there is no fit
+/// offset (the cuts to pass `check_machinability` then).
+inline std::vector<Cut> outline_cuts(const std::vector<Piece>& pieces) {
+  std::vector<Cut> cuts;
+  cuts.reserve(pieces.size());
+  for (const Piece& p : pieces) cuts.push_back({p.id, p.outer, p.holes, p.area});
+  return cuts;
+}
+
 /// A finding of offsetting or of its validation.
 struct OffsetIssue {
   std::string kind;      ///< "vanished", "split", "miter-capped"; validation: "outside-piece",
