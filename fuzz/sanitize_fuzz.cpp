@@ -66,7 +66,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     KERF_FUZZ_CHECK(after.half_face[2 * e] != after.half_face[2 * e + 1]);
   }
 
-  // No bounded face is below a threshold (measured as sanitize defines them, sanitize.h).
+  // No bounded face is below a threshold (measured as sanitize defines them, sanitize.h). A face
+  // of one curve is a drawn shape when it has all of that curve the input map has.
+  std::map<std::uint32_t, double> present;
+  for (std::uint32_t e = 0; e < before.edges.size(); ++e)
+    for (const auto& s : before.sources_of(e))
+      if (!s.connector) present[s.curve] += std::abs(s.t1 - s.t0);
   for (std::size_t f = 1; f < after.faces.size(); ++f) {
     double area = 0, perimeter = 0, coverage = 0;
     bool connector = false;
@@ -85,7 +90,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const double width = perimeter > 0 ? 2 * area / perimeter : 0.0;
     KERF_FUZZ_CHECK(!(area < opt.min_area_mm2));
     KERF_FUZZ_CHECK(!(width < opt.min_width_mm));
-    const bool artefact = connector || curves.size() >= 2 || coverage < 0.99;
+    const bool artefact = connector || curves.size() != 1 || coverage < 0.99 * present[*curves.begin()];
     KERF_FUZZ_CHECK(!(width < opt.sliver_width_mm && artefact));
   }
 

@@ -500,6 +500,32 @@ TEST(PlanarMap, SanitizeRemovesTailsAndTinyFacesAndReportsThem) {
   EXPECT_EQ(thin.pieces.size(), 2u);
 }
 
+// A thin shape drawn as one whole closed curve is no sliver, even where a stretch of the curve is
+// shorter than a grid step and collapses: a closing segment of 10⁻¹³ mm, as relative coordinates
+// that add back to the start with rounding error leave (a world map lost 653 islands to it), or
+// such a step inside the curve. An open stroke that crosses itself and encloses a loop as thin
+// is bounded by part of its curve: that loop is a sliver.
+TEST(PlanarMap, SanitizeKeepsAThinShapeDrawnAsOneClosedCurve) {
+  FabOptions o;
+  o.sanitize.sliver_width_mm = 0.1;
+  const auto f = fab_ok(doc(R"~(<path d="M 10 10 L 15 10 L 15 10.05 L 10 10.05 Z"/>
+      <path d="M 10 20 L 15 20 L 15 20.05 L 10 20.05 L 10 20.0000000000001 Z"/>
+      <path d="M 10 30 L 12 30 L 12.0000000000001 30 L 15 30 L 15 30.05 L 10 30.05 Z"/>
+      <path d="M 9 40 L 15 40 L 15 40.05 L 10 40.05 L 10 39"/>)~"), o);
+  expect_valid(f);
+  ASSERT_EQ(f.pieces.size(), 3u);
+  for (const Piece& p : f.pieces) EXPECT_NEAR(p.area, 0.25, 1e-6);
+  std::size_t slivers = 0;
+  for (const auto& r : f.removed)
+    if (r.kind == "sliver") {
+      ++slivers;
+      ASSERT_EQ(r.curves.size(), 1u);
+      EXPECT_EQ(f.art.curves[r.curves[0]].id, "svg/path[4]#0");
+      EXPECT_NEAR(r.size, 0.25, 1e-6);
+    }
+  EXPECT_EQ(slivers, 1u);
+}
+
 // An island of two small faces inside a big one, the inner face the larger, with the longer
 // boundary: the outer ring merges into it first, and then no neighbour is left to the inner face
 // but its own group. It must not be reported dropped into the outside (it is not: the edges
