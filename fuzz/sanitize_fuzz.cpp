@@ -67,13 +67,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   // No bounded face is below a threshold (measured as sanitize defines them, sanitize.h). A face
-  // of one curve is a drawn shape when it has all of that curve the input map has.
-  std::map<std::uint32_t, double> present;
+  // of one curve is a drawn shape when its boundary has all of that curve's length in the input
+  // map but for less than the sliver width.
+  std::map<std::uint32_t, double> drawn;
   for (std::uint32_t e = 0; e < before.edges.size(); ++e)
     for (const auto& s : before.sources_of(e))
-      if (!s.connector) present[s.curve] += std::abs(s.t1 - s.t0);
+      if (!s.connector) drawn[s.curve] += edge_length(before, e);
   for (std::size_t f = 1; f < after.faces.size(); ++f) {
-    double area = 0, perimeter = 0, coverage = 0;
+    double area = 0, perimeter = 0, length = 0;
     bool connector = false;
     std::set<std::uint32_t> curves;
     for (const auto& c : after.faces[f].cycles) {
@@ -83,14 +84,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (const auto& s : after.sources_of(h >> 1)) {
           connector |= s.connector;
           curves.insert(s.curve);
-          coverage += std::abs(s.t1 - s.t0);
+          length += edge_length(after, h >> 1);
         }
       }
     }
     const double width = perimeter > 0 ? 2 * area / perimeter : 0.0;
     KERF_FUZZ_CHECK(!(area < opt.min_area_mm2));
     KERF_FUZZ_CHECK(!(width < opt.min_width_mm));
-    const bool artefact = connector || curves.size() != 1 || coverage < 0.99 * present[*curves.begin()];
+    const bool artefact = connector || curves.size() != 1 || drawn[*curves.begin()] - length > opt.sliver_width_mm;
     KERF_FUZZ_CHECK(!(width < opt.sliver_width_mm && artefact));
   }
 

@@ -64,24 +64,23 @@ bool remove_dangling(PlanarMap& m, std::vector<Removal>& removed) {
   return true;
 }
 
-// How much of each curve's parameter range the map has, summed over its edges: less than 1 where
-// stretches shorter than a grid step collapsed (a closing segment of 10⁻¹⁴ mm left by relative
-// coordinates that add back to the start), or lie on another curve's edges as well (counted
-// there too).
-std::vector<double> curve_coverage(const PlanarMap& m) {
-  std::vector<double> c;
+// Each curve's length in the map, summed over its edges (an edge drawn twice by one curve counts
+// twice). Stretches that collapsed on the grid (a closing segment of 10⁻¹⁴ mm left by relative
+// coordinates that add back to the start) have none.
+std::vector<double> curve_lengths(const PlanarMap& m) {
+  std::vector<double> len;
   for (std::uint32_t e = 0; e < m.edges.size(); ++e)
     for (const EdgeSource& s : m.sources_of(e)) {
       if (s.connector) continue;
-      if (s.curve >= c.size()) c.resize(s.curve + 1, 0.0);
-      c[s.curve] += std::abs(s.t1 - s.t0);
+      if (s.curve >= len.size()) len.resize(s.curve + 1, 0.0);
+      len[s.curve] += edge_length(m, e);
     }
-  return c;
+  return len;
 }
 
 // Merges faces below the thresholds into their best neighbour; returns false when none is.
-// `present`: curve_coverage of the map sanitize was given.
-bool merge_small(PlanarMap& m, const SanitizeOptions& opt, const std::vector<double>& present, std::vector<Removal>& removed) {
+// `drawn`: curve_lengths of the map sanitize was given (before its tails were removed).
+bool merge_small(PlanarMap& m, const SanitizeOptions& opt, const std::vector<double>& drawn, std::vector<Removal>& removed) {
   const std::size_t nf = m.faces.size();
   std::vector<double> area(nf, 0), perimeter(nf, 0);
   for (std::size_t f = 1; f < nf; ++f) {
@@ -92,21 +91,22 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, const std::vector<dou
   }
   auto width = [&](std::size_t f) { return perimeter[f] > 0 ? 2 * area[f] / perimeter[f] : 0.0; };
   // A face that could be an artefact rather than a drawn shape: bounded by two or more curves,
-  // or by a junction connector, or by only part of a single curve (a stroke crossing itself).
-  // A shape drawn as one whole closed curve covers exactly once what the map has of that curve's
-  // parameters (all of them, but for stretches that collapsed on the grid).
+  // or by a junction connector, or by only part of a single curve (a stroke doubling back or
+  // crossing itself). A shape drawn as one closed curve has all of that curve on its boundary
+  // but for stretches shorter than the sliver width in all (tiny loops where the curve crosses
+  // itself, stretches collapsed on the grid): what the snapping gap would join anyway.
   auto artefact = [&](std::size_t f) {
     std::vector<std::uint32_t> cs;
-    double coverage = 0;
+    double length = 0;
     for (const auto& c : m.faces[f].cycles)
       for (HalfEdge h : c)
         for (const auto& s : m.sources_of(h >> 1)) {
           if (s.connector) return true;
           cs.push_back(s.curve);
-          coverage += std::abs(s.t1 - s.t0);
+          length += edge_length(m, h >> 1);
         }
     sort_unique(cs);
-    return cs.size() >= 2 || cs.empty() || coverage < 0.99 * present[cs[0]];
+    return cs.size() != 1 || drawn[cs[0]] - length > opt.sliver_width_mm;
   };
   std::vector<std::uint32_t> bad;
   std::vector<char> sliver(nf, 0);
@@ -175,9 +175,9 @@ bool merge_small(PlanarMap& m, const SanitizeOptions& opt, const std::vector<dou
 Sanitized sanitize(PlanarMap map, const SanitizeOptions& options) {
   const detail::CallScope arena;  // the call's medium-sized scratch (src/large_alloc.h)
   Sanitized out;
-  const std::vector<double> present = curve_coverage(map);
+  const std::vector<double> drawn = curve_lengths(map);
   remove_dangling(map, out.removed);
-  while (merge_small(map, options, present, out.removed)) remove_dangling(map, out.removed);
+  while (merge_small(map, options, drawn, out.removed)) remove_dangling(map, out.removed);
   out.map = std::move(map);
   return out;
 }

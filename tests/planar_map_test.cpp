@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -500,30 +501,32 @@ TEST(PlanarMap, SanitizeRemovesTailsAndTinyFacesAndReportsThem) {
   EXPECT_EQ(thin.pieces.size(), 2u);
 }
 
-// A thin shape drawn as one whole closed curve is no sliver, even where a stretch of the curve is
-// shorter than a grid step and collapses: a closing segment of 10⁻¹³ mm, as relative coordinates
-// that add back to the start with rounding error leave (a world map lost 653 islands to it), or
-// such a step inside the curve. An open stroke that crosses itself and encloses a loop as thin
-// is bounded by part of its curve: that loop is a sliver.
+// A thin shape drawn as one closed curve is no sliver, even where stretches of the curve shorter
+// than the sliver width in all are not on its boundary: a closing segment of 10⁻¹³ mm that
+// collapses on the grid, as relative coordinates that add back to the start with rounding error
+// leave (a world map lost 653 islands to it); such a step inside the curve; a loop 0.02 mm round
+// where the curve crosses itself at one end (simple-icons' elsevier has dozens). An open stroke
+// that crosses itself and encloses a loop as thin, its tails 2 mm, is bounded by part of its
+// curve: that loop is a sliver, as is the crossing's tiny loop.
 TEST(PlanarMap, SanitizeKeepsAThinShapeDrawnAsOneClosedCurve) {
   FabOptions o;
   o.sanitize.sliver_width_mm = 0.1;
   const auto f = fab_ok(doc(R"~(<path d="M 10 10 L 15 10 L 15 10.05 L 10 10.05 Z"/>
       <path d="M 10 20 L 15 20 L 15 20.05 L 10 20.05 L 10 20.0000000000001 Z"/>
       <path d="M 10 30 L 12 30 L 12.0000000000001 30 L 15 30 L 15 30.05 L 10 30.05 Z"/>
-      <path d="M 9 40 L 15 40 L 15 40.05 L 10 40.05 L 10 39"/>)~"), o);
+      <path d="M 9 40 L 15 40 L 15 40.05 L 10 40.05 L 10 39"/>
+      <path d="M 10 50 L 15 50 L 15 50.04 L 15.0004 50.05 L 15.0004 50.04 L 15 50.05 L 10 50.05 Z"/>)~"), o);
   expect_valid(f);
-  ASSERT_EQ(f.pieces.size(), 3u);
-  for (const Piece& p : f.pieces) EXPECT_NEAR(p.area, 0.25, 1e-6);
-  std::size_t slivers = 0;
+  ASSERT_EQ(f.pieces.size(), 4u);
+  for (const Piece& p : f.pieces) EXPECT_NEAR(p.area, 0.25, 1e-5);
+  std::vector<std::string> slivers;
   for (const auto& r : f.removed)
     if (r.kind == "sliver") {
-      ++slivers;
       ASSERT_EQ(r.curves.size(), 1u);
-      EXPECT_EQ(f.art.curves[r.curves[0]].id, "svg/path[4]#0");
-      EXPECT_NEAR(r.size, 0.25, 1e-6);
+      slivers.push_back(f.art.curves[r.curves[0]].id);
     }
-  EXPECT_EQ(slivers, 1u);
+  std::sort(slivers.begin(), slivers.end());
+  EXPECT_EQ(slivers, (std::vector<std::string>{"svg/path[4]#0", "svg/path[5]#0"}));
 }
 
 // An island of two small faces inside a big one, the inner face the larger, with the longer

@@ -24,9 +24,9 @@ struct SanitizeOptions {
   /// Slivers: faces with mean width below this (mm) that are bounded by two or more distinct art
   /// curves, by a junction connector, or by only part of one curve (two near-coincident strokes,
   /// strokes overshooting each other at a junction, a stroke crossing its own start) are merged
-  /// the same way. A thin shape drawn as one whole closed curve is not a sliver and stays: "whole"
-  /// is all the input map has of the curve, so stretches shorter than a grid step that collapsed
-  /// (a closing segment of 10⁻¹⁴ mm) do not make it a part.
+  /// the same way. A thin shape drawn as one closed curve is not a sliver and stays: it has all
+  /// of the curve on its boundary but for less than this length in all (where the curve crosses
+  /// itself in a tiny loop, or a stretch collapsed on the grid).
   /// `fabricate` sets it to the snapping gap.
   double sliver_width_mm = 0;
 };
