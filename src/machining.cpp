@@ -78,6 +78,48 @@ Grid region_grid(const std::vector<Region>& rs, const std::vector<std::uint32_t>
   return Grid(std::move(segs), cell);
 }
 
+// The regions region(0), ..., region(n - 1) in groups, each region within `reach` of another of
+// its group (single linkage); each group in index order, the groups by their first index. The
+// regions are interior-disjoint, so two lie within reach of each other when a vertex of one
+// lies within reach of an edge of the other. Only regions whose boxes come that close are
+// compared, each pair through a grid of the second's edges.
+template <class F>
+std::vector<std::vector<std::size_t>> near_groups(std::size_t n, F&& region, double reach) {
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  auto root = [&](std::size_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  std::vector<Box> box(n);
+  for (std::size_t k = 0; k < n; ++k) box[k] = grown(bounds_of(region(k)), reach);
+  std::vector<std::optional<Grid>> grid(n);
+  for (std::size_t j = 1; j < n; ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (root(i) == root(j) || !overlaps(box[i], box[j])) continue;
+      if (!grid[j]) grid[j].emplace(boundary_grid({region(j)}, std::max(reach, 0.05)));
+      bool near = false;
+      auto within = [&](const Grid& g, Point p) {
+        g.near(p, p, reach, [&](std::uint32_t k) { near |= squared_distance_to_segment(p, g.segs()[k].a, g.segs()[k].b) <= reach * reach; });
+      };
+      for_edges(region(i), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[j], p); });
+      if (!near) {
+        if (!grid[i]) grid[i].emplace(boundary_grid({region(i)}, std::max(reach, 0.05)));
+        for_edges(region(j), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[i], p); });
+      }
+      if (near) parent[root(j)] = root(i);
+    }
+  }
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<std::size_t> slot(n, SIZE_MAX);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t& g = slot[root(k)];
+    if (g == SIZE_MAX) g = groups.size(), groups.emplace_back();
+    groups[g].push_back(k);
+  }
+  return groups;
+}
+
 // Distance from p to the nearest segment of the grid, searching outwards; INFINITY when empty.
 // `which` gets the nearest segment, the first in the grid's order among equally near ones (a
 // point on a corner's bisector is as near to both edges): which one must not depend on the
@@ -755,6 +797,14 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     for_edges(C, [&](Point p, Point, std::uint32_t, std::uint32_t) { by_x.push_back({p, static_cast<std::uint32_t>(by_x.size())}); });
     std::sort(by_x.begin(), by_x.end(), [](const auto& u, const auto& v) { return u.first.x < v.first.x || (u.first.x == v.first.x && u.second < v.second); });
     std::vector<std::pair<std::uint32_t, Point>> in_box;
+    // The deep regions, measured, before they become findings (merged below).
+    struct Deep {
+      const Region* d;
+      double depth, width;
+      Point where;
+      std::vector<Point> blame;
+    };
+    std::vector<Deep> found_deep;
     for (const Region& d : *deep) {
       const Box db = grown(bounds_of(d), 8 * band);
       // Every point considered below lies in db, and the depth is 1-Lipschitz: one distance
@@ -827,10 +877,25 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       for (const auto& [p, dk] : corners) consider(p, dk);
       if (!(depth > options.max_deviation_mm)) continue;
-      MachiningIssue is = make_issue("unreachable", "error", cut.piece, where, depth, options.max_deviation_mm);
-      is.width = 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band);
+      found_deep.push_back({&d, depth, 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band), where, std::move(blame)});
+    }
+    // Deep regions closer to each other than the corners' reach (8 band) are one finding: one
+    // pocket of closing \ cut that the approximation split, typically a thin triangle a
+    // micrometre off the main region at the pocket's corner, which took the corner's depth
+    // (docs/machining.md, "One finding per pocket").
+    for (const auto& group : near_groups(found_deep.size(), [&](std::size_t k) -> const Region& { return *found_deep[k].d; }, 8 * band)) {
+      const Deep* top = &found_deep[group.front()];
+      for (std::size_t k : group)
+        if (found_deep[k].depth > top->depth) top = &found_deep[k];
+      MachiningIssue is = make_issue("unreachable", "error", cut.piece, top->where, top->depth, options.max_deviation_mm);
+      std::vector<Point> blame;
+      for (std::size_t k : group) {
+        const Deep& g = found_deep[k];
+        is.width = std::max(is.width, g.width);
+        blame.insert(blame.end(), g.blame.begin(), g.blame.end());
+        is.region.push_back(*g.d);
+      }
       is.curves = attribution.spans(blame);
-      is.region = {d};
       issues.push_back(std::move(is));
     }
     if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included

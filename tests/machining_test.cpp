@@ -536,6 +536,29 @@ TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
         EXPECT_TRUE(reported) << file << " piece " << cut.piece << " depth " << most << " at " << where.x << "," << where.y;
       }
     }
+    // One finding per pocket: the regions of two findings on one piece lie farther apart than
+    // the slack (the checks merge regions nearer than the corners' reach, 8 band). The
+    // approximation used to split a pocket's corner off as a second finding a micrometre away,
+    // with the corner's depth: 19 such pairs on these four drawings.
+    auto apart = [&](const std::vector<Region>& a, const std::vector<Region>& b) {
+      double d = INFINITY;
+      auto vertices_to = [&](const std::vector<Region>& from, const std::vector<Region>& to) {
+        for (const Region& r : from) {
+          std::vector<Point> pts = r.outer;
+          for (const auto& h : r.holes) pts.insert(pts.end(), h.begin(), h.end());
+          for (const Point& p : pts)
+            for (const Region& t : to) d = std::min(d, distance_to_boundary(t, p));
+        }
+      };
+      vertices_to(a, b);
+      vertices_to(b, a);
+      return d;
+    };
+    for (std::size_t i = 0; i < found.size(); ++i)
+      for (std::size_t j = i + 1; j < found.size(); ++j)
+        if (found[i].piece == found[j].piece)
+          EXPECT_GT(apart(found[i].region, found[j].region), slack)
+              << file << " piece " << found[i].piece << " at " << found[i].at.x << "," << found[i].at.y << " and " << found[j].at.x << "," << found[j].at.y;
     for (const auto& is : found) {
       ++findings;
       double most = -INFINITY;
@@ -544,7 +567,7 @@ TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
       EXPECT_GT(most, co.max_deviation_mm - slack) << file << " piece " << is.piece << " at " << is.at.x << "," << is.at.y;
     }
   }
-  EXPECT_GT(deep, 30u);  // 52 and 74 on these four drawings
+  EXPECT_GT(deep, 30u);  // 52 and 55 on these four drawings (74 findings before 2026-12-25: one per pocket)
   EXPECT_GT(findings, 40u);
 }
 
