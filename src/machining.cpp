@@ -484,9 +484,19 @@ void concave_spans(const Segment& s, std::size_t k, double K, double a, double b
   const Poly g = sub(scale(mul(deriv(c), s2), 2), scale(mul(c, deriv(s2)), 3));
   std::vector<double> crit;
   roots(g, a, b, crit);
+  // The radius from the Bernstein derivatives, which vanish exactly where a control point lies
+  // on its end point; there (and at a cusp) the radius tends to 0: B' ~ (t - t0) a +
+  // (t - t0)^2 b makes B' x B'' ~ (t - t0)^2 (a x b) against |B'|^3 ~ |t - t0|^3. Until
+  // 2026-12-25 it came from the power-form polynomials, whose squared speed there is rounding
+  // (slightly negative: a NaN radius, the span reported infinitely large at the curve's start;
+  // exactly 0: infinite; slightly positive: anything): such a bend was reported at 0.8 mm,
+  // even 75 mm against a 3 mm limit.
   auto radius = [&](double t) {
-    const double cv = std::abs(at(c, t));
-    return cv > 0 ? std::pow(at(s2, t), 1.5) / cv : INFINITY;
+    const Vec2 d1 = derivative(s, t);
+    const double v2 = dot(d1, d1);
+    if (v2 == 0) return 0.0;
+    const double cv = std::abs(cross(d1, second_derivative(s, t)));
+    return cv > 0 ? std::pow(v2, 1.5) / cv : INFINITY;
   };
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     const double u = cuts[i], v = cuts[i + 1];

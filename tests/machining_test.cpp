@@ -190,6 +190,65 @@ TEST(Machining, SmallRoundHoleIsUnreachableAndTooCurved) {
   EXPECT_TRUE(of_kind(big, "concave-curvature").empty());
 }
 
+// The reported radius is the least along its span: never above the radius sampled anywhere in
+// it, finite, below the limit, at a point of the span. Random closed cubic and quadratic curves,
+// a third of them with a control point on its end point, where the radius tends to 0 (one such
+// bend alone: reported 0.81 mm until 2026-12-25; a rounding-negative squared speed made others
+// infinite, at the curve's start).
+TEST(Machining, ConcaveRadiusIsTheLeastAlongItsSpan) {
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<double> coord(0, 40);
+  auto pt = [&] { return std::to_string(coord(rng)) + " " + std::to_string(coord(rng)) + " "; };
+  std::size_t spans = 0, degenerate = 0;
+  for (int doc = 0; doc < 8; ++doc) {
+    std::string body;
+    for (int k = 0; k < 6; ++k) {
+      const std::string p0 = pt();
+      std::string d = "M" + p0;
+      std::string last = p0;
+      for (int seg = 0; seg < 3; ++seg) {
+        const int kind = static_cast<int>(rng() % 6);
+        const std::string p3 = pt();
+        if (kind == 0) d += "Q" + pt() + p3;
+        else if (kind == 1) d += "C" + last + pt() + p3, ++degenerate;  // first control point on the start
+        else if (kind == 2) d += "C" + pt() + p3 + p3, ++degenerate;    // second on the end
+        else d += "C" + pt() + pt() + p3;
+        last = p3;
+      }
+      body += "<path d=\"" + d + "Z\"/>";
+    }
+    const FabResult f = fab(body, 0, 40);
+    const auto rep = check(f, 6.0);  // r = 3: many spans
+    for (const auto& i : of_kind(rep, "concave-curvature")) {
+      ++spans;
+      ASSERT_EQ(i.curves.size(), 1u);
+      const ArtCurve& curve = f.art.curves[i.curves[0].curve];
+      const double K = static_cast<double>(curve.segments.size());
+      EXPECT_TRUE(std::isfinite(i.measured) && i.measured >= 0 && i.measured < i.limit) << i.measured;
+      double least = INFINITY, near = INFINITY, spacing = 0;
+      Point prev{};
+      const double t0 = i.curves[0].t0, t1 = i.curves[0].t1;
+      for (int n = 0; n <= 2000; ++n) {
+        const double t = t0 + (t1 - t0) * n / 2000.0, x = std::clamp(t * K, 0.0, K);
+        // A span ending on a segment's end is that segment's, not the next one's start.
+        auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
+        if (k > 0 && x == static_cast<double>(k) && x > t0 * K) --k;
+        const Segment& s = curve.segments[k];
+        const double u = x - static_cast<double>(k);
+        if (const double kappa = std::abs(curvature(s, u)); kappa > 0) least = std::min(least, std::isinf(kappa) ? 0.0 : 1 / kappa);
+        const Point q = eval(s, u);
+        near = std::min(near, distance(q, i.at));
+        if (n > 0) spacing = std::max(spacing, distance(q, prev));
+        prev = q;
+      }
+      EXPECT_LE(i.measured, least * (1 + 1e-9) + 1e-9) << curve.id << " [" << t0 << ", " << t1 << "]";
+      EXPECT_LE(near, spacing + 1e-9) << curve.id;  // on the span
+    }
+  }
+  EXPECT_GT(spans, 50u);
+  EXPECT_GT(degenerate, 20u);
+}
+
 TEST(Machining, ThinSliverIsFragileSquareIsNot) {
   CheckOptions o;
   o.min_feature_mm = 1.0;
