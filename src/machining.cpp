@@ -431,7 +431,7 @@ Coords power_basis(const Segment& s) {
 }
 
 struct Span {
-  double a, b;       // normalised curve parameters, a < b
+  double a, b;       // normalised curve parameters, a < b (a > b: across a closed curve's seam)
   double min_radius;
   double at_t;       // normalised parameter of the minimum
 };
@@ -1007,22 +1007,50 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   for (auto& f : found) rep.issues.insert(rep.issues.end(), std::make_move_iterator(f.begin()), std::make_move_iterator(f.end()));
 
   // Concave curvature on the art, on each piece's side of each curve it is bounded by.
+  // A closed curve's span that ends at its seam and one that starts there, on the same side,
+  // are one stretch across the seam: one finding whose span wraps (t0 > t1), as unreachable
+  // findings' spans do (until 2026-12-25 two findings at one place).
+  struct CurveSpanOn {
+    std::uint32_t curve;
+    int sign;
+    Span s;
+    bool gone = false;
+  };
+  std::vector<CurveSpanOn> on_piece;
   for (const Piece& pc : pieces) {
+    on_piece.clear();
     for (const Run& run : pc.runs) {
       const ArtCurve& curve = art.curves[run.curve];
       const double lo = std::min(run.t0, run.t1), hi = std::max(run.t0, run.t1);
       if (!(hi > lo) || curve.segments.empty()) continue;
       const auto K = static_cast<double>(curve.segments.size());
+      const int sign = run.t1 >= run.t0 ? 1 : -1;
       std::vector<Span> spans;
       for (std::size_t k = static_cast<std::size_t>(std::floor(lo * K)); k < curve.segments.size() && static_cast<double>(k) < hi * K; ++k) {
         const double a = std::max(0.0, lo * K - static_cast<double>(k)), b = std::min(1.0, hi * K - static_cast<double>(k));
-        if (b > a) concave_spans(curve.segments[k], k, K, a, b, run.t1 >= run.t0 ? 1 : -1, r, spans);
+        if (b > a) concave_spans(curve.segments[k], k, K, a, b, sign, r, spans);
       }
-      for (const Span& s : spans) {
-        MachiningIssue is = make_issue("concave-curvature", "warning", pc.id, curve_point(curve, s.at_t), s.min_radius, r);
-        is.curves = {{run.curve, s.a, s.b}};
-        rep.issues.push_back(std::move(is));
+      for (const Span& s : spans) on_piece.push_back({run.curve, sign, s});
+    }
+    for (std::size_t i = 0; i < on_piece.size(); ++i) {
+      CurveSpanOn& end = on_piece[i];
+      if (end.gone || !art.curves[end.curve].closed || !(end.s.b >= 1 - 1e-12) || !(end.s.a > 0)) continue;
+      for (std::size_t j = 0; j < on_piece.size(); ++j) {
+        CurveSpanOn& start = on_piece[j];
+        if (j == i || start.gone || start.curve != end.curve || start.sign != end.sign || !(start.s.a <= 1e-12) || !(start.s.b < 1)) continue;
+        CurveSpanOn& kept = on_piece[std::min(i, j)];
+        const Span wrapped{end.s.a, start.s.b, std::min(end.s.min_radius, start.s.min_radius),
+                           start.s.min_radius < end.s.min_radius ? start.s.at_t : end.s.at_t};
+        kept.s = wrapped;
+        on_piece[std::max(i, j)].gone = true;
+        break;
       }
+    }
+    for (const CurveSpanOn& c : on_piece) {
+      if (c.gone) continue;
+      MachiningIssue is = make_issue("concave-curvature", "warning", pc.id, curve_point(art.curves[c.curve], c.s.at_t), c.s.min_radius, r);
+      is.curves = {{c.curve, c.s.a, c.s.b}};
+      rep.issues.push_back(std::move(is));
     }
   }
 

@@ -91,6 +91,31 @@ TEST(Machining, FindingAtTheSeamOfAClosedCurveWraps) {
   EXPECT_LT(c.t1, reach + 0.002);
 }
 
+// A concave arc with the closed curve's seam in its middle is one stretch: one finding whose span
+// wraps, with the arc's radius (two findings at the seam until 2026-12-25).
+TEST(Machining, ConcaveSpanAcrossTheSeamWraps) {
+  // The circle through (0, 0), (10, 6), (20, 0): centre (10, -16/3), radius 34/3, bowing into the square.
+  const FabResult f = fab(R"~(<path id="bow" d="M10 6 A11.33333 11.33333 0 0 0 20 0 V20 H0 V0 A11.33333 11.33333 0 0 0 10 6 Z"/>)~");
+  ASSERT_EQ(f.pieces.size(), 1u);
+  const auto cc = of_kind(check(f, 30.0), "concave-curvature");
+  ASSERT_EQ(cc.size(), 1u);
+  ASSERT_EQ(cc[0].curves.size(), 1u);
+  const CurveSpan& c = cc[0].curves[0];
+  EXPECT_GT(c.t0, c.t1);  // across t = 0 = 1, at (10, 6)
+  EXPECT_NEAR(cc[0].measured, 34.0 / 3, 0.01);
+  EXPECT_NEAR(distance(cc[0].at, Point{10, -16.0 / 3}), 34.0 / 3, 0.01);
+  // Each end of the span is an end of the arc: (20, 0) and (0, 0).
+  const ArtCurve& curve = f.art.curves[c.curve];
+  const auto K = static_cast<double>(curve.segments.size());
+  auto point = [&](double t) {
+    const double x = std::clamp(t * K, 0.0, K);
+    const auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
+    return eval(curve.segments[k], x - static_cast<double>(k));
+  };
+  EXPECT_NEAR(distance(point(c.t1), Point{20, 0}), 0, 1e-6);
+  EXPECT_NEAR(distance(point(c.t0), Point{0, 0}), 0, 1e-6);
+}
+
 TEST(Machining, LCornerWithFitOffsetIsFoundOnTheCut) {
   const FabResult f = fab(kL, 0.1);
   ASSERT_EQ(f.cuts.size(), 1u);
@@ -209,10 +234,13 @@ TEST(Machining, ConcaveRadiusIsTheLeastAlongItsSpan) {
       for (int seg = 0; seg < 3; ++seg) {
         const int kind = static_cast<int>(rng() % 6);
         const std::string p3 = pt();
-        if (kind == 0) d += "Q" + pt() + p3;
-        else if (kind == 1) d += "C" + last + pt() + p3, ++degenerate;  // first control point on the start
-        else if (kind == 2) d += "C" + pt() + p3 + p3, ++degenerate;    // second on the end
-        else d += "C" + pt() + pt() + p3;
+        auto add = [&](std::initializer_list<std::string> parts) {
+          for (const std::string& part : parts) d += part;
+        };
+        if (kind == 0) add({"Q", pt(), p3});
+        else if (kind == 1) add({"C", last, pt(), p3}), ++degenerate;  // first control point on the start
+        else if (kind == 2) add({"C", pt(), p3, p3}), ++degenerate;    // second on the end
+        else add({"C", pt(), pt(), p3});
         last = p3;
       }
       body += "<path d=\"" + d + "Z\"/>";
@@ -615,9 +643,10 @@ TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
     };
     for (std::size_t i = 0; i < found.size(); ++i)
       for (std::size_t j = i + 1; j < found.size(); ++j)
-        if (found[i].piece == found[j].piece)
+        if (found[i].piece == found[j].piece) {
           EXPECT_GT(apart(found[i].region, found[j].region), slack)
               << file << " piece " << found[i].piece << " at " << found[i].at.x << "," << found[i].at.y << " and " << found[j].at.x << "," << found[j].at.y;
+        }
     for (const auto& is : found) {
       ++findings;
       double most = -INFINITY;
