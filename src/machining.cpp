@@ -511,6 +511,19 @@ void concave_spans(const Segment& s, std::size_t k, double K, double a, double b
     consider(u), consider(v), consider(m);
     for (double t : crit)
       if (t > u && t < v) consider(t);
+    // The span comes from the power-form signs. Where the radius measured from the Bernstein
+    // derivatives is nowhere below r, or the stretch lies within a grid step of its chord (its
+    // sub-curve's control points do, so it does), it is rounding, not a bend: a cubic drawn
+    // straight with its control points on its ends (openmoji's "C a a b b") gave a span of
+    // radius 0 at its end and, elsewhere, one 1e-16 long of infinite radius (until 2026-12-25).
+    if (!(sp.min_radius < r)) continue;
+    {
+      const Segment piece = subsegment(s, u, v);
+      const Point a0 = piece.start(), a1 = piece.end();
+      double off = 0;
+      for (int j = 0; j <= piece.degree(); ++j) off = std::max(off, distance_to_segment(piece.p[j], a0, a1));
+      if (off < kGridQuantumMm) continue;
+    }
     if (!out.empty() && std::abs(out.back().b - sp.a) <= 1e-12) {  // continues across segments
       if (sp.min_radius < out.back().min_radius) out.back().min_radius = sp.min_radius, out.back().at_t = sp.at_t;
       out.back().b = sp.b;

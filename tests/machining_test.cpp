@@ -116,6 +116,23 @@ TEST(Machining, ConcaveSpanAcrossTheSeamWraps) {
   EXPECT_NEAR(distance(point(c.t0), Point{0, 0}), 0, 1e-6);
 }
 
+// A straight cubic drawn with its control points on its ends ("C a a b b", openmoji's habit)
+// does not bend: no concave span on it. Its speed vanishes at both ends and its power-form
+// curvature is rounding; it was reported as a bend of radius 0 at its end, and in another
+// drawing as one of infinite radius (until 2026-12-25).
+TEST(Machining, StraightCubicWithControlPointsOnItsEndsIsNoBend) {
+  const FabResult f = fab(
+      R"~(<path d="M32.5713,17.1167 c1.9902,0.8755,4.7285,1.1484,6.5957,0.085v-3.6973l-3.4522-4.0855l-3.1435,3.9883 C32.5713,13.4072,32.5713,17.1167,32.5713,17.1167z"/>)~");
+  ASSERT_EQ(f.pieces.size(), 1u);
+  ASSERT_EQ(f.art.curves.size(), 1u);
+  ASSERT_EQ(f.art.curves[0].segments.size(), 5u);  // the straight cubic is the last, t in [0.8, 1]
+  for (const auto& i : of_kind(check(f, 1.0), "concave-curvature")) {
+    EXPECT_TRUE(std::isfinite(i.measured) && i.measured < i.limit);
+    const CurveSpan& c = i.curves[0];
+    EXPECT_LT(std::max(c.t0, c.t1), 0.8 + 1e-12) << c.t0 << " " << c.t1;
+  }
+}
+
 TEST(Machining, LCornerWithFitOffsetIsFoundOnTheCut) {
   const FabResult f = fab(kL, 0.1);
   ASSERT_EQ(f.cuts.size(), 1u);
