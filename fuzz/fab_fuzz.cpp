@@ -9,7 +9,7 @@
 // work limit or for the options (a gap not above twice the tolerance), or a result passing
 // tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers on the
 // polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
-// findings deeper than the limit and every span on an art curve, whose JSON report and SVGs are
+// findings deeper than the limit, concave radii finite and below the bit's, every span on an art curve, whose JSON report and SVGs are
 // valid text, whose report (nlohmann-json) and fab SVG (kerf's reader) read back as the very pieces
 // and cuts and whose art-issues SVG reads back.
 
@@ -22,6 +22,7 @@
 #include "../tests/fab_check.h"
 #include "../tests/report_check.h"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -107,9 +108,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (validation) std::fprintf(stderr, "offset validation: %s at %.17g %.17g, piece %u\n", is.kind.c_str(), is.at.x, is.at.y, is.piece);
     KERF_FUZZ_CHECK(!validation);
   }
-  // Checks: each unreachable finding deeper than the limit, every finding's spans on art curves.
+  // Checks: each unreachable finding deeper than the limit, each concave span's radius finite and
+  // below the bit's, every finding's spans on art curves.
   for (const auto& is : r->machining.issues) {
     if (is.kind == "unreachable") KERF_FUZZ_CHECK(is.measured > o.checks.max_deviation_mm && !is.curves.empty());
+    if (is.kind == "concave-curvature") KERF_FUZZ_CHECK(std::isfinite(is.measured) && is.measured >= 0 && is.measured < is.limit && is.curves.size() == 1);
     for (const auto& c : is.curves) KERF_FUZZ_CHECK(c.curve < r->art.curves.size() && c.t0 >= 0 && c.t0 <= 1 && c.t1 >= 0 && c.t1 <= 1);
   }
   // Writers: valid text; the report (an independent JSON parser) and the fab SVG (kerf's reader)
