@@ -78,13 +78,13 @@ Grid region_grid(const std::vector<Region>& rs, const std::vector<std::uint32_t>
   return Grid(std::move(segs), cell);
 }
 
-// The regions region(0), ..., region(n - 1) in groups, each region within `reach` of another of
-// its group (single linkage); each group in index order, the groups by their first index. The
-// regions are interior-disjoint, so two lie within reach of each other when a vertex of one
-// lies within reach of an edge of the other. Only regions whose boxes come that close are
-// compared, each pair through a grid of the second's edges.
+// The items 0, ..., n - 1, each the regions regions(k), in groups, each item within `reach` of
+// another of its group (single linkage); each group in index order, the groups by their first
+// index. The items' regions are interior-disjoint, so two items lie within reach of each other
+// when a vertex of one lies within reach of an edge of the other. Only items whose boxes come
+// that close are compared, each pair through a grid of one's edges.
 template <class F>
-std::vector<std::vector<std::size_t>> near_groups(std::size_t n, F&& region, double reach) {
+std::vector<std::vector<std::size_t>> near_groups(std::size_t n, F&& regions, double reach) {
   std::vector<std::size_t> parent(n);
   std::iota(parent.begin(), parent.end(), std::size_t{0});
   auto root = [&](std::size_t k) {
@@ -92,20 +92,20 @@ std::vector<std::vector<std::size_t>> near_groups(std::size_t n, F&& region, dou
     return k;
   };
   std::vector<Box> box(n);
-  for (std::size_t k = 0; k < n; ++k) box[k] = grown(bounds_of(region(k)), reach);
+  for (std::size_t k = 0; k < n; ++k) box[k] = grown(bounds_of(regions(k)), reach);
   std::vector<std::optional<Grid>> grid(n);
   for (std::size_t j = 1; j < n; ++j) {
     for (std::size_t i = 0; i < j; ++i) {
       if (root(i) == root(j) || !overlaps(box[i], box[j])) continue;
-      if (!grid[j]) grid[j].emplace(boundary_grid({region(j)}, std::max(reach, 0.05)));
+      if (!grid[j]) grid[j].emplace(boundary_grid(regions(j), std::max(reach, 0.05)));
       bool near = false;
       auto within = [&](const Grid& g, Point p) {
         g.near(p, p, reach, [&](std::uint32_t k) { near |= squared_distance_to_segment(p, g.segs()[k].a, g.segs()[k].b) <= reach * reach; });
       };
-      for_edges(region(i), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[j], p); });
+      for_edges(regions(i), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[j], p); });
       if (!near) {
-        if (!grid[i]) grid[i].emplace(boundary_grid({region(i)}, std::max(reach, 0.05)));
-        for_edges(region(j), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[i], p); });
+        if (!grid[i]) grid[i].emplace(boundary_grid(regions(i), std::max(reach, 0.05)));
+        for_edges(regions(j), [&](Point p, Point, std::uint32_t, std::uint32_t) { if (!near) within(*grid[i], p); });
       }
       if (near) parent[root(j)] = root(i);
     }
@@ -778,6 +778,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
   // Approximation artefacts (strips between the cut and the approximate closing or opening)
   // are the grow polygon thick plus a grid step per operation; `band` is above that.
   const double band = std::max(tool_disks.grow_radius, feature_disks ? feature_disks->grow_radius : 0.0) + 8 * kGridQuantumMm;
+  // Findings of one kind on one cut whose regions come closer than this are one place (one
+  // finding): the reach of the corner rule below, about 15 um with the defaults.
+  const double same_place = 8 * band;
   // Sampling step along region boundaries: the distance function is 1-Lipschitz, so a maximum
   // between samples exceeds the sampled one by at most step / 2 (deepest points are vertices,
   // sampled exactly, except on ridges between two far walls).
@@ -822,7 +825,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     std::vector<std::pair<std::uint32_t, Point>> in_box;
     // The deep regions, measured, before they become findings (merged below).
     struct Deep {
-      const Region* d;
+      std::vector<Region> d;
       double depth, width;
       Point where;
       std::vector<Point> blame;
@@ -900,13 +903,13 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       for (const auto& [p, dk] : corners) consider(p, dk);
       if (!(depth > options.max_deviation_mm)) continue;
-      found_deep.push_back({&d, depth, 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band), where, std::move(blame)});
+      found_deep.push_back({{d}, depth, 2 * (largest_inscribed_circle(d, 0.5 * tol).radius + band), where, std::move(blame)});
     }
     // Deep regions closer to each other than the corners' reach (8 band) are one finding: one
     // pocket of closing \ cut that the approximation split, typically a thin triangle a
     // micrometre off the main region at the pocket's corner, which took the corner's depth
-    // (docs/machining.md, "One finding per pocket").
-    for (const auto& group : near_groups(found_deep.size(), [&](std::size_t k) -> const Region& { return *found_deep[k].d; }, 8 * band)) {
+    // (docs/machining.md, "One finding per place").
+    for (const auto& group : near_groups(found_deep.size(), [&](std::size_t k) -> const std::vector<Region>& { return found_deep[k].d; }, same_place)) {
       const Deep* top = &found_deep[group.front()];
       for (std::size_t k : group)
         if (found_deep[k].depth > top->depth) top = &found_deep[k];
@@ -916,7 +919,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         const Deep& g = found_deep[k];
         is.width = std::max(is.width, g.width);
         blame.insert(blame.end(), g.blame.begin(), g.blame.end());
-        is.region.push_back(*g.d);
+        is.region.insert(is.region.end(), g.d.begin(), g.d.end());
       }
       is.curves = attribution.spans(blame);
       issues.push_back(std::move(is));
@@ -934,6 +937,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     // part is deeper than half the minimum feature (so convex corners of 60° and wider are not
     // "fragile"). The opening is dilate(erode(C)); the dilation and the difference share a map.
     if (options.min_feature_mm > 0) {
+      const std::size_t first_fragile = issues.size();
       const double rf = 0.5 * options.min_feature_mm;
       auto E = detail::opening_first_step(C, *feature_disks);
       if (!E) return E.error();
@@ -993,6 +997,26 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       if (E->size() >= 2 && rf > 2 * band) {
         if (auto e = report_necks(C, *E, *feature_disks, band, cut.piece, options.min_feature_mm, attribution, issues)) return e;
+      }
+      // One finding per place, as for unreachable material: a strip that narrows to a hairline
+      // is a fragile region beside a neck a micrometre away, and a strip can come apart into
+      // regions a few micrometres apart. The narrowest of a group is its finding.
+      std::vector<MachiningIssue> fragile(std::make_move_iterator(issues.begin() + static_cast<std::ptrdiff_t>(first_fragile)),
+                                          std::make_move_iterator(issues.end()));
+      issues.resize(first_fragile);
+      for (const auto& group : near_groups(fragile.size(), [&](std::size_t k) -> const std::vector<Region>& { return fragile[k].region; }, same_place)) {
+        std::size_t top = group.front();
+        for (std::size_t k : group)
+          if (fragile[k].measured < fragile[top].measured) top = k;
+        MachiningIssue is = std::move(fragile[top]);
+        for (std::size_t k : group) {
+          if (k == top) continue;
+          for (CurveSpan& c : fragile[k].curves)
+            if (std::find_if(is.curves.begin(), is.curves.end(), [&](const CurveSpan& d) { return d.curve == c.curve && d.t0 == c.t0 && d.t1 == c.t1; }) == is.curves.end())
+              is.curves.push_back(c);
+          is.region.insert(is.region.end(), std::make_move_iterator(fragile[k].region.begin()), std::make_move_iterator(fragile[k].region.end()));
+        }
+        issues.push_back(std::move(is));
       }
     }
 

@@ -676,6 +676,52 @@ TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
   EXPECT_GT(findings, 40u);
 }
 
+// One finding per place: no two unreachable or two fragile findings on one piece have regions
+// within 5 um of each other (the checks group those nearer than 8 band, ~15 um). Every eighth
+// line drawing, 1 mm bit, 1 mm minimum feature, 0.1 mm fit. The approximation split pockets and
+// strips into pieces a micrometre apart (a strip narrowing to a hairline was a fragile region
+// and a neck finding beside it), each reported (until 2026-12-25).
+TEST(Machining, FindingsAreOnePerPlace) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "no corpus";
+  const auto files = test::files_under(dir + "/lineart-openclipart", ".svg");
+  std::size_t compared = 0;
+  for (std::size_t n = 0; n < files.size(); n += 8) {
+    FabOptions fo;
+    fo.fit = true;
+    auto f = fabricate(test::read_file(files[n]), fo);
+    ASSERT_TRUE(f) << files[n];
+    CheckOptions co;
+    co.min_feature_mm = 1;
+    const MachiningReport rep = check(*f, 1.0, co);
+    auto gap = [](const MachiningIssue& a, const MachiningIssue& b) {
+      double d = INFINITY;
+      auto from = [&](const MachiningIssue& x, const MachiningIssue& y) {
+        for (const Region& r : x.region) {
+          std::vector<Point> pts = r.outer;
+          for (const auto& h : r.holes) pts.insert(pts.end(), h.begin(), h.end());
+          for (const Point& p : pts)
+            for (const Region& t : y.region) d = std::min(d, distance_to_boundary(t, p));
+        }
+      };
+      from(a, b);
+      from(b, a);
+      return d;
+    };
+    for (const char* kind : {"unreachable", "fragile"}) {
+      const auto found = of_kind(rep, kind);
+      for (std::size_t i = 0; i < found.size(); ++i)
+        for (std::size_t j = i + 1; j < found.size(); ++j) {
+          if (found[i].piece != found[j].piece) continue;
+          ++compared;
+          EXPECT_GT(gap(found[i], found[j]), 0.005) << files[n] << " " << kind << " piece " << found[i].piece << " at " << found[i].at.x << ","
+                                                    << found[i].at.y << " and " << found[j].at.x << "," << found[j].at.y;
+        }
+    }
+  }
+  EXPECT_GT(compared, 100u);
+}
+
 // The report is the same on any number of threads: every cut is checked on its own and the
 // findings are merged in cut order. Every check on (fragile, stock with splits, compensation),
 // on Boxes.py sheets and on an L with the square that fills its notch.
