@@ -68,9 +68,13 @@ struct MachiningIssue {
   Point at;               ///< the worst point, mm
   double measured = 0;    ///< depth, radius, width, scale or area, by kind (docs/machining.md)
   double limit = 0;       ///< what `measured` was compared with
-  double width = 0;       ///< unreachable and fragile: width of the region (2 × inscribed radius)
+  /// unreachable and fragile: width of the region (2 × inscribed radius); of a finding's several
+  /// regions the widest (unreachable) or the narrowest (fragile, where it equals `measured`)
+  double width = 0;
   std::vector<CurveSpan> curves;  ///< the art curves responsible
-  std::vector<Region> region;     ///< the affected area on the piece, for display
+  /// The affected area on the piece, for display: one region, or several where parts of one
+  /// place lie within 8 band (~15 µm) of each other (one finding per place, docs/machining.md)
+  std::vector<Region> region;
   /// oversize: a suggested straight split, the line's first and last point on the cut, such
   /// that both sides fit the stock (the shortest such cut among those tried); empty when no
   /// single straight split makes both sides fit (docs/machining.md).
