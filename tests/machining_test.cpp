@@ -47,6 +47,33 @@ std::vector<MachiningIssue> of_kind(const MachiningReport& rep, const std::strin
   return v;
 }
 
+// The distance between two sets of interior-disjoint regions: the least from a vertex of one to
+// the boundary of the other, both ways.
+double regions_apart(const std::vector<Region>& a, const std::vector<Region>& b) {
+  double d = INFINITY;
+  auto vertices_to = [&](const std::vector<Region>& from, const std::vector<Region>& to) {
+    for (const Region& r : from) {
+      std::vector<Point> pts = r.outer;
+      for (const auto& h : r.holes) pts.insert(pts.end(), h.begin(), h.end());
+      for (const Point& p : pts)
+        for (const Region& t : to) d = std::min(d, distance_to_boundary(t, p));
+    }
+  };
+  vertices_to(a, b);
+  vertices_to(b, a);
+  return d;
+}
+
+// The segment of an art curve at normalised parameter t and the local parameter on it; at a
+// joint between two segments the later one, or with `end_of_previous` the earlier one's end.
+std::pair<std::size_t, double> curve_at(const ArtCurve& curve, double t, bool end_of_previous = false) {
+  const auto K = static_cast<double>(curve.segments.size());
+  const double x = std::clamp(t * K, 0.0, K);
+  auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
+  if (end_of_previous && k > 0 && x == static_cast<double>(k)) --k;
+  return {k, x - static_cast<double>(k)};
+}
+
 const char* kL = R"~(<path id="L" d="M0 0 H20 V10 H10 V20 H0 Z"/>)~";
 
 TEST(Machining, LCornerDepthLocationAndCurve) {
@@ -106,11 +133,9 @@ TEST(Machining, ConcaveSpanAcrossTheSeamWraps) {
   EXPECT_NEAR(distance(cc[0].at, Point{10, -16.0 / 3}), 34.0 / 3, 0.01);
   // Each end of the span is an end of the arc: (20, 0) and (0, 0).
   const ArtCurve& curve = f.art.curves[c.curve];
-  const auto K = static_cast<double>(curve.segments.size());
   auto point = [&](double t) {
-    const double x = std::clamp(t * K, 0.0, K);
-    const auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
-    return eval(curve.segments[k], x - static_cast<double>(k));
+    const auto [k, u] = curve_at(curve, t);
+    return eval(curve.segments[k], u);
   };
   EXPECT_NEAR(distance(point(c.t1), Point{20, 0}), 0, 1e-6);
   EXPECT_NEAR(distance(point(c.t0), Point{0, 0}), 0, 1e-6);
@@ -268,18 +293,17 @@ TEST(Machining, ConcaveRadiusIsTheLeastAlongItsSpan) {
       ++spans;
       ASSERT_EQ(i.curves.size(), 1u);
       const ArtCurve& curve = f.art.curves[i.curves[0].curve];
-      const double K = static_cast<double>(curve.segments.size());
       EXPECT_TRUE(std::isfinite(i.measured) && i.measured >= 0 && i.measured < i.limit) << i.measured;
       double least = INFINITY, near = INFINITY, spacing = 0;
       Point prev{};
       const double t0 = i.curves[0].t0, t1 = i.curves[0].t1;
+      const double length = t1 >= t0 ? t1 - t0 : t1 + 1 - t0;  // a span across a closed curve's seam wraps
       for (int n = 0; n <= 2000; ++n) {
-        const double t = t0 + (t1 - t0) * n / 2000.0, x = std::clamp(t * K, 0.0, K);
-        // A span ending on a segment's end is that segment's, not the next one's start.
-        auto k = static_cast<std::size_t>(std::min(std::floor(x), K - 1));
-        if (k > 0 && x == static_cast<double>(k) && x > t0 * K) --k;
+        double t = t0 + length * n / 2000.0;
+        if (t > 1) t -= 1;
+        // Past its start, a span on a segment's end is that segment's, not the next one's start.
+        const auto [k, u] = curve_at(curve, t, n > 0);
         const Segment& s = curve.segments[k];
-        const double u = x - static_cast<double>(k);
         if (const double kappa = std::abs(curvature(s, u)); kappa > 0) least = std::min(least, std::isinf(kappa) ? 0.0 : 1 / kappa);
         const Point q = eval(s, u);
         near = std::min(near, distance(q, i.at));
@@ -644,24 +668,10 @@ TEST(Machining, EveryDeepRegionIsReportedAndEveryFindingIsDeep) {
     // the slack (the checks merge regions nearer than the corners' reach, 8 band). The
     // approximation used to split a pocket's corner off as a second finding a micrometre away,
     // with the corner's depth: 19 such pairs on these four drawings.
-    auto apart = [&](const std::vector<Region>& a, const std::vector<Region>& b) {
-      double d = INFINITY;
-      auto vertices_to = [&](const std::vector<Region>& from, const std::vector<Region>& to) {
-        for (const Region& r : from) {
-          std::vector<Point> pts = r.outer;
-          for (const auto& h : r.holes) pts.insert(pts.end(), h.begin(), h.end());
-          for (const Point& p : pts)
-            for (const Region& t : to) d = std::min(d, distance_to_boundary(t, p));
-        }
-      };
-      vertices_to(a, b);
-      vertices_to(b, a);
-      return d;
-    };
     for (std::size_t i = 0; i < found.size(); ++i)
       for (std::size_t j = i + 1; j < found.size(); ++j)
         if (found[i].piece == found[j].piece) {
-          EXPECT_GT(apart(found[i].region, found[j].region), slack)
+          EXPECT_GT(regions_apart(found[i].region, found[j].region), slack)
               << file << " piece " << found[i].piece << " at " << found[i].at.x << "," << found[i].at.y << " and " << found[j].at.x << "," << found[j].at.y;
         }
     for (const auto& is : found) {
@@ -694,27 +704,13 @@ TEST(Machining, FindingsAreOnePerPlace) {
     CheckOptions co;
     co.min_feature_mm = 1;
     const MachiningReport rep = check(*f, 1.0, co);
-    auto gap = [](const MachiningIssue& a, const MachiningIssue& b) {
-      double d = INFINITY;
-      auto from = [&](const MachiningIssue& x, const MachiningIssue& y) {
-        for (const Region& r : x.region) {
-          std::vector<Point> pts = r.outer;
-          for (const auto& h : r.holes) pts.insert(pts.end(), h.begin(), h.end());
-          for (const Point& p : pts)
-            for (const Region& t : y.region) d = std::min(d, distance_to_boundary(t, p));
-        }
-      };
-      from(a, b);
-      from(b, a);
-      return d;
-    };
     for (const char* kind : {"unreachable", "fragile"}) {
       const auto found = of_kind(rep, kind);
       for (std::size_t i = 0; i < found.size(); ++i)
         for (std::size_t j = i + 1; j < found.size(); ++j) {
           if (found[i].piece != found[j].piece) continue;
           ++compared;
-          EXPECT_GT(gap(found[i], found[j]), 0.005) << files[n] << " " << kind << " piece " << found[i].piece << " at " << found[i].at.x << ","
+          EXPECT_GT(regions_apart(found[i].region, found[j].region), 0.005) << files[n] << " " << kind << " piece " << found[i].piece << " at " << found[i].at.x << ","
                                                     << found[i].at.y << " and " << found[j].at.x << "," << found[j].at.y;
         }
     }
