@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <limits>
 #include <map>
 #include <optional>
 #include <unordered_map>
@@ -30,7 +31,13 @@ constexpr double kSqrt2 = 1.4142135623730951;
 // Going through the vertex makes small reversed loops that the winding rule removes, so the kept
 // region has the exact sharp corner (the intersection of the two offset half-planes) also where
 // edges are shorter than the trim; a miter point there would be wrong (docs/offset.md).
-std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, double limit, std::size_t& capped) {
+// Every capped corner is appended to `capped`: the vertex and its uncapped miter's distance
+// from it in units of delta.
+struct CappedCorner {
+  Point at;
+  double ratio;
+};
+std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, double limit, std::vector<CappedCorner>& capped) {
   const std::size_t n = ring.size();
   std::vector<Vec2> dir(n), nor(n);
   std::vector<double> len(n);
@@ -71,7 +78,8 @@ std::vector<Point> raw_offset(const std::vector<Point>& ring, double delta, doub
         const double db1 = dot(d1, b), db2 = dot(d2, b);
         out.push_back(v + delta * n1 + ((limit * delta - delta * dot(n1, b)) / db1) * d1);
         out.push_back(v + delta * n2 + ((limit * delta - delta * dot(n2, b)) / db2) * d2);
-        ++capped;
+        // 2 / |n1 + n2| = sqrt(ratio2); a corner that turns straight back has none (infinite).
+        capped.push_back({v, sl > 0 ? 2 / sl : std::numeric_limits<double>::infinity()});
       }
     } else {
       out.push_back(v + delta * n2);  // straight through: the two translated edges are one line
@@ -145,13 +153,11 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     One& o = one[k];
     // Raw mitered offsets of all rings; the cut is where their winding number is positive.
     std::vector<std::vector<Point>> raw;
-    std::size_t capped = 0;
+    std::vector<CappedCorner> capped;
     for (std::size_t r = 0; r <= pc.holes.size(); ++r) {
       const auto& ring = r == 0 ? pc.outer : pc.holes[r - 1];
       if (ring.size() >= 3) raw.push_back(raw_offset(ring, delta, options.miter_limit, capped));
     }
-    if (capped > 0)
-      o.issues.push_back({"miter-capped", "info", pc.id, pc.outer.front(), static_cast<double>(capped), options.miter_limit});
     // No disk of radius delta fits in a piece of area below pi delta^2, so nothing is left:
     // said without the map, whose raw offsets of a piece much smaller than delta cross each
     // other almost pairwise (a fit of 1 m on the 15 fish pieces took 6.5 s). The margin is far
@@ -164,9 +170,14 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     if (!regions) return regions.error();
     const std::size_t made = regions->size();
     for (Region& reg : *regions) o.cuts.push_back({pc.id, std::move(reg.outer), std::move(reg.holes), reg.area});
-    if (made == 0)
+    if (made == 0) {
       o.issues.push_back({"vanished", "warning", pc.id, pc.outer.front(), 0, 2 * delta});
-    else if (made > 1)
+      return std::nullopt;
+    }
+    // Each capped corner of a piece that keeps a cut, at the corner (a vanished piece has none).
+    for (const CappedCorner& c : capped)
+      o.issues.push_back({"miter-capped", "info", pc.id, c.at, c.ratio, options.miter_limit});
+    if (made > 1)
       o.issues.push_back({"split", "info", pc.id, o.cuts.front().outer.front(), static_cast<double>(made), 1});
     return std::nullopt;
   });

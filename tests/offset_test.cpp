@@ -14,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <tuple>
 
 namespace kerf {
 namespace {
@@ -66,6 +67,57 @@ std::size_t count(const Offsets& o, const std::string& kind) {
   std::size_t n = 0;
   for (const auto& i : o.issues) n += i.kind == kind;
   return n;
+}
+
+// The miter-capped issues are exactly the reflex corners (right turns, the piece on the left)
+// of pieces that keep a cut whose miter would lie farther than `limit` fits from the corner,
+// each at its corner with that distance in fits, measured here from the turning angle θ as
+// 1 / cos(θ / 2). Corners within 1e-9 of the limit may go either way; a point where a ring
+// touches itself is several corners. Returns the count.
+std::size_t expect_capped_corners(const std::vector<Piece>& pieces, const Offsets& off, double limit, const std::string& what) {
+  std::map<std::tuple<std::uint32_t, double, double>, std::vector<double>> corners;  // (piece, x, y) -> ratios
+  std::set<std::uint32_t> with_cut;
+  for (const auto& c : off.cuts) with_cut.insert(c.piece);
+  for (const Piece& p : pieces) {
+    if (!with_cut.count(p.id)) continue;
+    for (std::size_t r = 0; r <= p.holes.size(); ++r) {
+      const auto& ring = r == 0 ? p.outer : p.holes[r - 1];
+      const std::size_t n = ring.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vec2 d1 = ring[i] - ring[(i + n - 1) % n], d2 = ring[(i + 1) % n] - ring[i];
+        const double turn = cross(d1, d2);
+        if (!(turn < 0)) continue;
+        const double theta = std::atan2(-turn, dot(d1, d2));
+        corners[{p.id, ring[i].x, ring[i].y}].push_back(1 / std::cos(theta / 2));
+      }
+    }
+  }
+  std::size_t found = 0;
+  std::set<std::tuple<std::uint32_t, double, double>> reported;
+  for (const auto& is : off.issues) {
+    if (is.kind != "miter-capped") continue;
+    ++found;
+    EXPECT_EQ(is.severity, "info") << what;
+    EXPECT_EQ(is.limit, limit) << what;
+    const auto key = std::make_tuple(is.piece, is.at.x, is.at.y);
+    reported.insert(key);
+    const auto it = corners.find(key);
+    if (it == corners.end()) {
+      ADD_FAILURE() << what << ": miter-capped at (" << is.at.x << ", " << is.at.y << ") is no reflex corner of piece " << is.piece;
+      continue;
+    }
+    EXPECT_TRUE(std::any_of(it->second.begin(), it->second.end(),
+                            [&](double ratio) { return ratio > limit * (1 - 1e-9) && std::abs(is.measured - ratio) <= 1e-6 * ratio; }))
+        << what << ": miter-capped at (" << is.at.x << ", " << is.at.y << ") measured " << is.measured << ", corner ratios there "
+        << testing::PrintToString(it->second);
+  }
+  for (const auto& [key, ratios] : corners)
+    if (*std::max_element(ratios.begin(), ratios.end()) > limit * (1 + 1e-9)) {
+      EXPECT_TRUE(reported.count(key)) << what << ": a reflex corner of piece " << std::get<0>(key) << " at (" << std::get<1>(key)
+                                       << ", " << std::get<2>(key) << ") with miter ratio above " << limit
+                                       << " is not reported as capped";
+    }
+  return found;
 }
 
 TEST(Offset, SquareShrinksByExactlyDelta) {
@@ -159,7 +211,15 @@ TEST(Offset, NeedleSlitIsCappedAtTheMiterLimit) {
   const auto off = offsets_ok(pieces, fit, limit);
   expect_valid(pieces, off, fit);
   ASSERT_EQ(off.cuts.size(), 1u);
-  EXPECT_GE(count(off, "miter-capped"), 1u);
+  // One capped corner, the needle's tip, whose miter would lie 1 / sin(atan(0.01 / 0.5)) fits away
+  // (as drawn: the grid moves the slit's sides by up to half a nanometre, the ratio by ~1e-4).
+  EXPECT_EQ(expect_capped_corners(pieces, off, limit, "needle"), 1u);
+  for (const auto& is : off.issues)
+    if (is.kind == "miter-capped") {
+      EXPECT_NEAR(is.at.x, 30, 1e-6);
+      EXPECT_NEAR(is.at.y, 18, 1e-6);
+      EXPECT_NEAR(is.measured, 1 / std::sin(std::atan(0.02)), 0.01);
+    }
   // The cut's notch ends within limit x delta (plus a grid step) beyond the slit's end at y = 18.
   double lowest = 1e9;
   for (const Point& p : off.cuts[0].outer)
@@ -512,10 +572,11 @@ TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
     FAIL() << "corpus missing";
   }
   add_random_designs(inputs, 55, 20, 6);
-  std::size_t pieces = 0, cuts = 0, vanished = 0, split = 0, checked = 0, bounded = 0;
+  std::size_t pieces = 0, cuts = 0, vanished = 0, split = 0, capped = 0, checked = 0, bounded = 0;
   for (double fit : {0.05, 0.1, 0.25}) {
     for (const auto& [name, ps] : inputs) {
       const auto off = offsets_ok(ps, fit);
+      capped += expect_capped_corners(ps, off, 4, name);
       const auto rep = validate_offsets(ps, off.cuts, fit);
       for (std::size_t i = 0; i < rep.issues.size() && i < 3; ++i)
         ADD_FAILURE() << name << " fit " << fit << ": " << rep.issues[i].kind << " piece " << rep.issues[i].piece << " measured "
@@ -538,10 +599,11 @@ TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
     }
   }
   std::cout << "  offsets: " << inputs.size() << " drawings x 3 fits, " << pieces << " pieces -> " << cuts << " cuts (" << vanished
-            << " vanished, " << split << " split), " << checked << " straight-stretch samples at exactly delta\n";
+            << " vanished, " << split << " split, " << capped << " capped corners), " << checked << " straight-stretch samples at exactly delta\n";
   EXPECT_GT(pieces, 1000u);
   EXPECT_GT(checked, 1000u);
   EXPECT_GT(bounded, 50u);
+  EXPECT_GT(capped, 10u);
 }
 
 }  // namespace

@@ -54,7 +54,8 @@ struct OffsetIssue {
   std::string severity;  ///< "info", "warning" or "error"
   std::uint32_t piece = 0;
   Point at;              ///< where, in mm
-  double measured = 0;   ///< the measured value (mm, or a count)
+  double measured = 0;   ///< the measured value (mm, a count, or for "miter-capped" the uncapped
+                         ///< miter's distance from the corner `at` in units of δ)
   double limit = 0;      ///< the value it was compared with
 };
 
