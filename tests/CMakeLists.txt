@@ -20,7 +20,8 @@ add_executable(kerf_tests
   box_grid_test.cpp
   exact_test.cpp
   json_writer_test.cpp
-  large_alloc_test.cpp)
+  large_alloc_test.cpp
+  peer_data_test.cpp)
 target_link_libraries(kerf_tests PRIVATE kerf::kerf GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json kerf_warnings)
 # exact_test.cpp tests internal predicates: the library's private headers.
 target_include_directories(kerf_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)

@@ -1,0 +1,469 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The planar map on peers' own test data (../shared/corpus/peer-*), whose answers come from those
+// projects, not from kerf: GEOS's polygonize cases (noded lines in, polygons out), Clipper2's
+// clipping cases (subject and clip polygons, a fill rule, a boolean operation and the solution's
+// area), and the polygon sets of Clipper2's hole-ownership tests and manifold's triangulation
+// corpus (real-world and degenerate rings: the winding integral of the map must equal the rings'
+// signed area). docs/planar_map.md, "How it is tested".
+
+#include <kerf/planar_map.h>
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace kerf {
+namespace {
+
+using Ring = std::vector<Point>;  // closed, the first point not repeated
+
+// One polyline per chain, its provenance increasing along it, so every edge's sources say in
+// which direction each chain passed it.
+Linework chains(const std::vector<Ring>& rings, bool closed) {
+  Linework lw;
+  for (std::size_t r = 0; r < rings.size(); ++r) {
+    const Ring& ring = rings[r];
+    if (ring.size() < 2) continue;
+    Polyline pl;
+    pl.curve = static_cast<std::uint32_t>(r);
+    pl.closed = closed;
+    const auto n = static_cast<std::uint32_t>(ring.size());
+    for (std::uint32_t k = 0; k < n; ++k) {
+      pl.points.push_back(ring[k]);
+      pl.provenance.push_back({k, 0.0});
+    }
+    if (closed) {
+      pl.points.push_back(ring[0]);
+      pl.provenance.push_back({n - 1, 1.0});
+    } else {
+      pl.provenance.back() = {n - 2, 1.0};
+    }
+    lw.polylines.push_back(std::move(pl));
+  }
+  return lw;
+}
+
+double face_area(const PlanarMap& map, const MapFace& f) {
+  double a = 0;
+  for (const auto& c : f.cycles) a += cycle_area(map, c);  // holes are clockwise: negative
+  return a;
+}
+
+// The winding number of every face with respect to the rings whose curve index is in [lo, hi):
+// 0 in the unbounded face, and crossing an edge from its right to its left adds the passes
+// along it in its direction.
+std::vector<int> windings(const PlanarMap& map, std::uint32_t lo, std::uint32_t hi) {
+  std::vector<int> pass(map.edges.size(), 0);
+  for (std::uint32_t e = 0; e < map.edges.size(); ++e)
+    for (const EdgeSource& s : map.sources_of(e))
+      if (s.curve >= lo && s.curve < hi) pass[e] += s.t1 > s.t0 ? 1 : -1;
+  std::vector<int> w(map.faces.size(), 0);
+  std::vector<char> known(map.faces.size(), 0);
+  std::vector<std::uint32_t> queue{0};
+  known[0] = 1;
+  for (std::size_t q = 0; q < queue.size(); ++q)
+    for (const auto& cycle : map.faces[queue[q]].cycles)
+      for (HalfEdge h : cycle) {
+        const std::uint32_t g = map.half_face[h ^ 1];
+        if (known[g]) continue;
+        known[g] = 1;
+        // h has face queue[q] on its left; its twin's face lies on its right.
+        w[g] = w[queue[q]] + (h & 1 ? pass[h >> 1] : -pass[h >> 1]);
+        queue.push_back(g);
+      }
+  return w;
+}
+
+double signed_area(const Ring& r) {
+  double a = 0;
+  for (std::size_t i = 0, n = r.size(); i < n; ++i) a += r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y;
+  return a / 2;
+}
+
+// The map's winding integral: sum over bounded faces of winding number times area. It equals
+// the rings' total signed area, up to what snap rounding moves (each crossing by under a grid
+// step): the check that faces, their areas and the passes along their edges agree.
+bool in_range(const std::vector<Ring>& rings) {
+  for (const Ring& r : rings)
+    for (Point p : r)
+      if (!(std::abs(p.x) <= kMaxCoordinateMm && std::abs(p.y) <= kMaxCoordinateMm)) return false;
+  return true;
+}
+
+// Returns false when the rings lie beyond the grid's range, where the map must refuse them.
+bool expect_winding_integral(const std::vector<Ring>& rings, const std::string& what) {
+  auto built = build_planar_map(chains(rings, true));
+  if (!in_range(rings)) {
+    // Out of the grid's range: refused with an error, not rounded into garbage.
+    EXPECT_FALSE(built) << what;
+    if (!built) {
+      EXPECT_EQ(built.error().kind, ErrorKind::InvalidInput) << what;
+    }
+    return false;
+  }
+  if (!built) {
+    ADD_FAILURE() << what << ": " << built.error().describe();
+    return true;
+  }
+  const PlanarMap& map = *built;
+  EXPECT_EQ(map.euler_defect(), 0) << what;
+  const auto w = windings(map, 0, static_cast<std::uint32_t>(rings.size()));
+  double integral = 0, drawn = 0, scale = 0, length = 0;
+  for (std::size_t f = 1; f < map.faces.size(); ++f) integral += w[f] * face_area(map, map.faces[f]);
+  for (const Ring& r : rings) {
+    drawn += signed_area(r);
+    scale += std::abs(signed_area(r));
+    for (std::size_t i = 0; i < r.size(); ++i) length += distance(r[i], r[(i + 1) % r.size()]);
+  }
+  // Every face boundary is within a grid step of the drawn rings: the areas differ by at most
+  // the drawn length times a grid step (times the winding depth, which these sets keep small).
+  EXPECT_NEAR(integral, drawn, 1e-12 * scale + 8 * length * kGridQuantumMm) << what;
+  return true;
+}
+
+std::string corpus_or_skip() {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty() && test::in_ci()) ADD_FAILURE() << "the shared corpus is missing";
+  return dir;
+}
+
+// ---- GEOS polygonize ----------------------------------------------------------------------
+
+// The coordinate lists of a WKT LINESTRING, MULTILINESTRING, POLYGON or GEOMETRYCOLLECTION of
+// those (x and y of each vertex; Z and M dropped), or nothing for any other type.
+std::vector<Ring> wkt_lists(const std::string& wkt, bool& supported) {
+  supported = wkt.rfind("LINESTRING", 0) == 0 || wkt.rfind("MULTILINESTRING", 0) == 0 || wkt.rfind("POLYGON", 0) == 0 ||
+              (wkt.rfind("GEOMETRYCOLLECTION", 0) == 0 && wkt.find("CURVE") == std::string::npos &&
+               wkt.find("CIRCULAR") == std::string::npos);
+  std::vector<Ring> out;
+  if (!supported || wkt.find("EMPTY") != std::string::npos) return out;
+  // Every innermost parenthesis holds one list "x y [z [m]], ...".
+  for (std::size_t open = wkt.find('('); open != std::string::npos; open = wkt.find('(', open + 1)) {
+    const std::size_t close = wkt.find(')', open);
+    const std::string body = wkt.substr(open + 1, close - open - 1);
+    if (body.find('(') != std::string::npos) continue;
+    Ring list;
+    std::stringstream vertices(body);
+    for (std::string v; std::getline(vertices, v, ',');) {
+      std::stringstream xy(v);
+      Point p;
+      xy >> p.x >> p.y;
+      list.push_back(p);
+    }
+    out.push_back(std::move(list));
+  }
+  return out;
+}
+
+// A polygon as compared here: its area and the sorted set of its rings' vertices.
+struct Shape {
+  double area = 0;
+  std::vector<std::pair<double, double>> vertices;
+  friend bool operator<(const Shape& a, const Shape& b) { return std::tie(a.area, a.vertices) < std::tie(b.area, b.vertices); }
+  friend bool operator==(const Shape& a, const Shape& b) = default;
+};
+Shape shape_of(std::vector<Ring> rings) {
+  Shape s;
+  std::set<std::pair<double, double>> v;
+  for (std::size_t k = 0; k < rings.size(); ++k) {
+    Ring& r = rings[k];
+    if (r.size() > 1 && r.front() == r.back()) r.pop_back();  // WKT repeats the first vertex
+    s.area += k == 0 ? std::abs(signed_area(r)) : -std::abs(signed_area(r));
+    for (Point p : r) v.insert({p.x, p.y});
+  }
+  s.vertices.assign(v.begin(), v.end());
+  return s;
+}
+
+// Polygonize takes noded lines and returns every bounded face; kerf's map nodes its input
+// itself, so on noded input its bounded faces must be GEOS's polygons, vertex for vertex. With
+// only_polygonal GEOS keeps a subset of them (no two sharing an edge), each a face of kerf's.
+TEST(PeerData, GeosPolygonizeCasesGiveTheirPolygons) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  const auto doc = nlohmann::json::parse(test::read_file(dir + "/peer-geos/geos_polygonize_cases.json"));
+  std::size_t compared = 0, polygons = 0;
+  for (const auto& c : doc.at("cases")) {
+    if (c.at("result") != "POLYGONS") continue;  // dangles and invalid rings: kerf nodes, GEOS does not
+    const std::string what = "GEOS polygonize test " + std::to_string(c.at("geos_test").get<int>());
+    std::vector<Ring> lines;
+    bool all = true;
+    for (const auto& wkt : c.at("input_wkt")) {
+      bool ok = false;
+      for (Ring& l : wkt_lists(wkt.get<std::string>(), ok)) lines.push_back(std::move(l));
+      all = all && ok;
+    }
+    std::vector<Shape> expected;
+    for (const auto& wkt : c.at("expected_wkt")) {
+      bool ok = false;
+      expected.push_back(shape_of(wkt_lists(wkt.get<std::string>(), ok)));
+      all = all && ok;
+    }
+    if (!all) continue;  // curved geometry
+    auto built = build_planar_map(chains(lines, false));
+    ASSERT_TRUE(built) << what << ": " << built.error().describe();
+    const PlanarMap& map = *built;
+    EXPECT_EQ(map.euler_defect(), 0) << what;
+    std::vector<Shape> faces;
+    for (const MapFace& f : map.faces) {
+      if (!f.bounded) continue;
+      std::vector<Ring> rings;
+      for (const auto& cycle : f.cycles) {
+        Ring& r = rings.emplace_back();
+        for (HalfEdge h : cycle) r.push_back(map.vertices[map.from(h)]);
+      }
+      faces.push_back(shape_of(std::move(rings)));
+    }
+    std::sort(faces.begin(), faces.end());
+    std::sort(expected.begin(), expected.end());
+    if (c.at("only_polygonal").get<bool>()) {
+      for (const Shape& e : expected)
+        EXPECT_TRUE(std::binary_search(faces.begin(), faces.end(), e)) << what << ": GEOS's polygon of area " << e.area << " is no face";
+    } else {
+      EXPECT_EQ(faces, expected) << what << ": " << faces.size() << " faces, GEOS " << expected.size();
+    }
+    ++compared;
+    polygons += expected.size();
+  }
+  std::cout << "  GEOS polygonize: " << compared << " cases, " << polygons << " polygons\n";
+  EXPECT_GE(compared, 9u);
+}
+
+// ---- Clipper2 ----------------------------------------------------------------------------
+
+struct ClipCase {
+  int number = 0;
+  std::string clip_type, fill_rule;
+  double area = -1;
+  std::vector<Ring> subjects, clips;
+};
+
+// Clipper2's test file format: CAPTION, CLIPTYPE, FILLRULE, SOL_AREA, SOL_COUNT, then SUBJECTS
+// and CLIPS, each followed by one path a line ("x,y, x,y" or "x,y x,y").
+std::vector<ClipCase> clipper_cases(const std::string& text) {
+  std::vector<ClipCase> out;
+  std::vector<Ring>* paths = nullptr;
+  std::stringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto value = [&](const char* key) { return line.substr(std::string(key).size()); };
+    if (line.rfind("CAPTION:", 0) == 0) {
+      const int number = static_cast<int>(out.size()) + 1;
+      out.emplace_back().number = number;
+      paths = nullptr;
+    } else if (out.empty()) {
+      continue;
+    } else if (line.rfind("CLIPTYPE: ", 0) == 0) {
+      out.back().clip_type = value("CLIPTYPE: ");
+    } else if (line.rfind("FILLRULE: ", 0) == 0) {
+      out.back().fill_rule = value("FILLRULE: ");
+    } else if (line.rfind("SOL_AREA: ", 0) == 0) {
+      out.back().area = std::stod(value("SOL_AREA: "));
+    } else if (line == "SUBJECTS") {
+      paths = &out.back().subjects;
+    } else if (line == "CLIPS") {
+      paths = &out.back().clips;
+    } else if (line.rfind("SOL_COUNT", 0) == 0 || line.find_first_of("0123456789") == std::string::npos) {
+      if (line.empty()) paths = nullptr;
+    } else if (paths) {
+      std::replace(line.begin(), line.end(), ',', ' ');
+      std::stringstream xy(line);
+      Ring r;
+      for (Point p; xy >> p.x >> p.y;) r.push_back(p);
+      paths->push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+bool filled(const std::string& rule, int w) {
+  if (rule == "EVENODD") return w % 2 != 0;
+  if (rule == "NONZERO") return w != 0;
+  if (rule == "POSITIVE") return w > 0;
+  return w < 0;  // NEGATIVE
+}
+
+bool in_solution(const ClipCase& c, int subject_winding, int clip_winding) {
+  const bool s = filled(c.fill_rule, subject_winding), k = filled(c.fill_rule, clip_winding);
+  if (c.clip_type == "UNION") return s || k;
+  if (c.clip_type == "INTERSECTION") return s && k;
+  if (c.clip_type == "DIFFERENCE") return s && !k;
+  return s != k;  // XOR
+}
+
+// An oracle that shares nothing with the map: the solution's area by vertical slabs, in doubles.
+// Between consecutive x of vertices and crossings no two edges cross, so within a slab the edges
+// are ordered by their height at its middle, the windings are constant between neighbours, and
+// each band between them is a trapezoid. Exact but for double rounding (~1e-13 relative here).
+double slab_area(const ClipCase& c) {
+  struct Edge {
+    Point a, b;
+    int group, dir;
+  };
+  std::vector<Edge> edges;
+  for (int g = 0; g < 2; ++g)
+    for (const Ring& r : g == 0 ? c.subjects : c.clips)
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        Point a = r[i], b = r[(i + 1) % r.size()];
+        if (a.x == b.x) continue;  // vertical: no slab's interior meets it
+        const int dir = a.x < b.x ? 1 : -1;
+        if (dir < 0) std::swap(a, b);
+        edges.push_back({a, b, g, dir});
+      }
+  std::vector<double> xs;
+  for (const Edge& e : edges) xs.push_back(e.a.x), xs.push_back(e.b.x);
+  for (std::size_t i = 0; i < edges.size(); ++i)
+    for (std::size_t j = i + 1; j < edges.size(); ++j) {
+      const Edge &e = edges[i], &f = edges[j];
+      const Vec2 d1 = e.b - e.a, d2 = f.b - f.a, w = f.a - e.a;
+      const double den = cross(d1, d2);
+      if (den == 0) continue;
+      const double t = cross(w, d2) / den, u = cross(w, d1) / den;
+      if (t > 0 && t < 1 && u > 0 && u < 1) xs.push_back(e.a.x + t * d1.x);
+    }
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  auto y_at = [](const Edge& e, double x) { return e.a.y + (e.b.y - e.a.y) * (x - e.a.x) / (e.b.x - e.a.x); };
+  double area = 0;
+  struct Active {
+    double mid, left, right;
+    int group, dir;
+  };
+  std::vector<Active> active;
+  for (std::size_t k = 0; k + 1 < xs.size(); ++k) {
+    const double xl = xs[k], xr = xs[k + 1], xm = 0.5 * (xl + xr);
+    active.clear();
+    for (const Edge& e : edges)
+      if (e.a.x <= xl && xr <= e.b.x) active.push_back({y_at(e, xm), y_at(e, xl), y_at(e, xr), e.group, e.dir});
+    std::sort(active.begin(), active.end(), [](const Active& p, const Active& q) { return p.mid < q.mid; });
+    int w[2] = {0, 0};
+    for (std::size_t i = 0; i + 1 < active.size(); ++i) {
+      // Going up across an edge running to +x (counter-clockwise rings' lower sides) enters.
+      w[active[i].group] += active[i].dir;
+      if (in_solution(c, w[0], w[1]))
+        area += 0.5 * ((active[i + 1].left - active[i].left) + (active[i + 1].right - active[i].right)) * (xr - xl);
+    }
+  }
+  return area;
+}
+
+// Each case's boolean operation on kerf's exact map of subjects and clips: a face is in the
+// solution when the operation holds between its fill (by the rule) under the subjects and under
+// the clips. Checked against two answers:
+// - the slab oracle above: kerf's map moves each crossing by under a grid step, so the areas may
+//   differ by at most about the drawn length times a grid step;
+// - Clipper2's stored area, its own result, whose every intersection is rounded to integer
+//   coordinates (moving each solution vertex by up to 0.71 unit) and whose area is truncated:
+//   they may differ by up to 0.71 times the solution's perimeter, plus 1. Clipper2's own test
+//   accepts 1 % (up to 50 % on some cases); on case 44 kerf and the oracle agree on 264.38,
+//   Clipper2 stored 272.
+// A case beyond the grid's coordinate range (±2^20 mm, taking the units as mm) must be refused
+// by the map; moved by whole units towards the origin, which is exact, it is then compared.
+TEST(PeerData, Clipper2ClippingCasesGiveTheirAreas) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  const auto cases = clipper_cases(test::read_file(dir + "/peer-clipper2/Polygons.txt"));
+  ASSERT_GE(cases.size(), 190u);
+  std::size_t compared = 0, within_unit = 0, moved = 0;
+  double worst_oracle = 0, worst_stored = 0;
+  for (ClipCase c : cases) {
+    const std::string what = "Clipper2 Polygons.txt case " + std::to_string(c.number) + " (" + c.clip_type + ", " + c.fill_rule + ")";
+    std::vector<Ring> rings = c.subjects;
+    rings.insert(rings.end(), c.clips.begin(), c.clips.end());
+    auto built = build_planar_map(chains(rings, true));
+    if (!built) {
+      EXPECT_EQ(built.error().kind, ErrorKind::InvalidInput) << what << ": " << built.error().describe();
+      Point low{INFINITY, INFINITY};
+      for (const Ring& r : rings)
+        for (Point p : r) low = {std::min(low.x, p.x), std::min(low.y, p.y)};
+      for (auto* set : {&c.subjects, &c.clips})
+        for (Ring& r : *set)
+          for (Point& p : r) p = {p.x - std::floor(low.x), p.y - std::floor(low.y)};
+      rings = c.subjects;
+      rings.insert(rings.end(), c.clips.begin(), c.clips.end());
+      built = build_planar_map(chains(rings, true));
+      ++moved;
+    }
+    ASSERT_TRUE(built) << what << ": " << built.error().describe();
+    const PlanarMap& map = *built;
+    EXPECT_EQ(map.euler_defect(), 0) << what;
+    const auto ns = static_cast<std::uint32_t>(c.subjects.size());
+    const auto ws = windings(map, 0, ns), wc = windings(map, ns, static_cast<std::uint32_t>(rings.size()));
+    std::vector<char> in(map.faces.size());
+    double area = 0, perimeter = 0, drawn = 0;
+    for (std::size_t f = 1; f < map.faces.size(); ++f)
+      if ((in[f] = in_solution(c, ws[f], wc[f]))) area += face_area(map, map.faces[f]);
+    for (std::uint32_t e = 0; e < map.edges.size(); ++e)
+      if (in[map.half_face[2 * e]] != in[map.half_face[2 * e + 1]])
+        perimeter += distance(map.vertices[map.edges[e].v0], map.vertices[map.edges[e].v1]);
+    for (const Ring& r : rings)
+      for (std::size_t i = 0; i < r.size(); ++i) drawn += distance(r[i], r[(i + 1) % r.size()]);
+    const double oracle = slab_area(c);
+    EXPECT_NEAR(area, oracle, 1e-9 * oracle + 2 * drawn * kGridQuantumMm) << what;
+    worst_oracle = std::max(worst_oracle, std::abs(area - oracle) / std::max(oracle, 1.0));
+    if (c.area <= 0) continue;  // no stored answer
+    ++compared;
+    EXPECT_NEAR(area, c.area, 0.71 * perimeter + 1) << what << ": kerf " << area << ", Clipper2 " << c.area;
+    within_unit += std::abs(area - c.area) < 1;
+    worst_stored = std::max(worst_stored, std::abs(area - c.area) / c.area);
+  }
+  std::cout << "  Clipper2 clipping: " << cases.size() << " cases (" << moved << " moved into range), kerf against the slab oracle within "
+            << worst_oracle << " relative; " << compared << " with a stored area, " << within_unit
+            << " of them within 1 unit of it, the largest difference " << 100 * worst_stored << " %\n";
+  EXPECT_GE(compared, 185u);
+}
+
+// ---- polygon sets: the winding integral --------------------------------------------------
+
+TEST(PeerData, WindingIntegralMatchesRingAreasOnPeerPolygonSets) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  std::size_t sets = 0, refused = 0;
+  // Clipper2's clipping cases (subjects and clips together) and its hole-ownership sets.
+  for (const char* file : {"Polygons.txt", "PolytreeHoleOwner.txt", "PolytreeHoleOwner2.txt"})
+    for (const ClipCase& c : clipper_cases(test::read_file(dir + "/peer-clipper2/" + file))) {
+      std::vector<Ring> rings = c.subjects;
+      rings.insert(rings.end(), c.clips.begin(), c.clips.end());
+      if (expect_winding_integral(rings, std::string(file) + " case " + std::to_string(c.number))) ++sets;
+      else ++refused;
+    }
+  // manifold's triangulation corpus: "name triangles epsilon rings", then each ring as a vertex
+  // count and that many "x y" lines. Its rings are in units of about 1 (some near 10^38, which
+  // the map must refuse): taken as centimetres, so the drawings are a few cm across.
+  for (const char* file : {"polygon_corpus.txt", "sponge.txt"}) {
+    std::stringstream in(test::read_file(dir + "/peer-manifold-polygons/" + file));
+    std::string name;
+    long triangles = 0, rings_n = 0;
+    double eps = 0;
+    while (in >> name >> triangles >> eps >> rings_n) {
+      std::vector<Ring> rings(static_cast<std::size_t>(rings_n));
+      for (Ring& r : rings) {
+        std::size_t n = 0;
+        in >> n;
+        for (std::size_t k = 0; k < n; ++k) {
+          Point p;
+          in >> p.x >> p.y;
+          r.push_back({10 * p.x, 10 * p.y});
+        }
+      }
+      if (expect_winding_integral(rings, std::string(file) + " " + name)) ++sets;
+      else ++refused;
+    }
+  }
+  std::cout << "  peer polygon sets: " << sets << " with the winding integral checked, " << refused << " out of range refused\n";
+  EXPECT_GE(sets, 290u);
+  EXPECT_GE(refused, 3u);
+}
+
+}  // namespace
+}  // namespace kerf
