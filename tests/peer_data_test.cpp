@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The planar map on peers' own test data (../shared/corpus/peer-*), whose answers come from those
-// projects, not from kerf: GEOS's polygonize cases (noded lines in, polygons out), Clipper2's
-// clipping cases (subject and clip polygons, a fill rule, a boolean operation and the solution's
-// area), and the polygon sets of Clipper2's hole-ownership tests and manifold's triangulation
-// corpus (real-world and degenerate rings: the winding integral of the map must equal the rings'
-// signed area). docs/planar_map.md, "How it is tested".
+// The planar map, fit offsets and morphology on peers' own test data (../shared/corpus/peer-*),
+// whose answers come from those projects, not from kerf: GEOS's polygonize cases (noded lines
+// in, polygons out), its mitred and round buffers, Clipper2's clipping cases (subject and clip
+// polygons, a fill rule, a boolean operation and the solution's area), and the polygon sets of
+// Clipper2's hole-ownership tests and manifold's triangulation corpus (real-world and degenerate
+// rings: the winding integral of the map must equal the rings' signed area). docs/planar_map.md,
+// docs/offset.md and docs/machining.md, "How it is tested".
 
+#include <kerf/morphology.h>
+#include <kerf/offset.h>
+#include <kerf/pieces.h>
 #include <kerf/planar_map.h>
 
 #include "test_util.h"
@@ -17,6 +21,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -141,7 +146,8 @@ std::string corpus_or_skip() {
 
 // The coordinate lists of a WKT LINESTRING, MULTILINESTRING, POLYGON or GEOMETRYCOLLECTION of
 // those (x and y of each vertex; Z and M dropped), or nothing for any other type.
-std::vector<Ring> wkt_lists(const std::string& wkt, bool& supported) {
+std::vector<Ring> wkt_lists(const std::string& text, bool& supported) {
+  const std::string wkt = text.substr(std::min(text.size(), text.find_first_not_of(" \t\r\n")));
   supported = wkt.rfind("LINESTRING", 0) == 0 || wkt.rfind("MULTILINESTRING", 0) == 0 || wkt.rfind("POLYGON", 0) == 0 ||
               (wkt.rfind("GEOMETRYCOLLECTION", 0) == 0 && wkt.find("CURVE") == std::string::npos &&
                wkt.find("CIRCULAR") == std::string::npos);
@@ -237,6 +243,192 @@ TEST(PeerData, GeosPolygonizeCasesGiveTheirPolygons) {
   }
   std::cout << "  GEOS polygonize: " << compared << " cases, " << polygons << " polygons\n";
   EXPECT_GE(compared, 9u);
+}
+
+// Largest distance from a point of ring a (its vertices and 15 points along each edge) to ring b:
+// the directed Hausdorff distance between the boundaries, to within a sixteenth of an edge.
+double directed_hausdorff(const Ring& a, const Ring& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 16; ++k) {
+      const Point p = a[i] + (k / 16.0) * (a[(i + 1) % a.size()] - a[i]);
+      double best = INFINITY;
+      for (std::size_t j = 0; j < b.size(); ++j) best = std::min(best, squared_distance_to_segment(p, b[j], b[(j + 1) % b.size()]));
+      worst = std::max(worst, std::sqrt(best));
+    }
+  return worst;
+}
+
+// GEOS's negative buffers with mitred joins (TestBufferMitredJoin.xml: survey-grade polygons
+// with nearly collinear edges and vertices micrometres apart, shrunk by 5 units) against kerf's
+// fit offset of the same polygon by the same distance with GEOS's default mitre limit (5). The
+// coordinates, millions of units, are moved by whole units towards the origin (exact) and read
+// as mm; the vertices then round to the grid (half a nanometre). GEOS's own matcher accepts a
+// Hausdorff distance of 1/100 of the buffer distance; kerf's cut must lie within a micrometre of
+// GEOS's polygon, and pass kerf's own offset validation.
+TEST(PeerData, GeosMitredBuffersAreKerfFitOffsets) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  const std::string xml = test::read_file(dir + "/peer-geos/xmltester/general/TestBufferMitredJoin.xml");
+  std::size_t cases = 0;
+  double worst = 0;
+  for (std::size_t at = xml.find("<case>"); at != std::string::npos; at = xml.find("<case>", at + 1)) {
+    const std::string what = "TestBufferMitredJoin case " + std::to_string(cases + 1);
+    auto between = [&](const std::string& open, const std::string& close) {
+      const std::size_t b = xml.find(open, at) + open.size();
+      return xml.substr(b, xml.find(close, b) - b);
+    };
+    bool ok = false;
+    const auto input = wkt_lists(between("<a>", "</a>"), ok);
+    const std::string op = between("<op name='bufferMitredJoin' arg1='A' arg2='", "</op>");
+    const double distance_arg = std::stod(op);
+    const auto expected = wkt_lists(op.substr(op.find('>') + 1), ok);
+    ASSERT_EQ(input.size(), 1u) << what;
+    ASSERT_EQ(expected.size(), 1u) << what;
+    ASSERT_LT(distance_arg, 0) << what;
+    Point low{INFINITY, INFINITY};
+    for (Point p : input[0]) low = {std::min(low.x, p.x), std::min(low.y, p.y)};
+    const Point origin{std::floor(low.x), std::floor(low.y)};
+    auto moved = [&](Ring r, bool to_grid) {
+      r.pop_back();  // WKT repeats the first vertex
+      for (Point& p : r) {
+        p = {p.x - origin.x, p.y - origin.y};
+        if (to_grid) p = {std::round(p.x / kGridQuantumMm) * kGridQuantumMm, std::round(p.y / kGridQuantumMm) * kGridQuantumMm};
+      }
+      if (signed_area(r) < 0) std::reverse(r.begin(), r.end());
+      return r;
+    };
+    Piece piece;
+    piece.id = 1;
+    piece.outer = moved(input[0], true);
+    piece.area = signed_area(piece.outer);
+    OffsetOptions o;
+    o.fit_mm = -distance_arg;
+    o.miter_limit = 5;
+    const auto off = offset_pieces({piece}, o);
+    ASSERT_TRUE(off) << what << ": " << off.error().describe();
+    ASSERT_EQ(off->cuts.size(), 1u) << what;
+    const OffsetReport rep = validate_offsets({piece}, off->cuts, o.fit_mm);
+    EXPECT_TRUE(rep.issues.empty()) << what << ": " << rep.issues.front().kind;
+    const Ring geos = moved(expected[0], false), cut = off->cuts[0].outer;
+    const double d = std::max(directed_hausdorff(cut, geos), directed_hausdorff(geos, cut));
+    EXPECT_LE(d, 1e-3) << what;
+    worst = std::max(worst, d);
+    ++cases;
+  }
+  std::cout << "  GEOS mitred buffers: " << cases << " cases, kerf's cut within " << worst << " mm of GEOS's\n";
+  EXPECT_EQ(cases, 5u);
+}
+
+// The polygons of a WKT POLYGON or MULTIPOLYGON as regions (outer counter-clockwise, holes
+// clockwise, the repeated first vertex dropped): rings are the groups at parenthesis depth 2
+// (3 in a MULTIPOLYGON), a polygon's rings those within one group a level up.
+std::vector<Region> wkt_regions(const std::string& wkt) {
+  const int ring_depth = wkt.find("MULTIPOLYGON") != std::string::npos ? 3 : 2;
+  std::vector<Region> out;
+  std::vector<Ring> rings;
+  auto finish = [&] {
+    if (rings.empty()) return;
+    Region r;
+    for (std::size_t k = 0; k < rings.size(); ++k) {
+      Ring& ring = rings[k];
+      ring.pop_back();
+      if ((signed_area(ring) < 0) == (k == 0)) std::reverse(ring.begin(), ring.end());
+      r.area += signed_area(ring);
+      (k == 0 ? r.outer : r.holes.emplace_back()) = std::move(ring);
+    }
+    out.push_back(std::move(r));
+    rings.clear();
+  };
+  int depth = 0;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < wkt.size(); ++i) {
+    if (wkt[i] == '(' && ++depth == ring_depth) start = i + 1;
+    if (wkt[i] != ')') continue;
+    if (depth == ring_depth) {
+      Ring ring;
+      std::stringstream vertices(wkt.substr(start, i - start));
+      for (std::string v; std::getline(vertices, v, ',');) {
+        std::stringstream xy(v);
+        Point p;
+        xy >> p.x >> p.y;
+        ring.push_back(p);
+      }
+      rings.push_back(std::move(ring));
+    }
+    if (depth-- == ring_depth - 1) finish();
+  }
+  return out;
+}
+
+std::vector<Ring> all_rings(const std::vector<Region>& regions) {
+  std::vector<Ring> out;
+  for (const Region& r : regions) {
+    out.push_back(r.outer);
+    out.insert(out.end(), r.holes.begin(), r.holes.end());
+  }
+  return out;
+}
+
+// Hausdorff distance between the boundaries of two ring sets (each ring against its nearest).
+double hausdorff(const std::vector<Ring>& a, const std::vector<Ring>& b) {
+  auto directed = [](const std::vector<Ring>& from, const std::vector<Ring>& to) {
+    double worst = 0;
+    for (const Ring& f : from) {
+      double best = INFINITY;
+      for (const Ring& t : to) best = std::min(best, directed_hausdorff(f, t));
+      worst = std::max(worst, best);
+    }
+    return worst;
+  };
+  return std::max(directed(a, b), directed(b, a));
+}
+
+// GEOS's round buffers of polygons (TestBuffer.xml; 8 segments a quadrant, every vertex on the
+// true offset curve) against kerf's morphology: `dilate` for a positive distance, `erode` for a
+// negative one, with a disk polygon within 1 µm. The topology must be the same (as many
+// polygons, each with as many holes, or both empty) and the boundaries within 1 µm plus GEOS's
+// chord sagitta, d (1 − cos(π/16)), of each other. Flat (zero-area) rings are no regions.
+TEST(PeerData, GeosRoundBuffersOfPolygonsAreKerfMorphology) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  const std::string xml = test::read_file(dir + "/peer-geos/xmltester/general/TestBuffer.xml");
+  std::size_t compared = 0;
+  double worst = 0;
+  for (std::size_t at = xml.find("<case>"); at != std::string::npos; at = xml.find("<case>", at + 1)) {
+    const std::size_t end = xml.find("</case>", at);
+    const std::size_t a0 = xml.find("<a>", at) + 3;
+    const std::string a = xml.substr(a0, xml.find("</a>", a0) - a0);
+    const auto input = wkt_regions(a);
+    if (a.find("POLYGON") == std::string::npos || input.empty() || !(input[0].area > 0)) continue;
+    const std::string key = "<op name='buffer' arg1='A' arg2='";
+    for (std::size_t t = xml.find(key, at); t != std::string::npos && t < end; t = xml.find(key, t + 1)) {
+      const double d = std::stod(xml.substr(t + key.size()));
+      const std::size_t r0 = xml.find('>', t) + 1;
+      std::string result = xml.substr(r0, xml.find("</op>", r0) - r0);
+      result = result.substr(result.find_first_not_of(" \t\r\n"));
+      if (d == 0) continue;
+      const std::string what = "TestBuffer " + a.substr(a.find("POLYGON"), 40) + " buffer " + std::to_string(d);
+      const double tol = 1e-3;
+      auto got = d > 0 ? dilate(input, d, tol, DiskBound::Outside) : erode(input, -d, tol, DiskBound::Outside);
+      ASSERT_TRUE(got) << what << ": " << got.error().describe();
+      const auto expected = result.find("EMPTY") != std::string::npos ? std::vector<Region>{} : wkt_regions(result);
+      ASSERT_EQ(got->size(), expected.size()) << what;
+      std::multiset<std::size_t> holes_got, holes_expected;
+      for (const Region& r : *got) holes_got.insert(r.holes.size());
+      for (const Region& r : expected) holes_expected.insert(r.holes.size());
+      EXPECT_EQ(holes_got, holes_expected) << what;
+      if (!expected.empty()) {
+        const double h = hausdorff(all_rings(*got), all_rings(expected)), bound = tol + std::abs(d) * (1 - std::cos(std::numbers::pi / 16));
+        EXPECT_LE(h, bound + 1e-6) << what;
+        worst = std::max(worst, h / bound);
+      }
+      ++compared;
+    }
+  }
+  std::cout << "  GEOS round buffers: " << compared << " polygon buffers compared, the boundaries apart by at most " << worst
+            << " of the bound\n";
+  EXPECT_GE(compared, 8u);
 }
 
 // ---- Clipper2 ----------------------------------------------------------------------------
