@@ -431,6 +431,117 @@ TEST(PeerData, GeosRoundBuffersOfPolygonsAreKerfMorphology) {
   EXPECT_GE(compared, 8u);
 }
 
+// The polygonal parts of any WKT geometry (POLYGON and MULTIPOLYGON, also inside a
+// GEOMETRYCOLLECTION; points and lines have no area), as regions.
+std::vector<Region> polygonal_parts(const std::string& wkt) {
+  std::vector<Region> out;
+  for (std::size_t at = wkt.find("POLYGON"); at != std::string::npos; at = wkt.find("POLYGON", at + 1)) {
+    const bool multi = at >= 5 && wkt.compare(at - 5, 5, "MULTI") == 0;
+    const std::size_t open = wkt.find_first_of("(E", at);  // a group, or EMPTY
+    if (open == std::string::npos || wkt[open] == 'E') continue;
+    int depth = 0;
+    std::size_t close = open;
+    for (; close < wkt.size(); ++close)
+      if (wkt[close] == '(') ++depth;
+      else if (wkt[close] == ')' && --depth == 0) break;
+    for (Region& r : wkt_regions((multi ? "MULTIPOLYGON " : "POLYGON ") + wkt.substr(open, close - open + 1))) out.push_back(std::move(r));
+    if (multi) at = close;  // its polygons are not read again
+  }
+  return out;
+}
+
+// GEOS's overlay tests (xmltester, floating precision; the robust/ set holds inputs that broke
+// GEOS or JTS noding): for every case with polygonal A and B and every union, intersection,
+// difference or symmetric difference whose expected result GEOS states, the result taken as
+// the faces of kerf's map of A and B whose nonzero fill under A and under B satisfies the
+// operation has the area of GEOS's result, to within the snap rounding of the map (the inputs'
+// length times a few grid steps; the cases are moved towards the origin by whole units, read as
+// mm). Cases at a fixed precision (coordinates rounded to a grid of GEOS's) are left out.
+TEST(PeerData, GeosOverlaysHaveTheirAreas) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  std::size_t compared = 0, files = 0;
+  double worst = 0;
+  for (const std::string& file : test::files_under(dir + "/peer-geos/xmltester", ".xml")) {
+    const std::string xml = test::read_file(file);
+    if (xml.find("precisionModel scale") != std::string::npos) continue;
+    ++files;
+    const std::string name = file.substr(file.rfind('/') + 1);
+    int case_number = 0;
+    for (std::size_t at = xml.find("<case>"); at != std::string::npos; at = xml.find("<case>", at + 1)) {
+      ++case_number;
+      const std::size_t end = std::min(xml.find("</case>", at), xml.size());
+      auto element = [&](const std::string& tag) {
+        const std::size_t b = xml.find("<" + tag + ">", at);
+        if (b == std::string::npos || b > end) return std::string{};
+        const std::size_t c = b + tag.size() + 2;
+        return xml.substr(c, xml.find("</" + tag + ">", c) - c);
+      };
+      const std::string a_wkt = element("a"), b_wkt = element("b");
+      auto polygonal = [](const std::string& w) {
+        const std::size_t k = w.find_first_not_of(" \t\r\n");
+        return k != std::string::npos && (w.compare(k, 7, "POLYGON") == 0 || w.compare(k, 12, "MULTIPOLYGON") == 0);
+      };
+      if (!polygonal(a_wkt) || (!b_wkt.empty() && !polygonal(b_wkt))) continue;
+      std::vector<Region> ab[2] = {polygonal_parts(a_wkt), polygonal_parts(b_wkt)};
+      Point low{INFINITY, INFINITY};
+      for (const auto& set : ab)
+        for (const Region& r : set)
+          for (Point p : r.outer) low = {std::min(low.x, p.x), std::min(low.y, p.y)};
+      const Point origin{std::floor(low.x), std::floor(low.y)};
+      std::vector<Ring> rings;
+      std::uint32_t a_rings = 0;
+      double length = 0, scale = 0;
+      for (int g = 0; g < 2; ++g)
+        for (const Region& r : ab[g]) {
+          scale += std::abs(r.area);
+          for (const Ring& ring : all_rings({r})) {
+            Ring& moved = rings.emplace_back(ring);
+            for (Point& p : moved) p = {p.x - origin.x, p.y - origin.y};
+            for (std::size_t i = 0; i < ring.size(); ++i) length += distance(ring[i], ring[(i + 1) % ring.size()]);
+            a_rings += g == 0;
+          }
+        }
+      if (rings.empty()) continue;
+      const std::string what = name + " case " + std::to_string(case_number);
+      auto built = build_planar_map(chains(rings, true));
+      ASSERT_TRUE(built) << what << ": " << built.error().describe();
+      const PlanarMap& map = *built;
+      const auto wa = windings(map, 0, a_rings), wb = windings(map, a_rings, static_cast<std::uint32_t>(rings.size()));
+      for (std::size_t t = xml.find("<op name=", at); t != std::string::npos && t < end; t = xml.find("<op name=", t + 1)) {
+        const std::size_t q = t + 10, close = xml.find('>', t);
+        const std::string op = xml.substr(q, xml.find_first_of("\"'", q) - q);
+        const std::string head = xml.substr(t, close - t);
+        std::string kind = op.size() > 2 && op.compare(op.size() - 2, 2, "NG") == 0 ? op.substr(0, op.size() - 2) : op;
+        std::transform(kind.begin(), kind.end(), kind.begin(), [](unsigned char ch) { return std::tolower(ch); });
+        if (kind != "union" && kind != "intersection" && kind != "difference" && kind != "symdifference") continue;
+        const bool unary = head.find("arg2") == std::string::npos;
+        if (!unary && b_wkt.empty()) continue;
+        const bool swapped = head.find("arg1=\"B\"") != std::string::npos || head.find("arg1='B'") != std::string::npos;
+        const std::string result = xml.substr(close + 1, xml.find("</op>", close) - close - 1);
+        double expected = 0;
+        for (const Region& r : polygonal_parts(result)) expected += r.area;
+        double area = 0;
+        for (std::size_t f = 1; f < map.faces.size(); ++f) {
+          bool x = wa[f] != 0, y = wb[f] != 0;
+          if (swapped) std::swap(x, y);
+          const bool in = unary ? x || y
+                          : kind == "union"        ? x || y
+                          : kind == "intersection" ? x && y
+                          : kind == "difference"   ? x && !y
+                                                   : x != y;
+          if (in) area += face_area(map, map.faces[f]);
+        }
+        EXPECT_NEAR(area, expected, 1e-9 * scale + 4 * length * kGridQuantumMm) << what << " " << op << ": kerf " << area << ", GEOS " << expected;
+        worst = std::max(worst, std::abs(area - expected) / std::max(scale, 1e-300));
+        ++compared;
+      }
+    }
+  }
+  std::cout << "  GEOS overlays: " << compared << " results in " << files << " files, areas within " << worst << " of the inputs' area\n";
+  EXPECT_GE(compared, 130u);
+}
+
 // ---- Clipper2 ----------------------------------------------------------------------------
 
 struct ClipCase {
