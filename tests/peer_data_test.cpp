@@ -13,6 +13,7 @@
 #include <kerf/planar_map.h>
 
 #include "test_util.h"
+#include "winding.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -144,6 +145,19 @@ std::string corpus_or_skip() {
 
 // ---- GEOS polygonize ----------------------------------------------------------------------
 
+// One WKT coordinate list, "x y [z [m]], ...", as points (Z and M dropped).
+Ring wkt_coordinates(const std::string& list) {
+  Ring out;
+  std::stringstream vertices(list);
+  for (std::string v; std::getline(vertices, v, ',');) {
+    std::stringstream xy(v);
+    Point p;
+    xy >> p.x >> p.y;
+    out.push_back(p);
+  }
+  return out;
+}
+
 // The coordinate lists of a WKT LINESTRING, MULTILINESTRING, POLYGON or GEOMETRYCOLLECTION of
 // those (x and y of each vertex; Z and M dropped), or nothing for any other type.
 std::vector<Ring> wkt_lists(const std::string& text, bool& supported) {
@@ -158,15 +172,7 @@ std::vector<Ring> wkt_lists(const std::string& text, bool& supported) {
     const std::size_t close = wkt.find(')', open);
     const std::string body = wkt.substr(open + 1, close - open - 1);
     if (body.find('(') != std::string::npos) continue;
-    Ring list;
-    std::stringstream vertices(body);
-    for (std::string v; std::getline(vertices, v, ',');) {
-      std::stringstream xy(v);
-      Point p;
-      xy >> p.x >> p.y;
-      list.push_back(p);
-    }
-    out.push_back(std::move(list));
+    out.push_back(wkt_coordinates(body));
   }
   return out;
 }
@@ -346,15 +352,7 @@ std::vector<Region> wkt_regions(const std::string& wkt) {
     if (wkt[i] == '(' && ++depth == ring_depth) start = i + 1;
     if (wkt[i] != ')') continue;
     if (depth == ring_depth) {
-      Ring ring;
-      std::stringstream vertices(wkt.substr(start, i - start));
-      for (std::string v; std::getline(vertices, v, ',');) {
-        std::stringstream xy(v);
-        Point p;
-        xy >> p.x >> p.y;
-        ring.push_back(p);
-      }
-      rings.push_back(std::move(ring));
+      rings.push_back(wkt_coordinates(wkt.substr(start, i - start)));
     }
     if (depth-- == ring_depth - 1) finish();
   }
@@ -724,6 +722,34 @@ TEST(PeerData, Clipper2ClippingCasesGiveTheirAreas) {
             << worst_oracle << " relative; " << compared << " with a stored area, " << within_unit
             << " of them within 1 unit of it, the largest difference " << 100 * worst_stored << " %\n";
   EXPECT_GE(compared, 185u);
+}
+
+// Clipper2's offset cases (Offsets.txt: two pixel-traced outlines with holes, ~1,000 vertices,
+// whose test asks that a round-join offset by 1 unit have exactly one exterior path): kerf's
+// dilation by 1 (disk within 1 µm, containing the true one) of the outline's region is one
+// region, which contains every vertex of the outline and has a larger area.
+TEST(PeerData, Clipper2OffsetOutlinesDilateIntoOneRegion) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  const auto cases = clipper_cases(test::read_file(dir + "/peer-clipper2/Offsets.txt"));
+  ASSERT_EQ(cases.size(), 2u);
+  for (const ClipCase& c : cases) {
+    const std::string what = "Clipper2 Offsets.txt case " + std::to_string(c.number);
+    std::vector<Ring> rings = c.subjects;
+    double total = 0;
+    for (const Ring& r : rings) total += signed_area(r);
+    if (total < 0)
+      for (Ring& r : rings) std::reverse(r.begin(), r.end());
+    auto region = detail::positive_regions(rings);
+    ASSERT_TRUE(region) << what << ": " << region.error().describe();
+    ASSERT_EQ(region->size(), 1u) << what;
+    const auto grown = dilate(*region, 1, 1e-3, DiskBound::Outside);
+    ASSERT_TRUE(grown) << what << ": " << grown.error().describe();
+    EXPECT_EQ(grown->size(), 1u) << what;
+    if (grown->empty()) continue;
+    for (Point p : (*region)[0].outer) EXPECT_TRUE(contains((*grown)[0], p)) << what;
+    EXPECT_GT((*grown)[0].area, (*region)[0].area) << what;
+  }
 }
 
 // ---- polygon sets: the winding integral --------------------------------------------------
