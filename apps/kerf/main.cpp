@@ -24,6 +24,9 @@
 
 namespace {
 
+// "1 curve", "2 curves": the count and the noun, singular or plural.
+std::string count(std::size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+
 constexpr int kExitOk = 0;
 constexpr int kExitStrict = 1;  // --strict and an error-severity machinability issue
 constexpr int kExitBadInput = 2;
@@ -80,9 +83,10 @@ int run_flatten(const FlattenArgs& a) {
     if (auto s = out.commit(); !s) return fail(s.error().describe());
   }
   const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  std::printf("kerf flatten: %s: %zu curves, %zu segments -> %zu vertices (tolerance %g mm), %zu warnings, %.1f ms\n",
-              a.input.c_str(), art->curves.size(), art->segment_count(), lines->vertex_count(), a.tolerance,
-              art->warnings.size(), ms);
+  std::printf("kerf flatten: %s: %s, %s -> %s (tolerance %g mm), %s, %.1f ms\n", a.input.c_str(),
+              count(art->curves.size(), "curve", "curves").c_str(), count(art->segment_count(), "segment", "segments").c_str(),
+              count(lines->vertex_count(), "vertex", "vertices").c_str(), a.tolerance,
+              count(art->warnings.size(), "warning", "warnings").c_str(), ms);
   std::printf("  wrote %s%s%s%s%s\n", a.output.c_str(), a.preview.empty() ? "" : " and ", a.preview.c_str(),
               a.art.empty() ? "" : " and ", a.art.c_str());
   return kExitOk;
@@ -192,21 +196,25 @@ int run_fab(const FabArgs& a) {
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::size_t dangling = 0, merged = 0;
   for (const auto& r : fab->removed) (r.kind == "dangling-edges" ? dangling : merged)++;  // merged: small, thin, sliver
-  std::printf("kerf fab: %s: %zu curves -> %zu pieces; %zu junctions inferred; removed %zu dangling edge groups and "
-              "%zu small/thin/sliver pieces; %zu warnings; %.1f ms\n",
-              a.input.c_str(), fab->art.curves.size(), fab->pieces.size(), fab->junctions.size(), dangling, merged,
-              fab->art.warnings.size() + fab->warnings.size(), ms);
+  std::printf("kerf fab: %s: %s -> %s; %s inferred; removed %s and %s; %s; %.1f ms\n", a.input.c_str(),
+              count(fab->art.curves.size(), "curve", "curves").c_str(), count(fab->pieces.size(), "piece", "pieces").c_str(),
+              count(fab->junctions.size(), "junction", "junctions").c_str(),
+              count(dangling, "dangling edge group", "dangling edge groups").c_str(),
+              count(merged, "small/thin/sliver piece", "small/thin/sliver pieces").c_str(),
+              count(fab->art.warnings.size() + fab->warnings.size(), "warning", "warnings").c_str(), ms);
   if (opt.fit) {
     std::size_t errors = 0;
     for (const auto& is : fab->issues) errors += is.severity == "error";
-    std::printf("  fit %g mm: %zu cuts, %zu offset issues (%zu errors)\n", a.fit, fab->cuts.size(), fab->issues.size(), errors);
+    std::printf("  fit %g mm: %s, %s (%s)\n", a.fit, count(fab->cuts.size(), "cut", "cuts").c_str(),
+                count(fab->issues.size(), "offset issue", "offset issues").c_str(), count(errors, "error", "errors").c_str());
   }
   std::size_t machining_errors = 0;
   if (opt.check) {
     std::map<std::string, std::size_t> kinds;
     for (const auto& is : fab->machining.issues) ++kinds[is.kind];
     machining_errors = fab->machining.count("error");
-    std::printf("  bit %g mm: %zu machinability issues (%zu errors)", a.bit, fab->machining.issues.size(), machining_errors);
+    std::printf("  bit %g mm: %s (%s)", a.bit, count(fab->machining.issues.size(), "machinability issue", "machinability issues").c_str(),
+                count(machining_errors, "error", "errors").c_str());
     for (const auto& [k, n] : kinds) std::printf("%s %zu %s", k == kinds.begin()->first ? ":" : ",", n, k.c_str());
     std::printf("\n");
   }
