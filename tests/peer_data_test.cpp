@@ -12,6 +12,7 @@
 #include <kerf/pieces.h>
 #include <kerf/planar_map.h>
 
+#include "map_check.h"
 #include "test_util.h"
 #include "winding.h"
 
@@ -750,6 +751,63 @@ TEST(PeerData, Clipper2OffsetOutlinesDilateIntoOneRegion) {
     for (Point p : (*region)[0].outer) EXPECT_TRUE(contains((*grown)[0], p)) << what;
     EXPECT_GT((*grown)[0].area, (*region)[0].area) << what;
   }
+}
+
+// The regions of positive winding number, as fit offsets and morphology build them
+// (`detail::positive_regions`), on Clipper2's polygon sets: for every subject and clip set of
+// its clipping cases and its hole-ownership tests (pixel-traced outlines with hundreds of holes,
+// 50,000 vertices) under a positive, negative or nonzero fill (a negative fill is the positive
+// fill of the reversed rings; nonzero is both), the regions are valid pieces as the planar-map
+// tests' independent oracle reads them (grid points, simple rings, outer CCW and holes CW, no
+// improper contact, none inside another) and have the area of the filled faces of the map.
+TEST(PeerData, PositiveRegionsOfClipper2PolygonSetsAreValid) {
+  const std::string dir = corpus_or_skip();
+  if (dir.empty()) GTEST_SKIP() << "shared corpus not found";
+  std::size_t sets = 0, regions_n = 0, holes_n = 0;
+  for (const char* file : {"Polygons.txt", "PolytreeHoleOwner.txt", "PolytreeHoleOwner2.txt"})
+    for (ClipCase c : clipper_cases(test::read_file(dir + "/peer-clipper2/" + file))) {
+      if (c.fill_rule == "EVENODD") continue;
+      for (std::vector<Ring>* set : {&c.subjects, &c.clips}) {
+        if (set->empty() || !in_range(*set)) continue;
+        const std::string what = std::string(file) + " case " + std::to_string(c.number) + (set == &c.clips ? " clips" : " subjects");
+        std::vector<Region> regions;
+        for (int side : {1, -1}) {
+          if ((c.fill_rule == "POSITIVE" && side < 0) || (c.fill_rule == "NEGATIVE" && side > 0)) continue;
+          std::vector<Ring> rings = *set;
+          if (side < 0)
+            for (Ring& r : rings) std::reverse(r.begin(), r.end());
+          auto got = detail::positive_regions(rings);
+          ASSERT_TRUE(got) << what << ": " << got.error().describe();
+          regions.insert(regions.end(), got->begin(), got->end());
+        }
+        std::vector<Piece> pieces;
+        double area = 0;
+        for (const Region& r : regions) {
+          Piece& p = pieces.emplace_back();
+          p.id = static_cast<std::uint32_t>(pieces.size());
+          p.outer = r.outer;
+          p.holes = r.holes;
+          p.area = r.area;
+          area += r.area;
+          holes_n += r.holes.size();
+        }
+        const auto v = test::validate_pieces(pieces, kGridQuantumMm);
+        EXPECT_TRUE(v.ok()) << what << ": " << (v.ok() ? "" : v.problems.front());
+        auto built = build_planar_map(chains(*set, true));
+        ASSERT_TRUE(built) << what;
+        const auto w = windings(*built, 0, static_cast<std::uint32_t>(set->size()));
+        // The same rings make the same map, so only the order of summation differs.
+        double filled_area = 0;
+        for (std::size_t f = 1; f < built->faces.size(); ++f)
+          if (filled(c.fill_rule, w[f])) filled_area += face_area(*built, built->faces[f]);
+        EXPECT_NEAR(area, filled_area, 1e-9 * filled_area + 1e-9) << what;
+        ++sets;
+        regions_n += regions.size();
+      }
+    }
+  std::cout << "  positive regions: " << sets << " Clipper2 polygon sets, " << regions_n << " regions with " << holes_n
+            << " holes, all valid\n";
+  EXPECT_GE(sets, 40u);
 }
 
 // ---- polygon sets: the winding integral --------------------------------------------------
