@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace kerf {
 namespace {
@@ -26,8 +28,28 @@ Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r
   auto lines = flatten(r.art, o.flatten_tolerance_mm);
   if (!lines) return lines.error();
   r.timings_ms.emplace_back("flatten", sw.lap());
+  // A vetoed id that blocked nothing is most likely a typo or an id from another drawing: said.
+  // Junction v was vetoed exactly when the run without v in the list infers it (snap is
+  // deterministic, and up to v both runs are the same), so each veto costs one more snap.
+  std::vector<std::string> unmatched;
+  if (!o.snap.veto.empty()) {
+    std::vector<std::string> ids = o.snap.veto;
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    for (const std::string& v : ids) {
+      SnapOptions without = o.snap;
+      std::erase(without.veto, v);
+      auto trial = snap(*lines, without);
+      if (!trial) return trial.error();
+      if (std::none_of(trial->junctions.begin(), trial->junctions.end(), [&](const Junction& j) { return j.id == v; }))
+        unmatched.push_back(v);
+    }
+  }
   auto snapped = snap(std::move(*lines), o.snap);
   if (!snapped) return snapped.error();
+  for (const std::string& v : unmatched)
+    r.warnings.push_back({"veto-unmatched", "vetoed junction '" + v + "' is not one this drawing infers at this gap, so it blocked nothing (ids are "
+                                            "the kind and the open end's position in mm, as a report's junctions list them)", {}});
   r.lines = std::move(snapped->lines);
   r.junctions = std::move(snapped->junctions);
   r.snap_borderline = std::move(snapped->borderline);

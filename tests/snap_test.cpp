@@ -198,6 +198,39 @@ TEST(Snap, VetoedJunctionsAreNotApplied) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->junctions.size(), 2u);
   EXPECT_EQ(r->pieces.size(), 0u);  // one corner left open
+  EXPECT_TRUE(r->warnings.empty());
+}
+
+TEST(Snap, VetoesThatBlockNothingAreReported) {
+  const auto all = run(line_svg(figure3()), 0.5);
+  ASSERT_EQ(all.junctions.size(), 3u);
+  auto warned = [](const FabResult& f) {
+    std::vector<std::string> out;
+    for (const Warning& w : f.warnings)
+      if (w.code == "veto-unmatched") out.push_back(w.message);
+    return out;
+  };
+  FabOptions o;
+  o.snap.gap_mm = 0.5;
+  // A real id, a made-up one (twice), and a real junction's end under another kind: the first
+  // blocks its junction, the others block nothing and are each reported once.
+  const std::string& real = all.junctions[2].id;
+  const std::string other_kind = (real.rfind("extend", 0) == 0 ? "join-ends" : "extend") + real.substr(real.find('@'));
+  o.snap.veto = {all.junctions[0].id, "extend@1.000,2.000", "extend@1.000,2.000", other_kind};
+  auto r = fabricate(line_svg(figure3()), o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->junctions.size(), 2u);
+  const auto w = warned(*r);
+  ASSERT_EQ(w.size(), 2u);
+  for (const std::string& id : {std::string("extend@1.000,2.000"), other_kind})
+    EXPECT_EQ(std::count_if(w.begin(), w.end(), [&](const std::string& m) { return m.find("'" + id + "'") != std::string::npos; }), 1) << id;
+  // Every id the drawing infers blocks its junction when vetoed: no warning for any of them.
+  o.snap.veto.clear();
+  for (const auto& j : all.junctions) o.snap.veto.push_back(j.id);
+  r = fabricate(line_svg(figure3()), o);
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->junctions.empty());
+  EXPECT_TRUE(warned(*r).empty());
 }
 
 TEST(Snap, CornersWhereBothStrokesStopShortAreJoinedEndToEnd) {
