@@ -60,7 +60,8 @@ struct FabResult {
   MachiningReport machining;             ///< with FabOptions::check
   std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in order
   /// The stages' warnings (the reader's are art.warnings); reports list the reader's first.
-  /// "snap-borderline": some open ends were measured within a grid step of the snapping gap.
+  /// "snap-borderline": some open ends were measured within a grid step of the snapping gap;
+  /// "veto-unmatched": a vetoed junction id that blocked nothing (one warning per id).
   std::vector<Warning> warnings;
 };
 
