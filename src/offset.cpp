@@ -133,6 +133,59 @@ detail::IPoint grid_point(Point p) {
   return {r(p.x / kGridQuantumMm), r(p.y / kGridQuantumMm)};
 }
 
+// Where a piece that split into several cuts (`cuts`, all of it) splits: the first point along
+// its rings (outer, then holes; from each ring's first vertex) where the cut nearest to the
+// boundary changes, found between two vertices with different nearest cuts and refined by
+// bisection along the edges between them. Along most of the boundary the nearest cut is the one
+// δ inside it; it changes only where no cut is that near: in a neck narrower than 2δ. (Every cut
+// is nearest to some boundary point, so with two cuts it does change; nullopt otherwise.)
+std::optional<Point> split_location(const Piece& pc, const std::vector<Cut>& cuts, double delta) {
+  detail::LargeVector<Seg> segs;
+  Box box;
+  for (std::uint32_t c = 0; c < cuts.size(); ++c) {
+    ring_segments(cuts[c].outer, c, 0, segs);
+    for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), segs);
+  }
+  for (Point p : pc.outer) box.add(p);
+  const SegIndex index(std::move(segs), delta);
+  const double far = 2 * (box.width() + box.height()) + 4 * delta;  // beyond every cut
+  // The nearest cut: searched within 2δ, then 4 times farther until the nearest segment found
+  // lies within the search radius (the grid may also offer farther ones, which prove nothing).
+  auto nearest = [&](Point p) {
+    double best = INFINITY;
+    std::uint32_t who = 0;
+    for (double reach = 2 * delta;; reach *= 4) {
+      index.near(p, p, reach, [&](std::uint32_t i) {
+        const Seg& sg = index.segs()[i];
+        const double d = squared_distance_to_segment(p, sg.a, sg.b);
+        if (d < best || (d == best && sg.owner < who)) best = d, who = sg.owner;
+      });
+      if (best <= reach * reach || reach > far) return who;
+    }
+  };
+  for (std::size_t r = 0; r <= pc.holes.size(); ++r) {
+    const auto& ring = r == 0 ? pc.outer : pc.holes[r - 1];
+    const std::size_t n = ring.size();
+    if (n < 2) continue;
+    const std::uint32_t first = nearest(ring[0]);
+    std::uint32_t prev = first;
+    for (std::size_t i = 1; i <= n; ++i) {
+      const std::uint32_t here = i < n ? nearest(ring[i]) : first;
+      if (here != prev) {
+        // Between ring[i - 1] (nearest: prev) and ring[i % n]: the first point nearest to another.
+        Point a = ring[i - 1], b = ring[i % n];
+        for (int step = 0; step < 48 && distance(a, b) > kGridQuantumMm / 4; ++step) {
+          const Point m = a + 0.5 * (b - a);
+          (nearest(m) == prev ? a : b) = m;
+        }
+        return b;
+      }
+      prev = here;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOptions& options) {
@@ -178,7 +231,8 @@ Expected<Offsets> offset_pieces(const std::vector<Piece>& pieces, const OffsetOp
     for (const CappedCorner& c : capped)
       o.issues.push_back({"miter-capped", "info", pc.id, c.at, c.ratio, options.miter_limit});
     if (made > 1)
-      o.issues.push_back({"split", "info", pc.id, o.cuts.front().outer.front(), static_cast<double>(made), 1});
+      o.issues.push_back({"split", "info", pc.id, split_location(pc, o.cuts, delta).value_or(o.cuts.front().outer.front()),
+                          static_cast<double>(made), 1});
     return std::nullopt;
   });
   if (failed) return *failed;

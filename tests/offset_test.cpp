@@ -120,6 +120,43 @@ std::size_t expect_capped_corners(const std::vector<Piece>& pieces, const Offset
   return found;
 }
 
+// Every split issue is where its piece splits: on the piece's boundary, at a point where the
+// cut nearest to the boundary changes, so equally far (within the bisection's grid step) from
+// two of the piece's cuts, and at least δ from all of them. Returns the count.
+std::size_t expect_split_locations(const std::vector<Piece>& pieces, const Offsets& off, double fit, const std::string& what) {
+  std::size_t found = 0;
+  for (const auto& is : off.issues) {
+    if (is.kind != "split") continue;
+    ++found;
+    const auto piece = std::find_if(pieces.begin(), pieces.end(), [&](const Piece& p) { return p.id == is.piece; });
+    if (piece == pieces.end()) {
+      ADD_FAILURE() << what << ": split issue of no piece";
+      continue;
+    }
+    auto ring_distance = [&](const std::vector<Point>& ring) {
+      double d = INFINITY;
+      for (std::size_t i = 0; i < ring.size(); ++i) d = std::min(d, squared_distance_to_segment(is.at, ring[i], ring[(i + 1) % ring.size()]));
+      return std::sqrt(d);
+    };
+    double boundary = ring_distance(piece->outer);
+    for (const auto& h : piece->holes) boundary = std::min(boundary, ring_distance(h));
+    EXPECT_LE(boundary, 1e-6) << what << ": split issue of piece " << is.piece << " not on its boundary";
+    std::vector<double> to_cuts;
+    for (const auto& c : off.cuts) {
+      if (c.piece != is.piece) continue;
+      double d = ring_distance(c.outer);
+      for (const auto& h : c.holes) d = std::min(d, ring_distance(h));
+      to_cuts.push_back(d);
+    }
+    EXPECT_EQ(static_cast<double>(to_cuts.size()), is.measured) << what;
+    if (to_cuts.size() < 2) continue;
+    std::sort(to_cuts.begin(), to_cuts.end());
+    EXPECT_NEAR(to_cuts[0], to_cuts[1], 2e-6) << what << ": split issue of piece " << is.piece << " is no switch between two cuts";
+    EXPECT_GE(to_cuts[0], fit - 2e-6) << what;
+  }
+  return found;
+}
+
 TEST(Offset, SquareShrinksByExactlyDelta) {
   const auto pieces = pieces_of(R"~(<rect x="10" y="10" width="40" height="30"/>)~");
   ASSERT_EQ(pieces.size(), 1u);
@@ -169,6 +206,13 @@ TEST(Offset, NarrowNeckSplitsInTwo) {
   expect_valid(pieces, off, 0.1);
   EXPECT_EQ(off.cuts.size(), 2u);
   EXPECT_EQ(count(off, "split"), 1u);
+  EXPECT_EQ(expect_split_locations(pieces, off, 0.1, "neck"), 1u);
+  // Located in the neck, on a side, halfway between the two cuts (which end at x = 29.9, 40.1).
+  for (const auto& is : off.issues)
+    if (is.kind == "split") {
+      EXPECT_NEAR(is.at.x, 35, 1e-5);
+      EXPECT_NEAR(std::abs(is.at.y - 20), 0.075, 1e-5);
+    }
   // A thin strip vanishes.
   const auto thin = pieces_of(R"~(<rect x="10" y="10" width="40" height="0.15"/>)~");
   const auto gone = offsets_ok(thin, 0.1);
@@ -577,6 +621,7 @@ TEST(OffsetCorpus, ValidationPassesOnCorpusAndRandomPieces) {
     for (const auto& [name, ps] : inputs) {
       const auto off = offsets_ok(ps, fit);
       capped += expect_capped_corners(ps, off, 4, name);
+      expect_split_locations(ps, off, fit, name);
       const auto rep = validate_offsets(ps, off.cuts, fit);
       for (std::size_t i = 0; i < rep.issues.size() && i < 3; ++i)
         ADD_FAILURE() << name << " fit " << fit << ": " << rep.issues[i].kind << " piece " << rep.issues[i].piece << " measured "
