@@ -122,6 +122,13 @@ void ring_segments(const std::vector<Point>& ring, std::uint32_t owner, std::uin
   for (std::uint32_t i = 0; i < n; ++i) out.push_back({ring[i], ring[(i + 1) % n], owner, r, i, n});
 }
 
+// The segments of a polygon with holes (a piece or a cut): ring 0 the outer, ring h + 1 hole h.
+template <class Poly>
+void polygon_segments(const std::vector<Point>& outer, const std::vector<std::vector<Point>>& holes, std::uint32_t owner, Poly& out) {
+  ring_segments(outer, owner, 0, out);
+  for (std::size_t h = 0; h < holes.size(); ++h) ring_segments(holes[h], owner, static_cast<std::uint32_t>(h + 1), out);
+}
+
 // Validation keeps at most `cap` issues, the first ones in segment order.
 void add_issue(std::vector<OffsetIssue>& issues, std::size_t cap, OffsetIssue is) {
   if (issues.size() < cap) issues.push_back(std::move(is));
@@ -142,10 +149,7 @@ detail::IPoint grid_point(Point p) {
 std::optional<Point> split_location(const Piece& pc, const std::vector<Cut>& cuts, double delta) {
   detail::LargeVector<Seg> segs;
   Box box;
-  for (std::uint32_t c = 0; c < cuts.size(); ++c) {
-    ring_segments(cuts[c].outer, c, 0, segs);
-    for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), segs);
-  }
+  for (std::uint32_t c = 0; c < cuts.size(); ++c) polygon_segments(cuts[c].outer, cuts[c].holes, c, segs);
   for (Point p : pc.outer) box.add(p);
   const SegIndex index(std::move(segs), delta);
   const double far = 2 * (box.width() + box.height()) + 4 * delta;  // beyond every cut
@@ -255,16 +259,12 @@ OffsetReport validate_offsets(const std::vector<Piece>& pieces, const std::vecto
   for (const Piece& p : pieces) by_id[p.id] = &p;
   // Piece boundaries, indexed.
   detail::LargeVector<Seg> psegs;
-  for (const Piece& p : pieces) {
-    ring_segments(p.outer, p.id, 0, psegs);
-    for (std::size_t h = 0; h < p.holes.size(); ++h) ring_segments(p.holes[h], p.id, static_cast<std::uint32_t>(h + 1), psegs);
-  }
+  for (const Piece& p : pieces) polygon_segments(p.outer, p.holes, p.id, psegs);
   detail::LargeVector<Seg> csegs;
   std::vector<std::size_t> first_of(cuts.size() + 1, 0);  // cut c's segments: [first_of[c], first_of[c + 1])
   for (std::uint32_t c = 0; c < cuts.size(); ++c) {
     first_of[c] = csegs.size();
-    ring_segments(cuts[c].outer, c, 0, csegs);
-    for (std::size_t h = 0; h < cuts[c].holes.size(); ++h) ring_segments(cuts[c].holes[h], c, static_cast<std::uint32_t>(h + 1), csegs);
+    polygon_segments(cuts[c].outer, cuts[c].holes, c, csegs);
   }
   first_of[cuts.size()] = csegs.size();
   // Cells at least as large as the queries, and as the spacing of the queries where the cuts

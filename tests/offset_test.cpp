@@ -133,21 +133,11 @@ std::size_t expect_split_locations(const std::vector<Piece>& pieces, const Offse
       ADD_FAILURE() << what << ": split issue of no piece";
       continue;
     }
-    auto ring_distance = [&](const std::vector<Point>& ring) {
-      double d = INFINITY;
-      for (std::size_t i = 0; i < ring.size(); ++i) d = std::min(d, squared_distance_to_segment(is.at, ring[i], ring[(i + 1) % ring.size()]));
-      return std::sqrt(d);
-    };
-    double boundary = ring_distance(piece->outer);
-    for (const auto& h : piece->holes) boundary = std::min(boundary, ring_distance(h));
-    EXPECT_LE(boundary, 1e-6) << what << ": split issue of piece " << is.piece << " not on its boundary";
+    EXPECT_LE(distance_to_boundary({piece->outer, piece->holes, piece->area}, is.at), 1e-6)
+        << what << ": split issue of piece " << is.piece << " not on its boundary";
     std::vector<double> to_cuts;
-    for (const auto& c : off.cuts) {
-      if (c.piece != is.piece) continue;
-      double d = ring_distance(c.outer);
-      for (const auto& h : c.holes) d = std::min(d, ring_distance(h));
-      to_cuts.push_back(d);
-    }
+    for (const auto& c : off.cuts)
+      if (c.piece == is.piece) to_cuts.push_back(distance_to_boundary({c.outer, c.holes, c.area}, is.at));
     EXPECT_EQ(static_cast<double>(to_cuts.size()), is.measured) << what;
     if (to_cuts.size() < 2) continue;
     std::sort(to_cuts.begin(), to_cuts.end());

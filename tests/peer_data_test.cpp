@@ -91,12 +91,6 @@ std::vector<int> windings(const PlanarMap& map, std::uint32_t lo, std::uint32_t 
   return w;
 }
 
-double signed_area(const Ring& r) {
-  double a = 0;
-  for (std::size_t i = 0, n = r.size(); i < n; ++i) a += r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y;
-  return a / 2;
-}
-
 // The map's winding integral: sum over bounded faces of winding number times area. It equals
 // the rings' total signed area, up to what snap rounding moves (each crossing by under a grid
 // step): the check that faces, their areas and the passes along their edges agree.
@@ -128,8 +122,8 @@ bool expect_winding_integral(const std::vector<Ring>& rings, const std::string& 
   double integral = 0, drawn = 0, scale = 0, length = 0;
   for (std::size_t f = 1; f < map.faces.size(); ++f) integral += w[f] * face_area(map, map.faces[f]);
   for (const Ring& r : rings) {
-    drawn += signed_area(r);
-    scale += std::abs(signed_area(r));
+    drawn += ring_area(r);
+    scale += std::abs(ring_area(r));
     for (std::size_t i = 0; i < r.size(); ++i) length += distance(r[i], r[(i + 1) % r.size()]);
   }
   // Every face boundary is within a grid step of the drawn rings: the areas differ by at most
@@ -191,7 +185,7 @@ Shape shape_of(std::vector<Ring> rings) {
   for (std::size_t k = 0; k < rings.size(); ++k) {
     Ring& r = rings[k];
     if (r.size() > 1 && r.front() == r.back()) r.pop_back();  // WKT repeats the first vertex
-    s.area += k == 0 ? std::abs(signed_area(r)) : -std::abs(signed_area(r));
+    s.area += k == 0 ? std::abs(ring_area(r)) : -std::abs(ring_area(r));
     for (Point p : r) v.insert({p.x, p.y});
   }
   s.vertices.assign(v.begin(), v.end());
@@ -302,13 +296,13 @@ TEST(PeerData, GeosMitredBuffersAreKerfFitOffsets) {
         p = {p.x - origin.x, p.y - origin.y};
         if (to_grid) p = {std::round(p.x / kGridQuantumMm) * kGridQuantumMm, std::round(p.y / kGridQuantumMm) * kGridQuantumMm};
       }
-      if (signed_area(r) < 0) std::reverse(r.begin(), r.end());
+      if (ring_area(r) < 0) std::reverse(r.begin(), r.end());
       return r;
     };
     Piece piece;
     piece.id = 1;
     piece.outer = moved(input[0], true);
-    piece.area = signed_area(piece.outer);
+    piece.area = ring_area(piece.outer);
     OffsetOptions o;
     o.fit_mm = -distance_arg;
     o.miter_limit = 5;
@@ -340,8 +334,8 @@ std::vector<Region> wkt_regions(const std::string& wkt) {
     for (std::size_t k = 0; k < rings.size(); ++k) {
       Ring& ring = rings[k];
       ring.pop_back();
-      if ((signed_area(ring) < 0) == (k == 0)) std::reverse(ring.begin(), ring.end());
-      r.area += signed_area(ring);
+      if ((ring_area(ring) < 0) == (k == 0)) std::reverse(ring.begin(), ring.end());
+      r.area += ring_area(ring);
       (k == 0 ? r.outer : r.holes.emplace_back()) = std::move(ring);
     }
     out.push_back(std::move(r));
@@ -738,7 +732,7 @@ TEST(PeerData, Clipper2OffsetOutlinesDilateIntoOneRegion) {
     const std::string what = "Clipper2 Offsets.txt case " + std::to_string(c.number);
     std::vector<Ring> rings = c.subjects;
     double total = 0;
-    for (const Ring& r : rings) total += signed_area(r);
+    for (const Ring& r : rings) total += ring_area(r);
     if (total < 0)
       for (Ring& r : rings) std::reverse(r.begin(), r.end());
     auto region = detail::positive_regions(rings);
