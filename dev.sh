@@ -7,7 +7,8 @@
 #                      a short bounded run (30 s, fixed seed) under the sanitizers
 #   ./dev.sh build     install missing Debian packages and build only
 #   ./dev.sh bench     build and run the benchmarks (figures are ratios within one run)
-#   ./dev.sh peers     build and write docs/benchmarks.md: the planar-map peers report
+#   ./dev.sh peers     build and write docs/benchmarks.md: the planar-map peers report (installs
+#                      libgeos-dev too, for the GEOS peer)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -116,6 +117,7 @@ case "${1:-example}" in
     ./build/bench/offset_bench
     ;;
   peers)
+    PACKAGES+=(libgeos-dev)  # the GEOS peer: optional for every other command
     ensure_packages
     build
     cmake -DBENCH=build/bench/planar_map_bench -DBEZIER=build/bench/bezier_peer_bench -DOUT=docs/benchmarks.md -P bench/peers.cmake

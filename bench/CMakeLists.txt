@@ -27,7 +27,7 @@ else()
   message(STATUS "kerf bench: GEOS not found; the GEOS peer is skipped (apt-get install libgeos-dev)")
 endif()
 if(KERF_BUILD_TESTS)
-  add_test(NAME bench.planar_map.smoke COMMAND planar_map_bench --benchmark_min_time=0.01 --benchmark_filter=Synthetic/10000)
+  add_test(NAME bench.planar_map.smoke COMMAND planar_map_bench --benchmark_min_time=0.01 "--benchmark_filter=Synthetic/10000|PeerSets/0")
 endif()
 
 # The exact Bézier arrangement peer (CGAL's Arr_Bezier_curve_traits_2, CORE numbers): its own

@@ -13,6 +13,7 @@
 #include <kerf/planar_map.h>
 
 #include "map_check.h"
+#include "peer_sets.h"
 #include "test_util.h"
 #include "winding.h"
 
@@ -32,33 +33,7 @@
 namespace kerf {
 namespace {
 
-using Ring = std::vector<Point>;  // closed, the first point not repeated
-
-// One polyline per chain, its provenance increasing along it, so every edge's sources say in
-// which direction each chain passed it.
-Linework chains(const std::vector<Ring>& rings, bool closed) {
-  Linework lw;
-  for (std::size_t r = 0; r < rings.size(); ++r) {
-    const Ring& ring = rings[r];
-    if (ring.size() < 2) continue;
-    Polyline pl;
-    pl.curve = static_cast<std::uint32_t>(r);
-    pl.closed = closed;
-    const auto n = static_cast<std::uint32_t>(ring.size());
-    for (std::uint32_t k = 0; k < n; ++k) {
-      pl.points.push_back(ring[k]);
-      pl.provenance.push_back({k, 0.0});
-    }
-    if (closed) {
-      pl.points.push_back(ring[0]);
-      pl.provenance.push_back({n - 1, 1.0});
-    } else {
-      pl.provenance.back() = {n - 2, 1.0};
-    }
-    lw.polylines.push_back(std::move(pl));
-  }
-  return lw;
-}
+using namespace test::peers;
 
 double face_area(const PlanarMap& map, const MapFace& f) {
   double a = 0;
@@ -94,13 +69,6 @@ std::vector<int> windings(const PlanarMap& map, std::uint32_t lo, std::uint32_t 
 // The map's winding integral: sum over bounded faces of winding number times area. It equals
 // the rings' total signed area, up to what snap rounding moves (each crossing by under a grid
 // step): the check that faces, their areas and the passes along their edges agree.
-bool in_range(const std::vector<Ring>& rings) {
-  for (const Ring& r : rings)
-    for (Point p : r)
-      if (!(std::abs(p.x) <= kMaxCoordinateMm && std::abs(p.y) <= kMaxCoordinateMm)) return false;
-  return true;
-}
-
 // Returns false when the rings lie beyond the grid's range, where the map must refuse them.
 bool expect_winding_integral(const std::vector<Ring>& rings, const std::string& what) {
   auto built = build_planar_map(chains(rings, true));
@@ -139,38 +107,6 @@ std::string corpus_or_skip() {
 }
 
 // ---- GEOS polygonize ----------------------------------------------------------------------
-
-// One WKT coordinate list, "x y [z [m]], ...", as points (Z and M dropped).
-Ring wkt_coordinates(const std::string& list) {
-  Ring out;
-  std::stringstream vertices(list);
-  for (std::string v; std::getline(vertices, v, ',');) {
-    std::stringstream xy(v);
-    Point p;
-    xy >> p.x >> p.y;
-    out.push_back(p);
-  }
-  return out;
-}
-
-// The coordinate lists of a WKT LINESTRING, MULTILINESTRING, POLYGON or GEOMETRYCOLLECTION of
-// those (x and y of each vertex; Z and M dropped), or nothing for any other type.
-std::vector<Ring> wkt_lists(const std::string& text, bool& supported) {
-  const std::string wkt = text.substr(std::min(text.size(), text.find_first_not_of(" \t\r\n")));
-  supported = wkt.rfind("LINESTRING", 0) == 0 || wkt.rfind("MULTILINESTRING", 0) == 0 || wkt.rfind("POLYGON", 0) == 0 ||
-              (wkt.rfind("GEOMETRYCOLLECTION", 0) == 0 && wkt.find("CURVE") == std::string::npos &&
-               wkt.find("CIRCULAR") == std::string::npos);
-  std::vector<Ring> out;
-  if (!supported || wkt.find("EMPTY") != std::string::npos) return out;
-  // Every innermost parenthesis holds one list "x y [z [m]], ...".
-  for (std::size_t open = wkt.find('('); open != std::string::npos; open = wkt.find('(', open + 1)) {
-    const std::size_t close = wkt.find(')', open);
-    const std::string body = wkt.substr(open + 1, close - open - 1);
-    if (body.find('(') != std::string::npos) continue;
-    out.push_back(wkt_coordinates(body));
-  }
-  return out;
-}
 
 // A polygon as compared here: its area and the sorted set of its rings' vertices.
 struct Shape {
@@ -321,48 +257,6 @@ TEST(PeerData, GeosMitredBuffersAreKerfFitOffsets) {
   EXPECT_EQ(cases, 5u);
 }
 
-// The polygons of a WKT POLYGON or MULTIPOLYGON as regions (outer counter-clockwise, holes
-// clockwise, the repeated first vertex dropped): rings are the groups at parenthesis depth 2
-// (3 in a MULTIPOLYGON), a polygon's rings those within one group a level up.
-std::vector<Region> wkt_regions(const std::string& wkt) {
-  const int ring_depth = wkt.find("MULTIPOLYGON") != std::string::npos ? 3 : 2;
-  std::vector<Region> out;
-  std::vector<Ring> rings;
-  auto finish = [&] {
-    if (rings.empty()) return;
-    Region r;
-    for (std::size_t k = 0; k < rings.size(); ++k) {
-      Ring& ring = rings[k];
-      ring.pop_back();
-      if ((ring_area(ring) < 0) == (k == 0)) std::reverse(ring.begin(), ring.end());
-      r.area += ring_area(ring);
-      (k == 0 ? r.outer : r.holes.emplace_back()) = std::move(ring);
-    }
-    out.push_back(std::move(r));
-    rings.clear();
-  };
-  int depth = 0;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i < wkt.size(); ++i) {
-    if (wkt[i] == '(' && ++depth == ring_depth) start = i + 1;
-    if (wkt[i] != ')') continue;
-    if (depth == ring_depth) {
-      rings.push_back(wkt_coordinates(wkt.substr(start, i - start)));
-    }
-    if (depth-- == ring_depth - 1) finish();
-  }
-  return out;
-}
-
-std::vector<Ring> all_rings(const std::vector<Region>& regions) {
-  std::vector<Ring> out;
-  for (const Region& r : regions) {
-    out.push_back(r.outer);
-    out.insert(out.end(), r.holes.begin(), r.holes.end());
-  }
-  return out;
-}
-
 // Hausdorff distance between the boundaries of two ring sets (each ring against its nearest).
 double hausdorff(const std::vector<Ring>& a, const std::vector<Ring>& b) {
   auto directed = [](const std::vector<Ring>& from, const std::vector<Ring>& to) {
@@ -424,25 +318,6 @@ TEST(PeerData, GeosRoundBuffersOfPolygonsAreKerfMorphology) {
   EXPECT_GE(compared, 8u);
 }
 
-// The polygonal parts of any WKT geometry (POLYGON and MULTIPOLYGON, also inside a
-// GEOMETRYCOLLECTION; points and lines have no area), as regions.
-std::vector<Region> polygonal_parts(const std::string& wkt) {
-  std::vector<Region> out;
-  for (std::size_t at = wkt.find("POLYGON"); at != std::string::npos; at = wkt.find("POLYGON", at + 1)) {
-    const bool multi = at >= 5 && wkt.compare(at - 5, 5, "MULTI") == 0;
-    const std::size_t open = wkt.find_first_of("(E", at);  // a group, or EMPTY
-    if (open == std::string::npos || wkt[open] == 'E') continue;
-    int depth = 0;
-    std::size_t close = open;
-    for (; close < wkt.size(); ++close)
-      if (wkt[close] == '(') ++depth;
-      else if (wkt[close] == ')' && --depth == 0) break;
-    for (Region& r : wkt_regions((multi ? "MULTIPOLYGON " : "POLYGON ") + wkt.substr(open, close - open + 1))) out.push_back(std::move(r));
-    if (multi) at = close;  // its polygons are not read again
-  }
-  return out;
-}
-
 // GEOS's overlay tests (xmltester, floating precision; the robust/ set holds inputs that broke
 // GEOS or JTS noding): for every case with polygonal A and B and every union, intersection,
 // difference or symmetric difference whose expected result GEOS states, the result taken as
@@ -460,43 +335,13 @@ TEST(PeerData, GeosOverlaysHaveTheirAreas) {
     if (xml.find("precisionModel scale") != std::string::npos) continue;
     ++files;
     const std::string name = file.substr(file.rfind('/') + 1);
-    int case_number = 0;
-    for (std::size_t at = xml.find("<case>"); at != std::string::npos; at = xml.find("<case>", at + 1)) {
-      ++case_number;
-      const std::size_t end = std::min(xml.find("</case>", at), xml.size());
-      auto element = [&](const std::string& tag) {
-        const std::size_t b = xml.find("<" + tag + ">", at);
-        if (b == std::string::npos || b > end) return std::string{};
-        const std::size_t c = b + tag.size() + 2;
-        return xml.substr(c, xml.find("</" + tag + ">", c) - c);
-      };
-      const std::string a_wkt = element("a"), b_wkt = element("b");
-      auto polygonal = [](const std::string& w) {
-        const std::size_t k = w.find_first_not_of(" \t\r\n");
-        return k != std::string::npos && (w.compare(k, 7, "POLYGON") == 0 || w.compare(k, 12, "MULTIPOLYGON") == 0);
-      };
-      if (!polygonal(a_wkt) || (!b_wkt.empty() && !polygonal(b_wkt))) continue;
-      std::vector<Region> ab[2] = {polygonal_parts(a_wkt), polygonal_parts(b_wkt)};
-      Point low{INFINITY, INFINITY};
-      for (const auto& set : ab)
-        for (const Region& r : set)
-          for (Point p : r.outer) low = {std::min(low.x, p.x), std::min(low.y, p.y)};
-      const Point origin{std::floor(low.x), std::floor(low.y)};
-      std::vector<Ring> rings;
-      std::uint32_t a_rings = 0;
-      double length = 0, scale = 0;
-      for (int g = 0; g < 2; ++g)
-        for (const Region& r : ab[g]) {
-          scale += std::abs(r.area);
-          for (const Ring& ring : all_rings({r})) {
-            Ring& moved = rings.emplace_back(ring);
-            for (Point& p : moved) p = {p.x - origin.x, p.y - origin.y};
-            for (std::size_t i = 0; i < ring.size(); ++i) length += distance(ring[i], ring[(i + 1) % ring.size()]);
-            a_rings += g == 0;
-          }
-        }
-      if (rings.empty()) continue;
-      const std::string what = name + " case " + std::to_string(case_number);
+    for (const XmlCase& c : xml_cases(xml)) {
+      const auto pair = polygonal_pair(c);
+      if (!pair) continue;
+      const auto& [rings, a_rings, length, scale] = *pair;
+      const std::size_t at = c.begin, end = c.end;
+      const std::string& b_wkt = c.b;
+      const std::string what = name + " case " + std::to_string(c.number);
       auto built = build_planar_map(chains(rings, true));
       ASSERT_TRUE(built) << what << ": " << built.error().describe();
       const PlanarMap& map = *built;
@@ -536,51 +381,6 @@ TEST(PeerData, GeosOverlaysHaveTheirAreas) {
 }
 
 // ---- Clipper2 ----------------------------------------------------------------------------
-
-struct ClipCase {
-  int number = 0;
-  std::string clip_type, fill_rule;
-  double area = -1;
-  std::vector<Ring> subjects, clips;
-};
-
-// Clipper2's test file format: CAPTION, CLIPTYPE, FILLRULE, SOL_AREA, SOL_COUNT, then SUBJECTS
-// and CLIPS, each followed by one path a line ("x,y, x,y" or "x,y x,y").
-std::vector<ClipCase> clipper_cases(const std::string& text) {
-  std::vector<ClipCase> out;
-  std::vector<Ring>* paths = nullptr;
-  std::stringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    auto value = [&](const char* key) { return line.substr(std::string(key).size()); };
-    if (line.rfind("CAPTION:", 0) == 0) {
-      const int number = static_cast<int>(out.size()) + 1;
-      out.emplace_back().number = number;
-      paths = nullptr;
-    } else if (out.empty()) {
-      continue;
-    } else if (line.rfind("CLIPTYPE: ", 0) == 0) {
-      out.back().clip_type = value("CLIPTYPE: ");
-    } else if (line.rfind("FILLRULE: ", 0) == 0) {
-      out.back().fill_rule = value("FILLRULE: ");
-    } else if (line.rfind("SOL_AREA: ", 0) == 0) {
-      out.back().area = std::stod(value("SOL_AREA: "));
-    } else if (line == "SUBJECTS") {
-      paths = &out.back().subjects;
-    } else if (line == "CLIPS") {
-      paths = &out.back().clips;
-    } else if (line.rfind("SOL_COUNT", 0) == 0 || line.find_first_of("0123456789") == std::string::npos) {
-      if (line.empty()) paths = nullptr;
-    } else if (paths) {
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::stringstream xy(line);
-      Ring r;
-      for (Point p; xy >> p.x >> p.y;) r.push_back(p);
-      paths->push_back(std::move(r));
-    }
-  }
-  return out;
-}
 
 bool filled(const std::string& rule, int w) {
   if (rule == "EVENODD") return w % 2 != 0;
@@ -818,29 +618,12 @@ TEST(PeerData, WindingIntegralMatchesRingAreasOnPeerPolygonSets) {
       if (expect_winding_integral(rings, std::string(file) + " case " + std::to_string(c.number))) ++sets;
       else ++refused;
     }
-  // manifold's triangulation corpus: "name triangles epsilon rings", then each ring as a vertex
-  // count and that many "x y" lines. Its rings are in units of about 1 (some near 10^38, which
-  // the map must refuse): taken as centimetres, so the drawings are a few cm across.
-  for (const char* file : {"polygon_corpus.txt", "sponge.txt"}) {
-    std::stringstream in(test::read_file(dir + "/peer-manifold-polygons/" + file));
-    std::string name;
-    long triangles = 0, rings_n = 0;
-    double eps = 0;
-    while (in >> name >> triangles >> eps >> rings_n) {
-      std::vector<Ring> rings(static_cast<std::size_t>(rings_n));
-      for (Ring& r : rings) {
-        std::size_t n = 0;
-        in >> n;
-        for (std::size_t k = 0; k < n; ++k) {
-          Point p;
-          in >> p.x >> p.y;
-          r.push_back({10 * p.x, 10 * p.y});
-        }
-      }
-      if (expect_winding_integral(rings, std::string(file) + " " + name)) ++sets;
+  // manifold's triangulation corpus (coordinates near 10^38 among them, which the map refuses).
+  for (const char* file : {"polygon_corpus.txt", "sponge.txt"})
+    for (const NamedRings& set : manifold_sets(test::read_file(dir + "/peer-manifold-polygons/" + file))) {
+      if (expect_winding_integral(set.rings, std::string(file) + " " + set.name)) ++sets;
       else ++refused;
     }
-  }
   std::cout << "  peer polygon sets: " << sets << " with the winding integral checked, " << refused << " out of range refused\n";
   EXPECT_GE(sets, 290u);
   EXPECT_GE(refused, 3u);
