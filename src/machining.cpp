@@ -962,6 +962,13 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       const double touch = rf + 2 * band;  // the opening's boundary lies within rf of E
       for (const Region& t : *thin) {
+        // Specks: a region smaller across than the arc tolerance is below what the disk
+        // polygons resolve. The facets split such specks off a spike's tip or a thin part (a
+        // 0.4 x 0.1 um speck at the tip of a 0.12 mm wide piece, found turning and mirroring
+        // corpus drawings), and as the narrowest region of its place a speck's width (2 band)
+        // stood for the whole place's.
+        const Box tb = bounds_of(t);
+        if (std::hypot(tb.width(), tb.height()) < tol) continue;
         double depth = E->empty() ? INFINITY : 0;
         std::vector<Point> blame;
         DistanceWalk to_e(egrid, 2 * rf);

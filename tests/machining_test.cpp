@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
+#include <numbers>
 #include <random>
 
 namespace kerf {
@@ -772,6 +774,131 @@ TEST(Machining, ReportDoesNotDependOnTheThreadCount) {
     issues += one.issues.size();
   }
   EXPECT_GT(issues, 10u);
+}
+
+// ---- Placement: the findings do not depend on where the drawing lies ----------------------
+
+struct Placement {
+  double xx, xy, yx, yy, tx, ty;
+  Point operator()(Point p) const { return {xx * p.x + xy * p.y + tx, yx * p.x + yy * p.y + ty}; }
+};
+
+Art placed(Art art, const Placement& m) {
+  for (auto& curve : art.curves)
+    for (auto& seg : curve.segments)
+      for (Point& p : seg.p) p = m(p);
+  return art;
+}
+
+// Two findings are of one place when they share a stretch of an art curve (spans compared as
+// parameter ranges; a span that wraps through a closed curve's seam overlaps any of its curve).
+bool same_stretch(const MachiningIssue& f, const MachiningIssue& g) {
+  for (const CurveSpan& u : f.curves)
+    for (const CurveSpan& v : g.curves) {
+      if (u.curve != v.curve) continue;
+      if (u.t0 > u.t1 || v.t0 > v.t1) return true;
+      if (u.t0 <= v.t1 + 1e-3 && v.t0 <= u.t1 + 1e-3) return true;
+    }
+  return false;
+}
+
+// Every 16th corpus drawing through the fab job (fit 0.1, 1 mm bit, 0.8 mm minimum feature) as
+// drawn, turned by 23.7° and moved 1.6 m, and mirrored. Pieces and cuts are the same up to the
+// grid, so the findings must be, up to the approximations' stated accuracy: every unreachable
+// finding deeper than the limit by more than twice the depth's accuracy e (arc tolerance plus
+// half the sampling step) has, in the other placement, a finding on the same stretch of art at
+// least its depth less 2e (one finding per place may join neighbouring pockets into the deeper
+// one); every concave-curvature finding, decided on the art's polynomials, has one whose radius
+// agrees within 1 % of the bit's, or both are under 2 % (towards a cusp the radius tends to 0
+// and its value there is ill-conditioned). Fragile findings are left out: near a strip as wide
+// as the minimum feature the bridge rule reports the approximation's wedges, which come and go
+// with the placement (docs/machining.md, "Placement").
+TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "no corpus";
+  const double a = 23.7 * std::numbers::pi / 180, c = std::cos(a), s = std::sin(a);
+  const Placement motions[] = {{c, -s, s, c, 1234.567, -987.654}, {-1, 0, 0, 1, 0, 0}};
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  o.check = true;
+  o.tool.diameter_mm = 1;
+  o.checks.min_feature_mm = 0.8;
+  const double e = o.checks.arc_tolerance_mm + std::max(o.checks.max_deviation_mm / 2, 2 * o.checks.arc_tolerance_mm) / 2;
+  std::size_t files = 0, deep = 0, concave = 0;
+  const auto all = test::files_under(dir, ".svg");
+  for (std::size_t k = 0; k < all.size(); k += 16) {
+    auto art = read_svg(test::read_file(all[k]));
+    if (!art || art->curves.empty()) continue;
+    auto base = fabricate(*art, o);
+    if (!base) continue;
+    ++files;
+    for (const Placement& m : motions) {
+      auto moved = fabricate(placed(*art, m), o);
+      ASSERT_TRUE(moved) << all[k];
+      for (int dir_ = 0; dir_ < 2; ++dir_) {
+        const auto& from = (dir_ ? *moved : *base).machining.issues;
+        const auto& to = (dir_ ? *base : *moved).machining.issues;
+        const std::string what = all[k] + (dir_ ? " placed, against as drawn" : " as drawn, against placed") + (&m == motions ? " (turned)" : " (mirrored)");
+        for (const MachiningIssue& f : from) {
+          if (f.kind == "unreachable" && f.measured > f.limit + 2 * e) {
+            ++deep;
+            EXPECT_TRUE(std::any_of(to.begin(), to.end(), [&](const MachiningIssue& g) {
+              return g.kind == f.kind && same_stretch(f, g) && g.measured >= f.measured - 2 * e;
+            })) << what << ": unreachable " << f.measured << " deep at " << f.at.x << ", " << f.at.y;
+          } else if (f.kind == "concave-curvature") {
+            ++concave;
+            EXPECT_TRUE(std::any_of(to.begin(), to.end(), [&](const MachiningIssue& g) {
+              return g.kind == f.kind && same_stretch(f, g) && (std::abs(g.measured - f.measured) <= 0.01 || std::max(g.measured, f.measured) < 0.02);
+            })) << what << ": concave radius " << f.measured << " at " << f.at.x << ", " << f.at.y;
+          }
+        }
+      }
+    }
+  }
+  std::cout << "  placements: " << files << " drawings, " << deep << " deep unreachable and " << concave << " concave findings matched\n";
+  EXPECT_GT(files, 50u);
+  EXPECT_GT(deep, 500u);
+  EXPECT_GT(concave, 500u);
+}
+
+// A speck of the opening's difference, smaller across than the arc tolerance, is no finding:
+// mirrored, simple-icons' coze split a 0.4 x 0.1 um speck off the tip of a ring 0.12 mm wide,
+// whose finding, joined with the speck's as one place, then said 0.0039 mm (2 band) for the
+// ring. Each ring's fragile findings are now the same in both placements.
+TEST(Machining, SpecksOfTheOpeningAreNoFindings) {
+  const std::string dir = test::corpus_dir();
+  if (dir.empty()) GTEST_SKIP() << "no corpus";
+  auto art = read_svg(test::read_file(dir + "/filled-simple-icons/coze.svg"));
+  ASSERT_TRUE(art);
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  o.check = true;
+  o.tool.diameter_mm = 1;
+  o.checks.min_feature_mm = 0.8;
+  const Placement mirror{-1, 0, 0, 1, 0, 0};
+  auto drawn = fabricate(*art, o);
+  auto mirrored = fabricate(placed(*art, mirror), o);
+  ASSERT_TRUE(drawn && mirrored);
+  std::size_t compared = 0;
+  for (const MachiningIssue& f : drawn->machining.issues) {
+    if (f.kind != "fragile") continue;
+    // Its counterpart: on the same stretch of art (a curve bounds two pieces), the nearest.
+    const MachiningIssue* g = nullptr;
+    for (const MachiningIssue& h : mirrored->machining.issues)
+      if (h.kind == "fragile" && same_stretch(f, h) && (!g || distance(h.at, mirror(f.at)) < distance(g->at, mirror(f.at)))) g = &h;
+    ASSERT_NE(g, nullptr) << f.at.x << ", " << f.at.y;
+    EXPECT_NEAR(g->measured, f.measured, 0.002) << f.at.x << ", " << f.at.y;
+    ++compared;
+  }
+  EXPECT_GE(compared, 10u);
+  const double band = 8 * kGridQuantumMm;  // a speck's width would be 2 (grow radius + band)
+  for (const auto* r : {&*drawn, &*mirrored})
+    for (const MachiningIssue& f : r->machining.issues)
+      if (f.kind == "fragile") {
+        EXPECT_GT(f.measured, 2 * (o.checks.arc_tolerance_mm + band)) << f.at.x << ", " << f.at.y;
+      }
 }
 
 }  // namespace
