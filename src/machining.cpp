@@ -610,6 +610,51 @@ MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t 
   return is;
 }
 
+// The width of a bridge between cores a and b of a cut (components of E, its erosion by rf)
+// where the lost part t touches both: the bottleneck of the cut near t, twice the largest
+// radius at which the cut's erosion still joins the two cores' points nearest t, by bisection
+// down to tol, each erosion by the matched outer polygon (which contains the disk; the
+// opening's first step) of the cut clipped to a window around t. The window (t's box grown by
+// 2 rf + 4 tol + `touch`) holds the strip across and the cores' points, so only this bridge
+// joins them there: another bridge between the same cores farther away does not count.
+// Joined at radius s: a disk of radius s passes, the bottleneck is at least 2 s; apart at hi:
+// it is under 2 (hi + tol). The bisection starts at rf - 2 tol, where the outer polygon still
+// fits at the cores' boundary points; the width is 2 hi, and 2 rf (not fragile) where no radius
+// up to that start parts them: E parted them within the polygons' slack of the minimum
+// feature.
+Expected<double> bridge_width(const std::vector<Region>& C, const Grid& cores, std::uint32_t a, std::uint32_t b, const Region& t,
+                              const std::vector<Point>& pts, double rf, double touch, double tol) {
+  Point end[2];
+  double best2[2] = {INFINITY, INFINITY};
+  for (const Point& p : pts)
+    cores.near(p, p, touch, [&](std::uint32_t i) {
+      const BSeg& q = cores.segs()[i];
+      const int side = q.ring == a ? 0 : q.ring == b ? 1 : -1;
+      if (side < 0) return;
+      const Point c = lerp(q.a, q.b, segment_parameter(p, q.a, q.b));
+      const double d2 = dot(p - c, p - c);
+      if (d2 < best2[side]) best2[side] = d2, end[side] = c;
+    });
+  if (!std::isfinite(best2[0]) || !std::isfinite(best2[1])) return 2 * rf;
+  const Box w = grown(bounds_of(t), 2 * rf + 4 * tol + touch);
+  auto on_grid = [](double v) { return std::round(v / kGridQuantumMm) * kGridQuantumMm; };
+  const double x0 = on_grid(w.min_x), y0 = on_grid(w.min_y), x1 = on_grid(w.max_x), y1 = on_grid(w.max_y);
+  const Region window{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, (x1 - x0) * (y1 - y0)};
+  auto local = intersection(C, {window});
+  if (!local) return local.error();
+  double lo = 0, hi = rf - 2 * tol;
+  bool parted = false;
+  while (hi - lo > tol) {
+    const double mid = 0.5 * (lo + hi);
+    auto G = detail::opening_first_step(*local, detail::MatchedDisks(mid, tol));
+    if (!G) return G.error();
+    const bool joined = std::any_of(G->begin(), G->end(), [&](const Region& g) { return contains(g, end[0]) && contains(g, end[1]); });
+    if (joined) lo = mid;
+    else hi = mid, parted = true;
+  }
+  return parted ? 2 * hi : 2 * rf;
+}
+
 // Necks thinner than the band. The fragile regions are measured farther than `band` inside the
 // cut, so a neck narrower than 2 band joining two solid parts (parts that survive the erosion by
 // half the minimum feature: the components of E) lies wholly in the band and is not among them:
@@ -978,14 +1023,15 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
           blame.push_back(p);
         }
         bool bridge = false;
+        std::uint32_t first = 0, second = 0;
         if (cores && !(depth > rf)) {
-          std::int64_t first = -1;
+          bool any = false;
           for (std::size_t k = 0; k < blame.size() && !bridge; ++k)
             cores->near(blame[k], blame[k], touch, [&](std::uint32_t i) {
               const BSeg& q = cores->segs()[i];
-              if (!(squared_distance_to_segment(blame[k], q.a, q.b) <= touch * touch)) return;
-              if (first < 0) first = q.ring;
-              else bridge |= q.ring != first;
+              if (bridge || !(squared_distance_to_segment(blame[k], q.a, q.b) <= touch * touch)) return;
+              if (!any) any = true, first = q.ring;
+              else if (q.ring != first) bridge = true, second = q.ring;
             });
         }
         if (!(depth > rf) && !bridge) continue;
@@ -994,7 +1040,16 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         // grow (cut_returns); beside a sharp convex corner such a triangle can lie just outside
         // the cut (found by offset_checks_fuzz 4 um outside a 15-degree corner). Not material.
         if (!contains(C[0], ic.centre)) continue;
-        const double width = 2 * (ic.radius + band);
+        double width = 2 * (ic.radius + band);
+        // A bridge (no point of t deeper than rf) is as wide as the material joining its two
+        // cores there, which t need not span: where E of a strip about the minimum feature
+        // wide breaks, the lost parts are thin wedges at the two walls, whose own width (8 um
+        // on openclipart distance, in one placement only) is not the strip's.
+        if (!(depth > rf)) {
+          auto w = bridge_width(C, *cores, first, second, t, blame, rf, touch, tol);
+          if (!w) return w.error();
+          width = *w;
+        }
         if (!(width < options.min_feature_mm)) continue;
         MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
         is.width = width;

@@ -416,6 +416,31 @@ TEST(Machining, NecksOfEveryWidthAndDirectionAreOneFindingOnTheNeck) {
   EXPECT_GE(hairlines, 12);  // the sub-band necks were among them
 }
 
+// An hourglass: a bar 8 × 2 mm pinched by two V notches to a waist g wide, with a minimum
+// feature of 0.8 mm. Its erosion by 0.4 comes apart at the waist; what the opening loses there
+// are wedges beside the notches' tips, touching both halves (a bridge), a few micrometres
+// across, whose own width (0.004 mm until 2026-12-25) is not the waist's. The finding's width
+// is the bottleneck between the two halves. (A waist of 0.78 gets no finding at all: its wedges
+// lie within the band along the boundary, docs/machining.md, "Specks and placement".)
+TEST(Machining, BridgeIsAsWideAsItsWaist) {
+  CheckOptions o;
+  o.min_feature_mm = 0.8;
+  for (const double g : {0.6, 0.3}) {
+    SCOPED_TRACE(g);
+    const double lo = 1 - g / 2, hi = 1 + g / 2;
+    char d[256];
+    std::snprintf(d, sizeof d, "<path d=\"M0 0 L3.5 0 L4 %.6f L4.5 0 L8 0 L8 2 L4.5 2 L4 %.6f L3.5 2 L0 2 Z\"/>", lo, hi);
+    const FabResult f = fab(d);
+    ASSERT_EQ(f.pieces.size(), 1u);
+    const auto fr = of_kind(check(f, 0.5, o), "fragile");
+    ASSERT_FALSE(fr.empty());
+    for (const auto& i : fr) {
+      EXPECT_NEAR(i.width, g, 0.01) << i.at.x << ", " << i.at.y;
+      EXPECT_LT(distance(i.at, {4, 1}), 0.5) << i.at.x << ", " << i.at.y;
+    }
+  }
+}
+
 TEST(Machining, StockFitTriesEveryRotation) {
   const Stock stock{80, 80, 6};
   // 100 x 10 fits an 80 x 80 sheet diagonally; 100 x 50 fits in no rotation.
@@ -810,9 +835,10 @@ bool same_stretch(const MachiningIssue& f, const MachiningIssue& g) {
 // least its depth less 2e (one finding per place may join neighbouring pockets into the deeper
 // one); every concave-curvature finding, decided on the art's polynomials, has one whose radius
 // agrees within 1 % of the bit's, or both are under 2 % (towards a cusp the radius tends to 0
-// and its value there is ill-conditioned). Fragile findings are left out: near a strip as wide
-// as the minimum feature the bridge rule reports the approximation's wedges, which come and go
-// with the placement (docs/machining.md, "Placement").
+// and its value there is ill-conditioned). Fragile findings are left out: whether a bridge
+// whose waist is just under the minimum feature is found depends on wedges of the opening that
+// shrink below the band with the margin, and so on the placement (docs/machining.md, "Specks
+// and placement").
 TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
   const std::string dir = test::corpus_dir();
   if (dir.empty()) GTEST_SKIP() << "no corpus";
