@@ -610,20 +610,97 @@ MachiningIssue make_issue(const char* kind, const char* severity, std::uint32_t 
   return is;
 }
 
+// Twice the largest radius at which the erosion of the cut clipped to `w` (grid-snapped) still
+// joins points e0 and e1, bisected down to tol from hi = rf - 2 tol; 2 rf (no bottleneck under
+// the minimum feature) where no radius up to hi parts them. With `from` > 0, nothing (-1) where
+// the erosion at `from` already parts them: they are not joined inside the window at all.
+Expected<double> waist(const std::vector<Region>& C, Point e0, Point e1, const Box& w, double rf, double tol, double from = 0) {
+  auto on_grid = [](double v) { return std::round(v / kGridQuantumMm) * kGridQuantumMm; };
+  const double x0 = on_grid(w.min_x), y0 = on_grid(w.min_y), x1 = on_grid(w.max_x), y1 = on_grid(w.max_y);
+  const Region window{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, (x1 - x0) * (y1 - y0)};
+  auto local = intersection(C, {window});
+  if (!local) return local.error();
+  auto joined_at = [&](double s) -> Expected<bool> {
+    auto G = detail::opening_first_step(*local, detail::MatchedDisks(s, tol));
+    if (!G) return G.error();
+    return std::any_of(G->begin(), G->end(), [&](const Region& g) { return contains(g, e0) && contains(g, e1); });
+  };
+  double lo = from, hi = rf - 2 * tol;
+  if (from > 0) {
+    auto j = joined_at(from);
+    if (!j) return j.error();
+    if (!*j) return -1.0;
+  }
+  bool parted = false;
+  while (hi - lo > tol) {
+    const double mid = 0.5 * (lo + hi);
+    auto j = joined_at(mid);
+    if (!j) return j.error();
+    if (*j) lo = mid;
+    else hi = mid, parted = true;
+  }
+  return parted ? 2 * hi : 2 * rf;
+}
+
+// The nearest points of every two cores (components of E, by ring index in `cores`) nearer
+// each other than `reach`.
+struct NearPoints {
+  double d2 = INFINITY;
+  Point p, q;  // on cores a and b, a < b
+};
+using CorePairs = std::map<std::pair<std::uint32_t, std::uint32_t>, NearPoints>;
+CorePairs core_pairs(const Grid& cores, double reach) {
+  CorePairs pairs;
+  for (const BSeg& s : cores.segs())
+    cores.near(s.a, s.b, reach, [&](std::uint32_t i) {
+      const BSeg& o = cores.segs()[i];
+      if (o.ring <= s.ring) return;
+      // Segments of distinct cores do not cross: the nearest points include an end.
+      NearPoints best;
+      auto consider = [&](Point x, Point a, Point b, bool x_on_s) {
+        const Point c = lerp(a, b, segment_parameter(x, a, b));
+        const double d2 = dot(x - c, x - c);
+        if (d2 < best.d2) best = x_on_s ? NearPoints{d2, x, c} : NearPoints{d2, c, x};
+      };
+      consider(s.a, o.a, o.b, true), consider(s.b, o.a, o.b, true);
+      consider(o.a, s.a, s.b, false), consider(o.b, s.a, s.b, false);
+      if (!(best.d2 <= reach * reach)) return;
+      NearPoints& n = pairs[{s.ring, o.ring}];
+      if (best.d2 < n.d2) n = best;
+    });
+  return pairs;
+}
+
+// Appends the spans `to` does not hold yet.
+void add_spans(std::vector<CurveSpan>& to, const std::vector<CurveSpan>& from) {
+  for (const CurveSpan& c : from)
+    if (std::find_if(to.begin(), to.end(), [&](const CurveSpan& d) { return d.curve == c.curve && d.t0 == c.t0 && d.t1 == c.t1; }) == to.end())
+      to.push_back(c);
+}
+
 // The width of a bridge between cores a and b of a cut (components of E, its erosion by rf)
-// where the lost part t touches both: the bottleneck of the cut near t, twice the largest
-// radius at which the cut's erosion still joins the two cores' points nearest t, by bisection
-// down to tol, each erosion by the matched outer polygon (which contains the disk; the
-// opening's first step) of the cut clipped to a window around t. The window (t's box grown by
-// 2 rf + 4 tol + `touch`) holds the strip across and the cores' points, so only this bridge
-// joins them there: another bridge between the same cores farther away does not count.
-// Joined at radius s: a disk of radius s passes, the bottleneck is at least 2 s; apart at hi:
-// it is under 2 (hi + tol). The bisection starts at rf - 2 tol, where the outer polygon still
-// fits at the cores' boundary points; the width is 2 hi, and 2 rf (not fragile) where no radius
-// up to that start parts them: E parted them within the polygons' slack of the minimum
-// feature.
-Expected<double> bridge_width(const std::vector<Region>& C, const Grid& cores, std::uint32_t a, std::uint32_t b, const Region& t,
-                              const std::vector<Point>& pts, double rf, double touch, double tol) {
+// where the lost part t touches both: the bottleneck of the cut near t (`waist`) between the
+// two cores' points nearest t, in a window around t (t's box grown by 2 rf + 4 tol + `touch`)
+// that holds the strip across and those points, so that only this bridge joins them there:
+// another bridge between the same cores farther away does not count. Joined at radius s: a disk
+// of radius s passes, the bottleneck is at least 2 s; apart at hi: it is under 2 (hi + tol).
+// The bisection starts at rf - 2 tol, where the outer polygon still fits at the cores' boundary
+// points; 2 rf (not fragile) where no radius up to that start parts them: E parted them within
+// the polygons' slack of the minimum feature. The bridge is at the midpoint of the two points
+// (the first, where the midpoint is outside the cut): the two wedges of one waist are at one
+// place.
+struct Bridge {
+  double width = 0;
+  Point at;
+};
+Point between(const std::vector<Region>& C, Point p, Point q) {
+  const Point mid = lerp(p, q, 0.5);
+  for (const Region& c : C)
+    if (contains(c, mid)) return mid;
+  return p;
+}
+Expected<Bridge> bridge_width(const std::vector<Region>& C, const Grid& cores, const CorePairs& pairs, std::uint32_t a, std::uint32_t b,
+                              const Region& t, const std::vector<Point>& pts, double rf, double touch, double tol) {
   Point end[2];
   double best2[2] = {INFINITY, INFINITY};
   for (const Point& p : pts)
@@ -635,24 +712,77 @@ Expected<double> bridge_width(const std::vector<Region>& C, const Grid& cores, s
       const double d2 = dot(p - c, p - c);
       if (d2 < best2[side]) best2[side] = d2, end[side] = c;
     });
-  if (!std::isfinite(best2[0]) || !std::isfinite(best2[1])) return 2 * rf;
-  const Box w = grown(bounds_of(t), 2 * rf + 4 * tol + touch);
-  auto on_grid = [](double v) { return std::round(v / kGridQuantumMm) * kGridQuantumMm; };
-  const double x0 = on_grid(w.min_x), y0 = on_grid(w.min_y), x1 = on_grid(w.max_x), y1 = on_grid(w.max_y);
-  const Region window{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, (x1 - x0) * (y1 - y0)};
-  auto local = intersection(C, {window});
-  if (!local) return local.error();
-  double lo = 0, hi = rf - 2 * tol;
-  bool parted = false;
-  while (hi - lo > tol) {
-    const double mid = 0.5 * (lo + hi);
-    auto G = detail::opening_first_step(*local, detail::MatchedDisks(mid, tol));
-    if (!G) return G.error();
-    const bool joined = std::any_of(G->begin(), G->end(), [&](const Region& g) { return contains(g, end[0]) && contains(g, end[1]); });
-    if (joined) lo = mid;
-    else hi = mid, parted = true;
+  if (!std::isfinite(best2[0]) || !std::isfinite(best2[1])) return Bridge{2 * rf, {}};
+  const Box window = grown(bounds_of(t), 2 * rf + 4 * tol + touch);
+  // The two cores' nearest points, where they lie in the window: the waist itself, the same
+  // for both wedges beside it.
+  if (auto n = pairs.find({std::min(a, b), std::max(a, b)}); n != pairs.end() && window.contains(n->second.p) && window.contains(n->second.q))
+    end[0] = n->second.p, end[1] = n->second.q;
+  auto w = waist(C, end[0], end[1], window, rf, tol);
+  if (!w) return w.error();
+  return Bridge{*w, between(C, end[0], end[1])};
+}
+
+// Breaks of E that no lost part shows. Where a short waist is just under the minimum feature,
+// E comes apart there but what the opening loses are wedges beside the waist thinner than the
+// band, no region at all (an hourglass with a 0.78 mm waist and a 0.8 mm minimum feature; and
+// whether they were depended on the placement). So every pair of cores nearer each other than
+// 2 rf is measured at its nearest points: where the cut clipped to a window around them
+// (their box grown by 2 rf + 4 tol) joins them at radius `band` and parts them below rf - 2 tol,
+// the bottleneck between them is narrower than the minimum feature: a finding at the midpoint
+// of the two points (or the first, where the midpoint is outside the cut), its region the cut
+// within half the width and 2 tol of it, unless a fragile finding of the cut lies within rf + 4
+// tol (the bridge or neck the lost parts did show there). Pairs parted at `band` already are
+// not joined in the window (two cores facing across a slit) or are joined by a neck thinner
+// than 2 band, which report_necks finds.
+std::optional<Error> report_breaks(const std::vector<Region>& C, const CorePairs& pairs, double rf, double band,
+                                   double tol, std::uint32_t piece, double min_feature, LazyAttributor& attribution, std::size_t first_fragile,
+                                   std::vector<MachiningIssue>& issues) {
+  const std::size_t before = issues.size();
+  for (const auto& entry : pairs) {
+    const NearPoints& n = entry.second;
+    const Point at = between(C, n.p, n.q);
+    auto near_finding = [&](std::size_t k) {
+      const double r2 = (rf + 4 * tol) * (rf + 4 * tol);
+      if (dot(issues[k].at - at, issues[k].at - at) <= r2) return true;
+      for (const Region& g : issues[k].region) {
+        if (contains(g, at)) return true;
+        bool hit = false;
+        auto ring = [&](const std::vector<Point>& v) {
+          for (std::size_t i = 0; i < v.size() && !hit; ++i) hit = squared_distance_to_segment(at, v[i], v[(i + 1) % v.size()]) <= r2;
+        };
+        ring(g.outer);
+        for (const auto& h : g.holes) ring(h);
+        if (hit) return true;
+      }
+      return false;
+    };
+    bool known = false;
+    for (std::size_t k = first_fragile; k < before && !known; ++k) known = near_finding(k);
+    if (known) continue;
+    Box w;
+    w.add(n.p), w.add(n.q);
+    w = grown(w, 2 * rf + 4 * tol);
+    auto width = waist(C, n.p, n.q, w, rf, tol, band);
+    if (!width) return width.error();
+    if (!(*width > 0) || !(*width < min_feature)) continue;
+    const double radius = 0.5 * *width + 2 * tol;
+    std::vector<Point> disk;
+    for (const Vec2 v : disk_polygon(radius, tol, DiskBound::Outside)) disk.push_back(at + v);
+    auto region = intersection(C, {Region{disk, {}, std::abs(ring_area(disk))}});
+    if (!region) return region.error();
+    std::vector<Point> blame;
+    for (const Region& g : *region) {
+      blame.insert(blame.end(), g.outer.begin(), g.outer.end());
+      for (const auto& h : g.holes) blame.insert(blame.end(), h.begin(), h.end());
+    }
+    MachiningIssue is = make_issue("fragile", "warning", piece, at, *width, min_feature);
+    is.width = *width;
+    is.curves = attribution.spans(blame);
+    is.region = std::move(*region);
+    issues.push_back(std::move(is));
   }
-  return parted ? 2 * hi : 2 * rf;
+  return std::nullopt;
 }
 
 // Necks thinner than the band. The fragile regions are measured farther than `band` inside the
@@ -1005,7 +1135,13 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         std::iota(all.begin(), all.end(), 0u);
         cores.emplace(region_grid(*E, all, std::max(rf, 0.5)));
       }
+      const CorePairs pairs = cores ? core_pairs(*cores, 2 * rf) : CorePairs{};
       const double touch = rf + 2 * band;  // the opening's boundary lies within rf of E
+      struct BridgeFound {
+        std::uint32_t a, b;
+        std::size_t issue;
+      };
+      std::vector<BridgeFound> bridges;
       for (const Region& t : *thin) {
         // Specks: a region smaller across than the arc tolerance is below what the disk
         // polygons resolve. The facets split such specks off a spike's tip or a thin part (a
@@ -1041,17 +1177,32 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         // the cut (found by offset_checks_fuzz 4 um outside a 15-degree corner). Not material.
         if (!contains(C[0], ic.centre)) continue;
         double width = 2 * (ic.radius + band);
+        Point at = ic.centre;
         // A bridge (no point of t deeper than rf) is as wide as the material joining its two
         // cores there, which t need not span: where E of a strip about the minimum feature
         // wide breaks, the lost parts are thin wedges at the two walls, whose own width (8 um
-        // on openclipart distance, in one placement only) is not the strip's.
+        // on openclipart distance, in one placement only) is not the strip's. The wedges of
+        // one waist are one finding, at the waist.
         if (!(depth > rf)) {
-          auto w = bridge_width(C, *cores, first, second, t, blame, rf, touch, tol);
+          auto w = bridge_width(C, *cores, pairs, first, second, t, blame, rf, touch, tol);
           if (!w) return w.error();
-          width = *w;
+          width = w->width, at = w->at;
         }
         if (!(width < options.min_feature_mm)) continue;
-        MachiningIssue is = make_issue("fragile", "warning", cut.piece, ic.centre, width, options.min_feature_mm);
+        if (!(depth > rf)) {
+          auto same = std::find_if(bridges.begin(), bridges.end(), [&](const BridgeFound& o) {
+            return ((o.a == first && o.b == second) || (o.a == second && o.b == first)) && distance(issues[o.issue].at, at) <= rf + 4 * tol;
+          });
+          if (same != bridges.end()) {
+            MachiningIssue& o = issues[same->issue];
+            o.width = o.measured = std::min(o.width, width);
+            add_spans(o.curves, attribution.spans(blame));
+            o.region.push_back(t);
+            continue;
+          }
+          bridges.push_back({first, second, issues.size()});
+        }
+        MachiningIssue is = make_issue("fragile", "warning", cut.piece, at, width, options.min_feature_mm);
         is.width = width;
         is.curves = attribution.spans(blame);
         is.region = {t};
@@ -1059,6 +1210,9 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       }
       if (E->size() >= 2 && rf > 2 * band) {
         if (auto e = report_necks(C, *E, *feature_disks, band, cut.piece, options.min_feature_mm, attribution, issues)) return e;
+      }
+      if (cores) {
+        if (auto e = report_breaks(C, pairs, rf, band, tol, cut.piece, options.min_feature_mm, attribution, first_fragile, issues)) return e;
       }
       // One finding per place, as for unreachable material: a strip that narrows to a hairline
       // is a fragile region beside a neck a micrometre away, and a strip can come apart into
@@ -1073,9 +1227,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
         MachiningIssue is = std::move(fragile[top]);
         for (std::size_t k : group) {
           if (k == top) continue;
-          for (CurveSpan& c : fragile[k].curves)
-            if (std::find_if(is.curves.begin(), is.curves.end(), [&](const CurveSpan& d) { return d.curve == c.curve && d.t0 == c.t0 && d.t1 == c.t1; }) == is.curves.end())
-              is.curves.push_back(c);
+          add_spans(is.curves, fragile[k].curves);
           is.region.insert(is.region.end(), std::make_move_iterator(fragile[k].region.begin()), std::make_move_iterator(fragile[k].region.end()));
         }
         issues.push_back(std::move(is));

@@ -420,8 +420,7 @@ TEST(Machining, NecksOfEveryWidthAndDirectionAreOneFindingOnTheNeck) {
 // feature of 0.8 mm. Its erosion by 0.4 comes apart at the waist; what the opening loses there
 // are wedges beside the notches' tips, touching both halves (a bridge), a few micrometres
 // across, whose own width (0.004 mm until 2026-12-25) is not the waist's. The finding's width
-// is the bottleneck between the two halves. (A waist of 0.78 gets no finding at all: its wedges
-// lie within the band along the boundary, docs/machining.md, "Specks and placement".)
+// is the bottleneck between the two halves.
 TEST(Machining, BridgeIsAsWideAsItsWaist) {
   CheckOptions o;
   o.min_feature_mm = 0.8;
@@ -438,6 +437,61 @@ TEST(Machining, BridgeIsAsWideAsItsWaist) {
       EXPECT_NEAR(i.width, g, 0.01) << i.at.x << ", " << i.at.y;
       EXPECT_LT(distance(i.at, {4, 1}), 0.5) << i.at.x << ", " << i.at.y;
     }
+  }
+}
+
+// A waist just under the minimum feature is a break of the erosion whose lost parts (wedges
+// beside the notches' tips) are thinner than the band along the boundary: until 2026-12-25 an
+// hourglass with a 0.78 mm waist and a 0.8 mm minimum feature got no finding, and whether such
+// a waist was found depended on the placement (openclipart Twitter_Penwin). Every waist under
+// the minimum feature, steep (V notches) or gentle (circular walls), in four turns, is one
+// finding: a steep waist's at the waist, as wide as the waist within 0.01; waists over it are
+// none.
+TEST(Machining, EveryWaistUnderTheMinimumFeatureIsFound) {
+  CheckOptions o;
+  o.min_feature_mm = 0.8;
+  for (const double turn : {0.0, 23.7, 101.0, 137.0}) {
+    const double c = std::cos(turn * std::numbers::pi / 180), s = std::sin(turn * std::numbers::pi / 180);
+    const Point centre{50 + 4 * c - s, 50 + 4 * s + c};
+    for (const double g : {0.79, 0.78, 0.75, 0.7, 0.6, 0.82, 0.9})
+      for (const bool gentle : {false, true}) {
+        SCOPED_TRACE(std::to_string(turn) + (gentle ? " gentle " : " steep ") + std::to_string(g));
+        const double lo = 1 - g / 2, hi = 1 + g / 2;
+        char d[400];
+        if (gentle) {
+          const double R = (16 + lo * lo) / (2 * lo);  // the arc through (0, 0), (4, lo), (8, 0)
+          std::snprintf(d, sizeof d, "<path transform=\"translate(50 50) rotate(%g)\" d=\"M0 0 A%.6f %.6f 0 0 0 8 0 L8 2 A%.6f %.6f 0 0 0 0 2 Z\"/>",
+                        turn, R, R, R, R);
+        } else {
+          std::snprintf(d, sizeof d,
+                        "<path transform=\"translate(50 50) rotate(%g)\" d=\"M0 0 L3.5 0 L4 %.6f L4.5 0 L8 0 L8 2 L4.5 2 L4 %.6f L3.5 2 L0 2 Z\"/>", turn,
+                        lo, hi);
+        }
+        const FabResult f = fab(d);
+        ASSERT_EQ(f.pieces.size(), 1u);
+        const auto fr = of_kind(check(f, 0.5, o), "fragile");
+        if (g > 0.8) {
+          EXPECT_TRUE(fr.empty()) << fr.size() << " findings, the first " << fr[0].width << " wide";
+          continue;
+        }
+        std::string all;
+        for (const auto& i : fr) all += " " + std::to_string(i.width) + " at " + std::to_string(i.at.x) + "," + std::to_string(i.at.y);
+        EXPECT_EQ(fr.size(), 1u) << all;
+        if (fr.empty()) continue;
+        EXPECT_FALSE(fr[0].curves.empty());
+        if (!gentle) {  // a bridge: the bottleneck, at the waist
+          EXPECT_NEAR(fr[0].width, g, 0.01);
+          EXPECT_LT(distance(fr[0].at, centre), 0.5) << fr[0].at.x << ", " << fr[0].at.y;
+          continue;
+        }
+        // Narrower than the minimum feature over a stretch: the lost part is deep, its width
+        // the widest circle in it (at least the waist), at a place of that width.
+        const double dx = fr[0].at.x - 50, dy = fr[0].at.y - 50;
+        const double x = c * dx + s * dy, R = (16 + lo * lo) / (2 * lo);
+        const double strip = 2 - 2 * (lo - R + std::sqrt(R * R - (x - 4) * (x - 4)));
+        EXPECT_GE(fr[0].width, g - 0.01);
+        EXPECT_LE(strip, fr[0].width + 0.02) << "at x = " << x;
+      }
   }
 }
 
@@ -835,10 +889,10 @@ bool same_stretch(const MachiningIssue& f, const MachiningIssue& g) {
 // least its depth less 2e (one finding per place may join neighbouring pockets into the deeper
 // one); every concave-curvature finding, decided on the art's polynomials, has one whose radius
 // agrees within 1 % of the bit's, or both are under 2 % (towards a cusp the radius tends to 0
-// and its value there is ill-conditioned). Fragile findings are left out: whether a bridge
-// whose waist is just under the minimum feature is found depends on wedges of the opening that
-// shrink below the band with the margin, and so on the placement (docs/machining.md, "Specks
-// and placement").
+// and its value there is ill-conditioned); every fragile finding has one on the same stretch
+// (until 2026-12-25 a bridge whose waist is just under the minimum feature was found only where
+// the opening's wedges beside it came out wider than the band: openclipart Twitter_Penwin's
+// 0.77 mm waist as drawn, not turned; docs/machining.md, "Breaks of the erosion").
 TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
   const std::string dir = test::corpus_dir();
   if (dir.empty()) GTEST_SKIP() << "no corpus";
@@ -851,7 +905,7 @@ TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
   o.tool.diameter_mm = 1;
   o.checks.min_feature_mm = 0.8;
   const double e = o.checks.arc_tolerance_mm + std::max(o.checks.max_deviation_mm / 2, 2 * o.checks.arc_tolerance_mm) / 2;
-  std::size_t files = 0, deep = 0, concave = 0;
+  std::size_t files = 0, deep = 0, concave = 0, fragile = 0;
   const auto all = test::files_under(dir, ".svg");
   for (std::size_t k = 0; k < all.size(); k += 16) {
     auto art = read_svg(test::read_file(all[k]));
@@ -872,6 +926,10 @@ TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
             EXPECT_TRUE(std::any_of(to.begin(), to.end(), [&](const MachiningIssue& g) {
               return g.kind == f.kind && same_stretch(f, g) && g.measured >= f.measured - 2 * e;
             })) << what << ": unreachable " << f.measured << " deep at " << f.at.x << ", " << f.at.y;
+          } else if (f.kind == "fragile") {
+            ++fragile;
+            EXPECT_TRUE(std::any_of(to.begin(), to.end(), [&](const MachiningIssue& g) { return g.kind == f.kind && same_stretch(f, g); }))
+                << what << ": fragile " << f.measured << " wide at " << f.at.x << ", " << f.at.y;
           } else if (f.kind == "concave-curvature") {
             ++concave;
             EXPECT_TRUE(std::any_of(to.begin(), to.end(), [&](const MachiningIssue& g) {
@@ -882,10 +940,11 @@ TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
       }
     }
   }
-  std::cout << "  placements: " << files << " drawings, " << deep << " deep unreachable and " << concave << " concave findings matched\n";
+  std::cout << "  placements: " << files << " drawings, " << deep << " deep unreachable, " << fragile << " fragile and " << concave << " concave findings matched\n";
   EXPECT_GT(files, 50u);
   EXPECT_GT(deep, 500u);
   EXPECT_GT(concave, 500u);
+  EXPECT_GT(fragile, 500u);
 }
 
 // A speck of the opening's difference, smaller across than the arc tolerance, is no finding:
