@@ -739,11 +739,18 @@ std::optional<Error> report_breaks(const std::vector<Region>& C, const CorePairs
                                    double tol, std::uint32_t piece, double min_feature, LazyAttributor& attribution, std::size_t first_fragile,
                                    std::vector<MachiningIssue>& issues) {
   const std::size_t before = issues.size();
+  const double r = rf + 4 * tol, r2 = r * r;
+  std::vector<Box> boxes;  // of the cut's fragile findings so far, grown by r
+  for (std::size_t k = first_fragile; k < before; ++k) {
+    Box b = bounds_of(issues[k].region);
+    b.add(issues[k].at);
+    boxes.push_back(grown(b, r));
+  }
   for (const auto& entry : pairs) {
     const NearPoints& n = entry.second;
     const Point at = between(C, n.p, n.q);
     auto near_finding = [&](std::size_t k) {
-      const double r2 = (rf + 4 * tol) * (rf + 4 * tol);
+      if (!boxes[k - first_fragile].contains(at)) return false;
       if (dot(issues[k].at - at, issues[k].at - at) <= r2) return true;
       for (const Region& g : issues[k].region) {
         if (contains(g, at)) return true;
