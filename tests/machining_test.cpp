@@ -869,6 +869,17 @@ Art placed(Art art, const Placement& m) {
   return art;
 }
 
+// The fab job of the placement tests: fit 0.1, 1 mm bit, 0.8 mm minimum feature.
+FabOptions placement_options() {
+  FabOptions o;
+  o.fit = true;
+  o.offset.fit_mm = 0.1;
+  o.check = true;
+  o.tool.diameter_mm = 1;
+  o.checks.min_feature_mm = 0.8;
+  return o;
+}
+
 // Two findings are of one place when they share a stretch of an art curve (spans compared as
 // parameter ranges; a span that wraps through a closed curve's seam overlaps any of its curve).
 bool same_stretch(const MachiningIssue& f, const MachiningIssue& g) {
@@ -898,12 +909,7 @@ TEST(Machining, FindingsDoNotDependOnWhereTheDrawingLies) {
   if (dir.empty()) GTEST_SKIP() << "no corpus";
   const double a = 23.7 * std::numbers::pi / 180, c = std::cos(a), s = std::sin(a);
   const Placement motions[] = {{c, -s, s, c, 1234.567, -987.654}, {-1, 0, 0, 1, 0, 0}};
-  FabOptions o;
-  o.fit = true;
-  o.offset.fit_mm = 0.1;
-  o.check = true;
-  o.tool.diameter_mm = 1;
-  o.checks.min_feature_mm = 0.8;
+  const FabOptions o = placement_options();
   const double e = o.checks.arc_tolerance_mm + std::max(o.checks.max_deviation_mm / 2, 2 * o.checks.arc_tolerance_mm) / 2;
   std::size_t files = 0, deep = 0, concave = 0, fragile = 0;
   const auto all = test::files_under(dir, ".svg");
@@ -956,12 +962,7 @@ TEST(Machining, SpecksOfTheOpeningAreNoFindings) {
   if (dir.empty()) GTEST_SKIP() << "no corpus";
   auto art = read_svg(test::read_file(dir + "/filled-simple-icons/coze.svg"));
   ASSERT_TRUE(art);
-  FabOptions o;
-  o.fit = true;
-  o.offset.fit_mm = 0.1;
-  o.check = true;
-  o.tool.diameter_mm = 1;
-  o.checks.min_feature_mm = 0.8;
+  const FabOptions o = placement_options();
   const Placement mirror{-1, 0, 0, 1, 0, 0};
   auto drawn = fabricate(*art, o);
   auto mirrored = fabricate(placed(*art, mirror), o);
