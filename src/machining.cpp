@@ -687,8 +687,8 @@ void add_spans(std::vector<CurveSpan>& to, const std::vector<CurveSpan>& from) {
 // The bisection starts at rf - 2 tol, where the outer polygon still fits at the cores' boundary
 // points; 2 rf (not fragile) where no radius up to that start parts them: E parted them within
 // the polygons' slack of the minimum feature. The bridge is at the midpoint of the two points
-// (the first, where the midpoint is outside the cut): the two wedges of one waist are at one
-// place.
+// (the first, where the midpoint is outside the cut: points of a bridge's window may be farther
+// apart than 2 rf): the two wedges of one waist are at one place.
 struct Bridge {
   double width = 0;
   Point at;
@@ -730,11 +730,13 @@ Expected<Bridge> bridge_width(const std::vector<Region>& C, const Grid& cores, c
 // 2 rf is measured at its nearest points: where the cut clipped to a window around them
 // (their box grown by 2 rf + 4 tol) joins them at radius `band` and parts them below rf - 2 tol,
 // the bottleneck between them is narrower than the minimum feature: a finding at the midpoint
-// of the two points (or the first, where the midpoint is outside the cut), its region the cut
-// within half the width and 2 tol of it, unless a fragile finding of the cut lies within rf + 4
-// tol (the bridge or neck the lost parts did show there). Pairs parted at `band` already are
-// not joined in the window (two cores facing across a slit) or are joined by a neck thinner
-// than 2 band, which report_necks finds.
+// of the two points, its region the cut within half the width and 2 tol of it, unless a
+// fragile finding of the cut lies within rf + 4 tol (the bridge or neck the lost parts did show
+// there). The disks of radius rf about the two points lie in the cut and overlap, so the
+// segment between them and its midpoint are in it (`between` falls back to the first point
+// only against rounding), and the two are never cores facing each other across a slit; their
+// union is pinched to 2 sqrt(rf^2 - d^2 / 4) for points d apart, so pairs parted at `band`
+// are those joined there by a neck thinner than 2 band, which report_necks finds.
 std::optional<Error> report_breaks(const std::vector<Region>& C, const CorePairs& pairs, double rf, double band,
                                    double tol, std::uint32_t piece, double min_feature, LazyAttributor& attribution, std::size_t first_fragile,
                                    std::vector<MachiningIssue>& issues) {
