@@ -9,7 +9,9 @@
 // work limit or for the options (a gap not above twice the tolerance), or a result passing
 // tests/fab_check.h (map and pieces exact, areas adding up, runs and trimmed Béziers on the
 // polygon, the fill uniform over each piece), with no offset-validation finding, unreachable
-// findings deeper than the limit, concave radii finite and below the bit's, every span on an art curve, whose JSON report and SVGs are
+// findings deeper than the limit, concave radii finite and below the bit's, fragile findings
+// narrower than the minimum feature and on a cut of their piece, every span on an art curve,
+// whose JSON report and SVGs are
 // valid text, whose report (nlohmann-json) and fab SVG (kerf's reader) read back as the very pieces
 // and cuts and whose art-issues SVG reads back.
 
@@ -18,6 +20,7 @@
 #include <kerf/report.h>
 
 #include "fuzz_util.h"
+#include "machining_oracle.h"
 #include "segment_sets.h"
 #include "../tests/fab_check.h"
 #include "../tests/report_check.h"
@@ -109,8 +112,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     KERF_FUZZ_CHECK(!validation);
   }
   // Checks: each unreachable finding deeper than the limit, each concave span's radius finite and
-  // below the bit's, every finding's spans on art curves.
+  // below the bit's, each fragile finding narrower than the minimum feature and on a cut of its
+  // piece (the cuts checked: the fit's, or the pieces' outlines), every finding's spans on art
+  // curves.
+  const std::vector<kerf::Cut> checked = o.fit ? r->cuts : kerf::outline_cuts(r->pieces);
   for (const auto& is : r->machining.issues) {
+    if (is.kind == "fragile") kerf::fuzz::check_fragile(is, checked, o.checks.min_feature_mm, r->art.curves.size());
     if (is.kind == "unreachable") KERF_FUZZ_CHECK(is.measured > o.checks.max_deviation_mm && !is.curves.empty());
     if (is.kind == "concave-curvature") KERF_FUZZ_CHECK(std::isfinite(is.measured) && is.measured >= 0 && is.measured < is.limit && is.curves.size() == 1);
     for (const auto& c : is.curves) KERF_FUZZ_CHECK(c.curve < r->art.curves.size() && c.t0 >= 0 && c.t0 <= 1 && c.t1 >= 0 && c.t1 <= 1);

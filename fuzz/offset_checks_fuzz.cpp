@@ -13,6 +13,7 @@
 #include <kerf/planar_map.h>
 
 #include "fuzz_util.h"
+#include "machining_oracle.h"
 
 #include <cmath>
 #include <cstdint>
@@ -102,18 +103,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   KERF_FUZZ_CHECK(checks.has_value());
   for (const auto& is : checks->issues) {
     if (is.kind == "fragile") {
-      // Narrower than the minimum feature, on one of its piece's cuts (inside, or on the boundary
-      // for a neck thinner than the band; several cuts to a piece where an offset splits one),
-      // naming real curve stretches.
-      KERF_FUZZ_CHECK(is.width < co.min_feature_mm && is.measured == is.width);
-      std::vector<kerf::Region> outlines;
-      for (const kerf::Cut& c : off->cuts)
-        if (c.piece == is.piece) outlines.push_back({c.outer, c.holes, c.area});
-      bool on_one = false;
-      for (const kerf::Region& r : outlines)
-        on_one |= kerf::contains(r, is.at) || kerf::distance_to_boundary(r, is.at) <= 1e-9 * (1 + std::abs(is.at.x) + std::abs(is.at.y));
-      KERF_FUZZ_CHECK(on_one);
-      for (const auto& s : is.curves) KERF_FUZZ_CHECK(s.curve < art.curves.size() && s.t0 >= 0 && s.t0 <= 1 && s.t1 >= 0 && s.t1 <= 1);
+      kerf::fuzz::check_fragile(is, off->cuts, co.min_feature_mm, art.curves.size());
       continue;
     }
     if (is.kind != "unreachable") continue;
