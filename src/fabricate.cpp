@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -24,6 +25,11 @@ class Stopwatch {
 };
 
 Expected<FabResult> run(Art art, const FabOptions& o, Stopwatch& sw, FabResult r) {
+  // sanitize takes a threshold it cannot compare with (NaN) for none at all; the job refuses it.
+  const SanitizeOptions& t = o.sanitize;
+  for (const double v : {t.min_area_mm2, t.min_width_mm, t.sliver_width_mm})
+    if (!(v >= 0) || !std::isfinite(v))
+      return Error{ErrorKind::InvalidArgument, "the sanitize thresholds (minimum area, width and sliver width) must be finite and not negative", {}};
   r.art = std::move(art);
   auto lines = flatten(r.art, o.flatten_tolerance_mm);
   if (!lines) return lines.error();

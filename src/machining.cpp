@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -944,6 +945,22 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     return Error{ErrorKind::InvalidArgument, "minimum feature, minimum area and fit must be finite and not negative", {}};
   if (!(stock.width_mm >= 0) || !(stock.height_mm >= 0) || !std::isfinite(stock.width_mm) || !std::isfinite(stock.height_mm))
     return Error{ErrorKind::InvalidArgument, "the stock size must be finite and not negative", {}};
+  // The morphology reaches the bit's radius (the minimum feature's half, compensation's 2 fit)
+  // beyond the cuts, and the maps it builds accept coordinates up to kMaxCoordinateMm: a bit
+  // too large for where the drawing lies is refused as such (until 2026-12-25 a 1e300 mm bit
+  // came back as "polyline vertex beyond the accepted coordinate range").
+  {
+    double extent = 0;
+    for (const Cut& c : cuts)
+      for (const Point& p : c.outer) extent = std::max({extent, std::abs(p.x), std::abs(p.y)});
+    const double reach = std::max({r, 0.5 * options.min_feature_mm, 2 * options.fit_mm}) + 8 * tol;
+    if (!(extent + 2 * reach <= kMaxCoordinateMm)) {
+      char what[200];
+      std::snprintf(what, sizeof what, "the bit (%g mm) or minimum feature (%g mm) is too large for this drawing: milling would reach beyond the accepted coordinate range (%.0f mm from the origin)",
+                    tool.diameter_mm, options.min_feature_mm, kMaxCoordinateMm);
+      return Error{ErrorKind::InvalidArgument, what, {}};
+    }
+  }
 
   std::map<std::uint32_t, const Piece*> by_id;
   for (const Piece& p : pieces) by_id[p.id] = &p;

@@ -108,6 +108,27 @@ if(EXISTS "${WORK}/bad.json")
   message(FATAL_ERROR "no report may be written for bad input")
 endif()
 
+# Every number option refuses what is not a finite number in its range with one line naming the
+# option, and writes nothing (until 2026-12-25 `--bit nan` and `--fit nan` were taken for "off").
+foreach(opt --fit --bit --min-area --min-width --gap --tolerance --min-feature --max-deviation --min-piece-area --miter-limit)
+  foreach(value nan inf -inf -1 1x)
+    if(opt STREQUAL "--bit")
+      set(extra)
+    else()
+      set(extra --bit 1 --fit 0.1)
+    endif()
+    expect_exit(2 "${KERF}" fab "${example}" -o "${WORK}/refused" ${extra} ${opt} ${value})
+    string(STRIP "${last_err}" err)
+    string(FIND "${err}" "\n" nl)
+    if(NOT nl EQUAL -1 OR NOT err MATCHES "^kerf: error: ${opt}")
+      message(FATAL_ERROR "${opt} ${value} should give one line naming the option, got: ${last_err}")
+    endif()
+  endforeach()
+endforeach()
+if(EXISTS "${WORK}/refused")
+  message(FATAL_ERROR "no output may be written for a refused option")
+endif()
+
 # The input is never overwritten.
 file(COPY "${example}" DESTINATION "${WORK}")
 file(SHA256 "${WORK}/fish.svg" before)

@@ -575,6 +575,19 @@ TEST(Machining, RejectsBadOptions) {
   o.min_feature_mm = -1;
   EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{kBit}, {}, o));
   EXPECT_FALSE(check_machinability(f.art, f.pieces, {}, Tool{kBit}, Stock{INFINITY, 1, 1}, {}));
+  // A bit whose milling would leave the coordinate range is refused as too large, by name; the
+  // largest that stays in it is checked.
+  const auto cuts = outline_cuts(f.pieces);
+  for (const double huge : {1e300, 2.1e6}) {
+    auto r = check_machinability(f.art, f.pieces, cuts, Tool{huge}, {}, {});
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().kind, ErrorKind::InvalidArgument);
+    EXPECT_NE(r.error().message.find("too large"), std::string::npos) << r.error().message;
+  }
+  o = {};
+  o.min_feature_mm = 1e300;
+  EXPECT_FALSE(check_machinability(f.art, f.pieces, cuts, Tool{kBit}, {}, o));
+  EXPECT_TRUE(check_machinability(f.art, f.pieces, cuts, Tool{1e5}, {}, {}));
 }
 
 // Distance between two region sets' boundaries, and whether they overlap.

@@ -706,6 +706,21 @@ TEST(PlanarMap, RejectsBadQuantum) {
   EXPECT_FALSE(build_planar_map(lw, o));
 }
 
+// The fab job refuses sanitize thresholds it cannot compare with, which sanitize would take for
+// none (until 2026-12-25 `kerf fab --min-area nan` ran without one).
+TEST(PlanarMap, FabRefusesThresholdsThatAreNotNumbers) {
+  const std::string svg = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="10mm" height="10mm" viewBox="0 0 10 10"><rect width="5" height="5"/></svg>)~";
+  for (double SanitizeOptions::*field : {&SanitizeOptions::min_area_mm2, &SanitizeOptions::min_width_mm, &SanitizeOptions::sliver_width_mm})
+    for (const double v : {double(NAN), double(INFINITY), -1.0}) {
+      FabOptions o;
+      o.sanitize.*field = v;
+      auto r = fabricate(svg, o);
+      ASSERT_FALSE(r) << v;
+      EXPECT_EQ(r.error().kind, ErrorKind::InvalidArgument);
+    }
+  EXPECT_TRUE(fabricate(svg, FabOptions{}));
+}
+
 }  // namespace
 }  // namespace kerf
 

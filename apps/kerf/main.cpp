@@ -32,6 +32,38 @@ constexpr int kExitStrict = 1;  // --strict and an error-severity machinability 
 constexpr int kExitBadInput = 2;
 constexpr int kExitResources = 3;  // out of memory (the library bounds its input, but not the machine)
 
+// A number of mm (or a ratio) from lo (excluded where `open`) up to hi: CLI11's PositiveNumber, NonNegativeNumber and Range let
+// NaN through (every comparison with it is false), after which `--bit nan` or `--fit nan` were
+// taken for "off", and they answer inf with its range printed as a 309-digit number.
+CLI::Validator number_from(double lo, bool open, const char* name, double hi = INFINITY) {
+  return CLI::Validator(
+      [lo, open, hi](std::string& text) -> std::string {
+        double v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (...) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) return "wants a number, got '" + text + "'";
+        if (!std::isfinite(v)) return "wants a finite number, got '" + text + "'";
+        if (open ? !(v > lo) : !(v >= lo)) {
+          char bound[32];
+          std::snprintf(bound, sizeof bound, "%g", lo);
+          return std::string("wants a number ") + (open ? "> " : ">= ") + bound + ", got '" + text + "'";
+        }
+        if (v > hi) {
+          char bound[32];
+          std::snprintf(bound, sizeof bound, "%g", hi);
+          return std::string("wants a number <= ") + bound + ", got '" + text + "'";
+        }
+        return "";
+      },
+      name);
+}
+const CLI::Validator kPositive = number_from(0, true, "POSITIVE");
+const CLI::Validator kNonNegative = number_from(0, false, "NONNEGATIVE");
+
 int fail(const std::string& message) {
   std::cerr << "kerf: error: " << message << "\n";
   return kExitBadInput;
@@ -248,11 +280,11 @@ int main(int argc, char** argv) {
   flat->add_option("--tolerance", fa.tolerance,
                    "Maximum Hausdorff distance between each curve and its polyline, mm")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   flat->add_option("--arc-tolerance", fa.arc_tolerance,
                    "Maximum distance between SVG arcs and the cubics that replace them, mm")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   flat->add_option("--svg", fa.preview, "Also write an SVG preview of curves and polylines");
   flat->add_option("--art", fa.art,
                    "Also write the drawing as kerf read it: plain SVG in mm, one path per shape with its\n"
@@ -268,43 +300,43 @@ int main(int argc, char** argv) {
   fabc->add_option("-o,--output", fb.outdir, "Directory for the outputs (created if missing)")->required();
   fabc->add_option("--tolerance", fb.tolerance, "Flattening tolerance (Hausdorff distance), mm")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   fabc->add_option("--min-area", fb.min_area, "Merge pieces smaller than this into a neighbour, mm²")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_option("--min-width", fb.min_width, "Merge pieces whose mean width 2·area/perimeter is below this, mm")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_option("--gap", fb.gap,
                    "Close gaps up to this between stroke ends and curves, and merge slivers thinner than it, mm (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_option("--fit", fb.fit,
                    "Shrink every piece by this fit tolerance (mm) with sharp corners, so neighbours are 2x apart; "
                    "adds cuts to the report and a cuts layer to the SVG (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_option("--miter-limit", fb.miter_limit,
                    "Cap reflex corners of cuts whose miter would lie farther than this many fits from the corner")
       ->capture_default_str()
-      ->check(CLI::Range(1.4143, 1e6));
+      ->check(number_from(1.4143, false, "FLOAT in [1.4143 - 1e+06]", 1e6));
   fabc->add_option("--veto", fb.veto, "Junction id (from a report) not to apply; repeatable");
   fabc->add_flag("--curves", fb.curves, "Write piece outlines as trimmed original Béziers instead of polygons");
   fabc->add_flag("--filled-only", fb.filled_only, "Keep only pieces covered by a filled shape");
   fabc->add_option("--bit", fb.bit,
                    "Check machinability for a flat end mill of this diameter (mm): unreachable corners and slots, "
                    "concave curvature, size; adds issues to the report, a layer to the SVG and <stem>.art-issues.svg")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   fabc->add_option("--max-deviation", fb.max_deviation, "Report material the bit leaves deeper than this, mm")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   fabc->add_option("--min-feature", fb.min_feature, "Report stretches of pieces narrower than this as fragile, mm (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_option("--stock", fb.stock, "Report pieces that fit this sheet in no rotation: WxH or WxHxT, mm");
   fabc->add_option("--min-piece-area", fb.min_piece_area, "Report pieces smaller than this as too small to handle, mm² (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   fabc->add_flag("--compensate", fb.compensate,
                  "Round each piece where a neighbour's bit-rounded corner would close the 2x fit gap (needs --fit)");
   fabc->add_flag("--strict", fb.strict, "Exit with status 1 when any error-severity machinability issue exists");
