@@ -420,7 +420,7 @@ TEST(Machining, NecksOfEveryWidthAndDirectionAreOneFindingOnTheNeck) {
 // feature of 0.8 mm. Its erosion by 0.4 comes apart at the waist; what the opening loses there
 // are wedges beside the notches' tips, touching both halves (a bridge), a few micrometres
 // across, whose own width (0.004 mm until 2026-12-25) is not the waist's. The finding's width
-// is the bottleneck between the two halves.
+// is the bottleneck between the two halves, within twice the arc tolerance.
 TEST(Machining, BridgeIsAsWideAsItsWaist) {
   CheckOptions o;
   o.min_feature_mm = 0.8;
@@ -434,7 +434,7 @@ TEST(Machining, BridgeIsAsWideAsItsWaist) {
     const auto fr = of_kind(check(f, 0.5, o), "fragile");
     ASSERT_FALSE(fr.empty());
     for (const auto& i : fr) {
-      EXPECT_NEAR(i.width, g, 0.01) << i.at.x << ", " << i.at.y;
+      EXPECT_NEAR(i.width, g, 2 * o.arc_tolerance_mm + 1e-6) << i.at.x << ", " << i.at.y;
       EXPECT_LT(distance(i.at, {4, 1}), 0.5) << i.at.x << ", " << i.at.y;
     }
   }
@@ -445,8 +445,8 @@ TEST(Machining, BridgeIsAsWideAsItsWaist) {
 // hourglass with a 0.78 mm waist and a 0.8 mm minimum feature got no finding, and whether such
 // a waist was found depended on the placement (openclipart Twitter_Penwin). Every waist under
 // the minimum feature, steep (V notches) or gentle (circular walls), in four turns, is one
-// finding: a steep waist's at the waist, as wide as the waist within 0.01; waists over it are
-// none.
+// finding: a steep waist's at the waist, as wide as the waist within twice the arc tolerance
+// (the bisection's stated accuracy); waists over it are none.
 TEST(Machining, EveryWaistUnderTheMinimumFeatureIsFound) {
   CheckOptions o;
   o.min_feature_mm = 0.8;
@@ -480,7 +480,7 @@ TEST(Machining, EveryWaistUnderTheMinimumFeatureIsFound) {
         if (fr.empty()) continue;
         EXPECT_FALSE(fr[0].curves.empty());
         if (!gentle) {  // a bridge: the bottleneck, at the waist
-          EXPECT_NEAR(fr[0].width, g, 0.01);
+          EXPECT_NEAR(fr[0].width, g, 2 * o.arc_tolerance_mm + 1e-6);
           EXPECT_LT(distance(fr[0].at, centre), 0.5) << fr[0].at.x << ", " << fr[0].at.y;
           continue;
         }
