@@ -1128,9 +1128,23 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
     if (options.compensate && options.fit_mm > 0) {  // the whole closing \ cut, strips included
       std::vector<std::vector<Point>> ucycles;
       detail::add_erosion_cycles(*D, tool_disks.inner, ucycles);
+      // The second step's spikes cut, as above: kept, a spike that snap rounding left as a
+      // needle (a disk edge long, 0.09 mm with a 1 mm bit) took a 2 fit wide bite out of the
+      // neighbour (until 2026-12-25).
+      for (auto& c : ucycles) detail::cut_returns(c, tool_disks.grow_radius);
       detail::add_ring_cycles(C, true, ucycles);
       auto U = detail::positive_regions(ucycles);
       if (!U) return U.error();
+      // Spikes with a vertex on the way out pass cut_returns, and snap rounding can leave one as
+      // a needle region of its own: cut, and needles dropped. Thin regions are also the strips
+      // the approximation leaves along the cut, which stay (they keep the gap everywhere); a
+      // needle is told from them by reaching farther than 2 tol from the cut (a strip lies
+      // within tol of it) with a few vertices (a strip follows the cut).
+      detail::cut_region_spikes(*U, 2 * tol, false);
+      std::erase_if(*U, [&](const Region& u) {
+        if (u.outer.size() > 8 || !detail::thinner_than(u.outer, tol)) return false;
+        return std::any_of(u.outer.begin(), u.outer.end(), [&](Point p) { return distance_to_boundary(C[0], p) > 2 * tol; });
+      });
       unreachable[ci] = std::move(*U);
     }
 

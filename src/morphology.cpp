@@ -154,6 +154,25 @@ void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_hol
 }
 }  // namespace
 
+bool thinner_than(const std::vector<Point>& ring, double width) {
+  double p = 0;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
+  return ring.size() < 3 || 2 * std::abs(ring_area(ring)) < width * p;
+}
+
+void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin) {
+  for (Region& r : regions) {
+    cut_spikes(r.outer, width);
+    for (auto& h : r.holes) cut_spikes(h, width);
+    std::erase_if(r.holes, [&](const std::vector<Point>& h) { return h.size() < 3 || (drop_thin && thinner_than(h, width)); });
+  }
+  std::erase_if(regions, [&](const Region& r) { return r.outer.size() < 3 || (drop_thin && thinner_than(r.outer, width)); });
+  for (Region& r : regions) {
+    r.area = ring_area(r.outer);
+    for (const auto& h : r.holes) r.area += ring_area(h);
+  }
+}
+
 Expected<std::vector<Region>> closing_first_step(const std::vector<Region>& regions, const MatchedDisks& disks) {
   std::vector<std::vector<Point>> cycles;
   add_dilation_cycles(regions, disks.outer, false, cycles);
@@ -365,6 +384,22 @@ Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double
   if (!grown) return grown.error();
   std::vector<std::vector<Point>> cycles;
   detail::add_erosion_cycles(*grown, disks.inner, cycles);
+  // Along convex stretches the erosion goes out along each arc edge and back along an edge of
+  // the inner polygon: a spike as long as a disk edge and thinner than `grow`, which snap
+  // rounding can leave in the result as a needle on a ring or a region of its own (0.09 mm
+  // outside a convex corner with a 1 mm bit until 2026-12-25). Cut, as the checks cut them.
+  for (auto& c : cycles) detail::cut_returns(c, disks.grow_radius);
+  auto closed = detail::positive_regions(cycles);
+  if (!closed) return closed.error();
+  // Spikes a crossing was rounded onto on their way out pass cut_returns, and snap rounding can
+  // leave one as a needle region of its own (up to 2.1 um wide at its base with tol 2 um): cut
+  // and dropped below 2 tol; the regions themselves joined back, so that what the cut takes
+  // from a thin part of the input (fuzzed inputs have them) comes back and the closing still
+  // contains them.
+  detail::cut_region_spikes(*closed, 2 * tolerance, true);
+  cycles.clear();
+  detail::add_ring_cycles(*closed, false, cycles);
+  detail::add_ring_cycles(regions, false, cycles);
   return detail::positive_regions(cycles);
 }
 
@@ -376,7 +411,12 @@ Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double
   if (!shrunk) return shrunk.error();
   std::vector<std::vector<Point>> cycles;
   detail::add_dilation_cycles(*shrunk, disks.inner, false, cycles);
-  return detail::positive_regions(cycles);
+  // The mirror image: the dilation goes out and back along concave stretches.
+  for (auto& c : cycles) detail::cut_returns(c, disks.grow_radius);
+  auto opened = detail::positive_regions(cycles);
+  // As for the closing; cutting only takes away, so the opening stays inside its regions.
+  if (opened) detail::cut_region_spikes(*opened, 2 * tolerance, true);
+  return opened;
 }
 
 Expected<std::vector<Region>> difference(const std::vector<Region>& a, const std::vector<Region>& b) {

@@ -53,4 +53,17 @@ void add_erosion_cycles(const std::vector<Region>& regions, const DiskCycles& di
 /// triangles thinner than eps.
 void cut_returns(std::vector<Point>& ring, double eps);
 
+/// Removes from the regions' rings every vertex where the ring turns back and a neighbour lies
+/// within `width` of the other edge, repeatedly (spikes thinner than `width`, however many
+/// vertices they have on the way out); rings left with fewer than 3 vertices go, and with
+/// `drop_thin` so do rings thinner than `width` (twice the area over the perimeter; a region
+/// whose outer ring goes goes with its holes); the areas are recomputed. A second step's spike
+/// whose way out has a vertex the way back does not (a crossing rounded onto it) passes
+/// `cut_returns`, and snap rounding can leave one as a region of its own.
+void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin);
+
+/// Whether the ring is thinner than `width`: twice its area over its perimeter (or it has fewer
+/// than 3 vertices).
+bool thinner_than(const std::vector<Point>& ring, double width);
+
 }  // namespace kerf::detail

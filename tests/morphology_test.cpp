@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 #include <random>
@@ -356,6 +357,53 @@ TEST(Morphology, ClosingAndOpeningAgreeWithTheRoundTool) {
   }
   EXPECT_GT(outside, 100);
   EXPECT_GT(inside, 100);
+}
+
+// The closing of a convex polygon is the polygon, and the opening of the material around a
+// convex hole is that material: the results may differ from them by the polygons' strip (within
+// 2 tol), never by the second step's spikes — out and back along a disk edge, thinner than the
+// grid or than tol, which random point samples (the test above) cannot hit and which until
+// 2026-12-25 stood up to 0.16 mm out of the closing of 165 of 300 random convex polygons (on a
+// ring, or as a needle region of their own). Every vertex is checked.
+TEST(Morphology, ClosingAndOpeningOfConvexShapesHaveNoSpikes) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(0, 1);
+  int bad_closing = 0, bad_opening = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double a = 0.2 + 3 * u(rng), b = 0.2 + 3 * u(rng), turn = 2 * kPi * u(rng);
+    const Point c{200 * u(rng) - 100, 200 * u(rng) - 100};
+    std::vector<double> angle(3 + static_cast<int>(200 * u(rng)));
+    for (double& t : angle) t = 2 * kPi * u(rng);
+    std::sort(angle.begin(), angle.end());
+    std::vector<Point> ring;
+    for (const double t : angle) {
+      const double x = a * std::cos(t), y = b * std::sin(t);
+      ring.push_back({c.x + x * std::cos(turn) - y * std::sin(turn), c.y + x * std::sin(turn) + y * std::cos(turn)});
+    }
+    ring = on_grid(ring);
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    if (ring.size() < 3 || !(ring_area(ring) > 1e-6)) continue;
+    const double r = 0.1 + 2 * u(rng), tol = 0.002, slack = 2 * tol + 4 * kGridQuantumMm;
+    const Region convex = region_of(ring);
+    auto k = closing({convex}, r, tol);
+    ASSERT_TRUE(k);
+    bool spiked = false;
+    for (const Region& g : *k)
+      for (const Point& p : g.outer) spiked |= !contains(convex, p) && distance_to_boundary(convex, p) > slack;
+    bad_closing += spiked;
+    // The material around it: a square 20 mm on a side with the polygon as a hole.
+    std::vector<Point> hole(ring.rbegin(), ring.rend());
+    const Region around = region_of(on_grid({{c.x - 10, c.y - 10}, {c.x + 10, c.y - 10}, {c.x + 10, c.y + 10}, {c.x - 10, c.y + 10}}), {hole});
+    auto o = opening({around}, r, tol);
+    ASSERT_TRUE(o);
+    spiked = false;
+    for (const Region& g : *o)
+      for (const auto& h : g.holes)
+        for (const Point& p : h) spiked |= contains(convex, p) && distance_to_boundary(convex, p) > slack;
+    bad_opening += spiked;
+  }
+  EXPECT_EQ(bad_closing, 0);
+  EXPECT_EQ(bad_opening, 0);
 }
 
 TEST(Morphology, LargestInscribedCircle) {

@@ -153,7 +153,11 @@ TEST(Report, SvgPathDataComesInShortLines) {
 TEST(Report, FabSvgAndReportReadBackAsTheVeryPiecesAndCuts) {
   const std::string body = R"~(<rect x="1.1" y="1.3" width="13.7" height="9.1" fill="red"/><circle cx="7.9" cy="5.7" r="2.3" fill="blue"/>
     <path d="M 15.3 2.1 C 21 0.9 27.7 9.9 29.1 17.3 L 16.7 13.1 Z" fill="green"/><path d="M 0.9 12.2 L 29.6 11.3" stroke="black"/>
-    <rect x="20" y="18" width="8" height="0.15" fill="black"/>)~";  // vanishes in the fit: an offset issue
+    <rect x="20" y="18" width="8" height="0.15" fill="black"/>
+    <path d="M 2 14 H 8 V 16 H 4 V 19.5 H 2 Z" fill="yellow"/><rect x="4" y="16" width="4" height="3.5" fill="purple"/>)~";
+  // The thin rect vanishes in the fit (an offset issue); the L's inner corner, which the bit
+  // rounds, is compensated on the square's corner (until 2026-12-25 the drawing relied on
+  // compensations that the closing's spikes made, which no longer exist).
   const std::string open = R"~(<svg xmlns="http://www.w3.org/2000/svg" width="30mm" height="20mm" viewBox="0.3 0.7 30 20">)~";
   FabOptions o;
   o.fit = true;

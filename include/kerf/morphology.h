@@ -46,13 +46,18 @@ Expected<std::vector<Region>> dilate(const std::vector<Region>& regions, double 
 Expected<std::vector<Region>> erode(const std::vector<Region>& regions, double radius, double tolerance, DiskBound bound);
 
 /// What a round end mill of `radius` leaves when it profiles outside the regions: erode(dilate).
-/// Conservative for machinability: contains the true closing and lies within 2 × tolerance of
-/// it, so material the tool cannot remove is never missed.
+/// Conservative for machinability: contains the true closing (and the regions) and lies inside
+/// the closing by a disk 2 × tolerance larger, so material the tool cannot remove is never
+/// missed. Where a gap is within 2 × tolerance of the tool's width the two closings, and so the
+/// result and the true one, can differ by much more than 2 × tolerance (the fill of a slot the
+/// tool just fits). Spikes and needle regions thinner than 2 × tolerance that the polygonal
+/// second step leaves along convex stretches are cut (docs/machining.md).
 Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double radius, double tolerance);
 
 /// The parts of the regions that a disk of `radius` can sweep while staying inside: dilate(erode).
-/// Conservative for fragility checks: contained in the true opening and within 2 × tolerance of
-/// it, so thin parts are never missed.
+/// Conservative for fragility checks: contained in the true opening and containing the opening
+/// by a disk 2 × tolerance larger (the same caveat at parts within 2 × tolerance of the disk's
+/// width), so thin parts are never missed; spikes thinner than 2 × tolerance are cut.
 Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double radius, double tolerance);
 
 /// Points in `a` and not in `b`, exact on the grid. The regions of `a` must not overlap each
