@@ -727,7 +727,7 @@ Expected<Bridge> bridge_width(const std::vector<Region>& C, const Grid& cores, c
 // Breaks of E that no lost part shows. Where a short waist is just under the minimum feature,
 // E comes apart there but what the opening loses are wedges beside the waist thinner than the
 // band, no region at all (an hourglass with a 0.78 mm waist and a 0.8 mm minimum feature; and
-// whether they were depended on the placement). So every pair of cores nearer each other than
+// whether one was found depended on the placement). So every pair of cores nearer each other than
 // 2 rf is measured at its nearest points: where the cut clipped to a window around them
 // (their box grown by 2 rf + 4 tol) joins them at radius `band` and parts them below rf - 2 tol,
 // the bottleneck between them is narrower than the minimum feature: a finding at the midpoint
