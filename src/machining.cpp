@@ -1140,7 +1140,7 @@ Expected<MachiningReport> check_machinability(const Art& art, const std::vector<
       // the approximation leaves along the cut, which stay (they keep the gap everywhere); a
       // needle is told from them by reaching farther than 2 tol from the cut (a strip lies
       // within tol of it) with a few vertices (a strip follows the cut).
-      detail::cut_region_spikes(*U, 2 * tol, false);
+      detail::cut_region_spikes(*U, 2 * tol, false, false);
       std::erase_if(*U, [&](const Region& u) {
         if (u.outer.size() > 8 || !detail::thinner_than(u.outer, tol)) return false;
         return std::any_of(u.outer.begin(), u.outer.end(), [&](Point p) { return distance_to_boundary(C[0], p) > 2 * tol; });

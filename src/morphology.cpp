@@ -105,13 +105,17 @@ namespace {
 // Removes the tips of spikes narrower than `width`: a vertex where the ring turns back on
 // itself and the next (previous) vertex lies within `width` of the edge that came in (goes
 // out). Such a spike encloses almost no area, but a dilation would grow it to the disk's size.
-void cut_spikes(std::vector<Point>& ring, double width) {
+// With `inside` +1 (-1), only tips whose turn is to the left (right), the side the region lies
+// on along every one of its rings: spikes out of the set go, cracks into it stay (cutting a
+// crack's tip fills it); with 0, every tip.
+void cut_spikes(std::vector<Point>& ring, double width, double inside = 0) {
+  const double orientation = inside;
   for (bool again = true; again && ring.size() > 3;) {
     again = false;
     for (std::size_t i = 0; i < ring.size() && ring.size() > 3;) {
       const std::size_t n = ring.size();
       const Point a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
-      const bool back = dot(b - a, c - b) < 0;
+      const bool back = dot(b - a, c - b) < 0 && !(orientation * cross(b - a, c - b) < 0);
       if (back && (distance_to_segment(c, a, b) < width || distance_to_segment(a, b, c) < width)) {
         ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
         again = true;
@@ -160,11 +164,14 @@ bool thinner_than(const std::vector<Point>& ring, double width) {
   return ring.size() < 3 || 2 * std::abs(ring_area(ring)) < width * p;
 }
 
-void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin) {
+void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin, bool shrink_only) {
   for (Region& r : regions) {
-    cut_spikes(r.outer, width);
-    for (auto& h : r.holes) cut_spikes(h, width);
-    std::erase_if(r.holes, [&](const std::vector<Point>& h) { return h.size() < 3 || (drop_thin && thinner_than(h, width)); });
+    // Outer rings wind one way and holes the other, so the region lies on the same side of all.
+    const double inside = shrink_only ? (ring_area(r.outer) > 0 ? 1.0 : -1.0) : 0.0;
+    cut_spikes(r.outer, width, inside);
+    for (auto& h : r.holes) cut_spikes(h, width, inside);
+    // A thin hole dropped is filled: not when the set may only shrink.
+    std::erase_if(r.holes, [&](const std::vector<Point>& h) { return h.size() < 3 || (drop_thin && !shrink_only && thinner_than(h, width)); });
   }
   std::erase_if(regions, [&](const Region& r) { return r.outer.size() < 3 || (drop_thin && thinner_than(r.outer, width)); });
   for (Region& r : regions) {
@@ -396,7 +403,7 @@ Expected<std::vector<Region>> closing(const std::vector<Region>& regions, double
   // and dropped below 2 tol; the regions themselves joined back, so that what the cut takes
   // from a thin part of the input (fuzzed inputs have them) comes back and the closing still
   // contains them.
-  detail::cut_region_spikes(*closed, 2 * tolerance, true);
+  detail::cut_region_spikes(*closed, 2 * tolerance, true, false);
   cycles.clear();
   detail::add_ring_cycles(*closed, false, cycles);
   detail::add_ring_cycles(regions, false, cycles);
@@ -414,8 +421,10 @@ Expected<std::vector<Region>> opening(const std::vector<Region>& regions, double
   // The mirror image: the dilation goes out and back along concave stretches.
   for (auto& c : cycles) detail::cut_returns(c, disks.grow_radius);
   auto opened = detail::positive_regions(cycles);
-  // As for the closing; cutting only takes away, so the opening stays inside its regions.
-  if (opened) detail::cut_region_spikes(*opened, 2 * tolerance, true);
+  // As for the closing, but only what sticks out goes (spike tips, thin regions): the opening
+  // stays inside its regions. Until 2026-12-25's offset_checks_fuzz finding, cutting the tip of
+  // a crack the opening shares with a cut filled it, outside the cut.
+  if (opened) detail::cut_region_spikes(*opened, 2 * tolerance, true, true);
   return opened;
 }
 

@@ -57,10 +57,12 @@ void cut_returns(std::vector<Point>& ring, double eps);
 /// within `width` of the other edge, repeatedly (spikes thinner than `width`, however many
 /// vertices they have on the way out); rings left with fewer than 3 vertices go, and with
 /// `drop_thin` so do rings thinner than `width` (twice the area over the perimeter; a region
-/// whose outer ring goes goes with its holes); the areas are recomputed. A second step's spike
-/// whose way out has a vertex the way back does not (a crossing rounded onto it) passes
-/// `cut_returns`, and snap rounding can leave one as a region of its own.
-void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin);
+/// whose outer ring goes goes with its holes); the areas are recomputed. With `shrink_only` the
+/// set only loses points: only tips of spikes out of it are cut (a crack's tip, cut, would fill
+/// the crack) and thin holes stay. A second step's spike whose way out has a vertex the way
+/// back does not (a crossing rounded onto it) passes `cut_returns`, and snap rounding can leave
+/// one as a region of its own.
+void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin, bool shrink_only);
 
 /// Whether the ring is thinner than `width`: twice its area over its perimeter (or it has fewer
 /// than 3 vertices).
