@@ -755,17 +755,7 @@ std::optional<Error> report_breaks(const std::vector<Region>& C, const CorePairs
     auto near_finding = [&](std::size_t k) {
       if (!boxes[k - first_fragile].contains(at)) return false;
       if (dot(issues[k].at - at, issues[k].at - at) <= r2) return true;
-      for (const Region& g : issues[k].region) {
-        if (contains(g, at)) return true;
-        bool hit = false;
-        auto ring = [&](const std::vector<Point>& v) {
-          for (std::size_t i = 0; i < v.size() && !hit; ++i) hit = squared_distance_to_segment(at, v[i], v[(i + 1) % v.size()]) <= r2;
-        };
-        ring(g.outer);
-        for (const auto& h : g.holes) ring(h);
-        if (hit) return true;
-      }
-      return false;
+      return std::any_of(issues[k].region.begin(), issues[k].region.end(), [&](const Region& g) { return contains(g, at) || distance_to_boundary(g, at) <= r; });
     };
     bool known = false;
     for (std::size_t k = first_fragile; k < before && !known; ++k) known = near_finding(k);

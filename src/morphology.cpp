@@ -101,7 +101,21 @@ Status check_disk(double radius, double tolerance) {
 
 namespace detail {
 
+bool thinner_than(const std::vector<Point>& ring, double width) {
+  double p = 0;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
+  return 2 * std::abs(ring_area(ring)) < width * p;
+}
+
 namespace {
+// Each region's area from its rings, after they changed.
+void set_areas(std::vector<Region>& regions) {
+  for (Region& r : regions) {
+    r.area = ring_area(r.outer);
+    for (const auto& h : r.holes) r.area += ring_area(h);
+  }
+}
+
 // Removes the tips of spikes narrower than `width`: a vertex where the ring turns back on
 // itself and the next (previous) vertex lies within `width` of the edge that came in (goes
 // out). Such a spike encloses almost no area, but a dilation would grow it to the disk's size.
@@ -109,13 +123,12 @@ namespace {
 // on along every one of its rings: spikes out of the set go, cracks into it stay (cutting a
 // crack's tip fills it); with 0, every tip.
 void cut_spikes(std::vector<Point>& ring, double width, double inside = 0) {
-  const double orientation = inside;
   for (bool again = true; again && ring.size() > 3;) {
     again = false;
     for (std::size_t i = 0; i < ring.size() && ring.size() > 3;) {
       const std::size_t n = ring.size();
       const Point a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
-      const bool back = dot(b - a, c - b) < 0 && !(orientation * cross(b - a, c - b) < 0);
+      const bool back = dot(b - a, c - b) < 0 && !(inside * cross(b - a, c - b) < 0);
       if (back && (distance_to_segment(c, a, b) < width || distance_to_segment(a, b, c) < width)) {
         ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
         again = true;
@@ -136,13 +149,8 @@ void cut_spikes(std::vector<Point>& ring, double width, double inside = 0) {
 // sliver holes (before an erosion) each move the set by less than the grid on the safe side
 // or not at all for the step that follows.
 void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_holes) {
-  auto perimeter = [](const std::vector<Point>& ring) {
-    double p = 0;
-    for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
-    return p;
-  };
   const double width = 4 * kGridQuantumMm;
-  auto sliver = [&](const std::vector<Point>& ring) { return 2 * std::abs(ring_area(ring)) < width * perimeter(ring); };
+  auto sliver = [&](const std::vector<Point>& ring) { return thinner_than(ring, width); };
   for (Region& r : regions) {
     cut_spikes(r.outer, width);
     for (auto& h : r.holes) cut_spikes(h, width);
@@ -151,18 +159,10 @@ void drop_slivers(std::vector<Region>& regions, bool drop_regions, bool fill_hol
   if (fill_holes)
     for (Region& r : regions)
       std::erase_if(r.holes, [&](const std::vector<Point>& h) { return sliver(h); });
-  for (Region& r : regions) {  // the areas after the cuts
-    r.area = ring_area(r.outer);
-    for (const auto& h : r.holes) r.area += ring_area(h);
-  }
+  set_areas(regions);  // the areas after the cuts
 }
 }  // namespace
 
-bool thinner_than(const std::vector<Point>& ring, double width) {
-  double p = 0;
-  for (std::size_t i = 0, n = ring.size(); i < n; ++i) p += distance(ring[i], ring[(i + 1) % n]);
-  return ring.size() < 3 || 2 * std::abs(ring_area(ring)) < width * p;
-}
 
 void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin, bool shrink_only) {
   for (Region& r : regions) {
@@ -174,10 +174,7 @@ void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thi
     std::erase_if(r.holes, [&](const std::vector<Point>& h) { return h.size() < 3 || (drop_thin && !shrink_only && thinner_than(h, width)); });
   }
   std::erase_if(regions, [&](const Region& r) { return r.outer.size() < 3 || (drop_thin && thinner_than(r.outer, width)); });
-  for (Region& r : regions) {
-    r.area = ring_area(r.outer);
-    for (const auto& h : r.holes) r.area += ring_area(h);
-  }
+  set_areas(regions);
 }
 
 Expected<std::vector<Region>> closing_first_step(const std::vector<Region>& regions, const MatchedDisks& disks) {

@@ -64,8 +64,7 @@ void cut_returns(std::vector<Point>& ring, double eps);
 /// one as a region of its own.
 void cut_region_spikes(std::vector<Region>& regions, double width, bool drop_thin, bool shrink_only);
 
-/// Whether the ring is thinner than `width`: twice its area over its perimeter (or it has fewer
-/// than 3 vertices).
+/// Whether the ring is thinner than `width`: twice its area over its perimeter.
 bool thinner_than(const std::vector<Point>& ring, double width);
 
 }  // namespace kerf::detail
